@@ -1,0 +1,1 @@
+"""Category-based motion generation and task-space impedance control (numpy + pin, no mujoco)."""

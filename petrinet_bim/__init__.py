@@ -1,0 +1,1 @@
+"""Temporal layer: category Petri nets, the composed task net, its analysis and the scheduler."""

@@ -1,0 +1,1 @@
+"""MuJoCo simulation of the humanoid, experiments and the command line."""

@@ -1,0 +1,65 @@
+"""The ``bimanual`` command line: one sub-command module per command under ``sim.commands``.
+
+Every command returns an exit code; bad input never produces a traceback: errors of the
+toolkit (``TaskError``) are printed as one line and mapped to exit code 2 unless the command
+handled them itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from spatial_graph.errors import TaskError
+
+__all__ = ["main", "build_parser"]
+
+#: Sub-command modules, each exposing ``register(subparsers)`` that sets ``func``.
+COMMANDS: tuple[str, ...] = ("validate", "net", "simulate", "experiment", "demo")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors exit with code 2 and one message."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"bimanual: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser with every available sub-command registered."""
+    parser = _Parser(
+        prog="bimanual",
+        description="Validate, verify and simulate category-based bimanual tasks.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"sim.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"sim.commands.{name}":
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script ``bimanual``."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except TaskError as exc:
+        print(f"bimanual: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("bimanual: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

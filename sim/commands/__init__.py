@@ -1,0 +1,1 @@
+"""Sub-commands of ``bimanual``; each module has ``register(subparsers)``."""

@@ -1,0 +1,1 @@
+"""Spatial layer: vocabulary, task model, loader, spatial graph and spatial checks."""

@@ -1,0 +1,109 @@
+"""Typed errors of the toolkit: every problem carries a stable code and its location.
+
+``TaskError`` is the root of everything the toolkit raises on bad input; a caller that
+catches it never sees a traceback from a task file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from spatial_graph.vocabulary import Hand
+
+__all__ = ["ErrorCode", "Problem", "TaskError", "TaskInvalid", "TaskUnreadable"]
+
+
+class ErrorCode(str, Enum):
+    """Stable problem codes of DESIGN section 7."""
+
+    SCHEMA = "schema"
+    NUMERIC = "numeric"
+    CONTRADICTION = "contradiction"
+    UNDERSPECIFIED = "underspecified"
+    CATEGORY_MISMATCH = "category-mismatch"
+    NO_ACTION = "no-action"
+    GROUNDING = "grounding"
+    SYNC = "sync"
+    THRESHOLD = "threshold"
+    WAYPOINTS = "waypoints"
+    TEMPORAL = "temporal"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem found in a task: code, 1-based segment index and name, hand, sentence."""
+
+    code: ErrorCode
+    message: str
+    segment: int | None = None
+    segment_name: str | None = None
+    hand: Hand | None = None
+
+    def to_json(self) -> dict[str, object]:
+        """The ``--json`` shape of DESIGN section 7."""
+        return {
+            "segment": self.segment,
+            "hand": self.hand.value if self.hand is not None else None,
+            "code": self.code.value,
+            "message": self.message,
+        }
+
+    def describe(self, file: str | None = None) -> str:
+        """One human-readable line naming file, segment, hand and code."""
+        parts = []
+        if file is not None:
+            parts.append(file)
+        if self.segment is not None:
+            name = f" {self.segment_name!r}" if self.segment_name else ""
+            parts.append(f"segment {self.segment}{name}")
+        if self.hand is not None:
+            parts.append(f"hand {self.hand.value}")
+        where = ": ".join(parts)
+        prefix = f"{where}: " if where else ""
+        return f"{prefix}[{self.code.value}] {self.message}"
+
+
+class TaskError(Exception):
+    """Root of the toolkit's errors; carries ``code``, ``segment`` and ``hand``."""
+
+    def __init__(
+        self,
+        code: ErrorCode,
+        message: str,
+        segment: int | None = None,
+        hand: Hand | None = None,
+        segment_name: str | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.code = code
+        self.message = message
+        self.segment = segment
+        self.hand = hand
+        self.segment_name = segment_name
+
+    def as_problem(self) -> Problem:
+        """This error as a :class:`Problem`."""
+        return Problem(self.code, self.message, self.segment, self.segment_name, self.hand)
+
+
+class TaskInvalid(TaskError):
+    """A task with one or more problems; ``problems`` lists all of them."""
+
+    def __init__(self, problems: tuple[Problem, ...] | list[Problem]) -> None:
+        problems = tuple(problems)
+        if not problems:
+            raise ValueError("TaskInvalid needs at least one problem")
+        first = problems[0]
+        super().__init__(first.code, first.message, first.segment, first.hand, first.segment_name)
+        self.problems = problems
+
+    def __str__(self) -> str:
+        return "\n".join(p.describe() for p in self.problems)
+
+
+class TaskUnreadable(TaskError):
+    """A file that cannot be read at all (missing, a directory, too large): exit code 2."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(ErrorCode.SCHEMA, message)

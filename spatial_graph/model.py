@@ -1,0 +1,226 @@
+"""The task model: immutable values for poses, waypoints, hand blocks, segments and tasks.
+
+A :class:`Task` is what the loader builds from a file after the schema and numeric checks;
+it can still be spatially inconsistent (that is what :mod:`spatial_graph.validate` finds).
+Spatial types are always resolved: where a file leaves them out the category's Table II
+defaults were filled in by the loader.
+
+Examples
+--------
+>>> p = Pose.from_rpy((0.35, 0.22, 0.05), (0.0, 0.0, 0.0))
+>>> p.matrix()[:3, 3].tolist()
+[0.35, 0.22, 0.05]
+>>> p.mirrored().position
+(0.35, -0.22, 0.05)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from spatial_graph.vocabulary import Category, Grounding, Hand, SpatialType, Sync
+
+__all__ = [
+    "Pose",
+    "Waypoint",
+    "HandSpec",
+    "Thresholds",
+    "Segment",
+    "Task",
+    "rpy_to_quat",
+    "quat_to_matrix",
+    "matrix_to_quat",
+]
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+
+def rpy_to_quat(rpy: Sequence[float]) -> Quat:
+    """Unit quaternion (w, x, y, z) of roll-pitch-yaw, XYZ extrinsic (R = Rz Ry Rx)."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr = np.cos(r / 2), np.sin(r / 2)
+    cp, sp = np.cos(p / 2), np.sin(p / 2)
+    cy, sy = np.cos(y / 2), np.sin(y / 2)
+    w = cr * cp * cy + sr * sp * sy
+    x = sr * cp * cy - cr * sp * sy
+    yq = cr * sp * cy + sr * cp * sy
+    z = cr * cp * sy - sr * sp * cy
+    return _canonical((w, x, yq, z))
+
+
+def _canonical(q: Sequence[float]) -> Quat:
+    """Normalised quaternion with non-negative w (q and -q are the same rotation)."""
+    a = np.asarray(q, dtype=float)
+    a = a / np.linalg.norm(a)
+    if a[0] < 0:
+        a = -a
+    return (float(a[0]), float(a[1]), float(a[2]), float(a[3]))
+
+
+def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    """3x3 rotation matrix of a unit quaternion (w, x, y, z)."""
+    w, x, y, z = (float(v) for v in q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_to_quat(rotation: np.ndarray) -> Quat:
+    """Unit quaternion (w, x, y, z) of a 3x3 rotation matrix (Shepperd's method)."""
+    m = np.asarray(rotation, dtype=float)
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = (0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s)
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = ((m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s)
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = ((m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s)
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = ((m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s)
+    return _canonical(q)
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A pose in the world (robot base) frame: position [m] and unit quaternion (w, x, y, z)."""
+
+    position: Vec3
+    quat: Quat = (1.0, 0.0, 0.0, 0.0)
+
+    @classmethod
+    def from_rpy(cls, position: Sequence[float], rpy: Sequence[float]) -> Pose:
+        """Pose from a position [m] and roll-pitch-yaw [rad], XYZ extrinsic."""
+        return cls(_vec3(position), rpy_to_quat(rpy))
+
+    @classmethod
+    def from_matrix(cls, matrix: np.ndarray) -> Pose:
+        """Pose of a 4x4 homogeneous matrix."""
+        m = np.asarray(matrix, dtype=float)
+        return cls(_vec3(m[:3, 3]), matrix_to_quat(m[:3, :3]))
+
+    def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous matrix ``xi`` of this pose."""
+        m = np.eye(4)
+        m[:3, :3] = quat_to_matrix(self.quat)
+        m[:3, 3] = self.position
+        return m
+
+    def mirrored(self) -> Pose:
+        """Mirror image in the x-z plane (y -> -y), the pose a mirrored task demands."""
+        flip = np.diag([1.0, -1.0, 1.0])
+        m = self.matrix()
+        mm = np.eye(4)
+        mm[:3, :3] = flip @ m[:3, :3] @ flip
+        mm[:3, 3] = flip @ m[:3, 3]
+        return Pose.from_matrix(mm)
+
+
+def _vec3(v: Sequence[float]) -> Vec3:
+    a, b, c = (float(x) for x in v)
+    return (a, b, c)
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A demonstrated global pose at time ``t`` [s] since the start of its segment."""
+
+    t: float
+    pose: Pose
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """One hand's part of a segment: spatial types of trajectory (edge) and goal (node)."""
+
+    trajectory: SpatialType
+    goal: SpatialType
+    waypoints: tuple[Waypoint, ...] = ()
+
+    @property
+    def acts(self) -> bool:
+        """False when both trajectory and goal are unspecified (the hand carries no task)."""
+        return not (
+            self.trajectory is SpatialType.UNSPECIFIED and self.goal is SpatialType.UNSPECIFIED
+        )
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Guard thresholds [m]: pause above ``pause``, resume below ``resume``, leader ``margin``."""
+
+    pause: float = 0.03
+    resume: float = 0.01
+    margin: float = 0.02
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of a task: a taxonomy category with both hands' specifications."""
+
+    name: str
+    category: Category
+    duration: float
+    left: HandSpec
+    right: HandSpec
+    thresholds: Thresholds = field(default_factory=Thresholds)
+    grounding: Grounding | None = None
+    sync: Sync | None = None
+
+    def hand(self, hand: Hand) -> HandSpec:
+        """The specification of ``hand``."""
+        return self.left if hand is Hand.LEFT else self.right
+
+
+@dataclass(frozen=True)
+class Task:
+    """A bimanual task: start poses of both hands and a sequence of segments."""
+
+    name: str
+    start_left: Pose
+    start_right: Pose
+    segments: tuple[Segment, ...]
+    version: int = 1
+
+    def start(self, hand: Hand) -> Pose:
+        """The initial pose of ``hand``."""
+        return self.start_left if hand is Hand.LEFT else self.start_right
+
+    @property
+    def duration(self) -> float:
+        """Sum of segment durations [s]: the unperturbed execution time."""
+        return float(sum(s.duration for s in self.segments))
+
+    def mirrored(self) -> Task:
+        """The same task with the hands swapped, ``_l``/``_r`` categories swapped, y mirrored."""
+
+        def mirror_spec(spec: HandSpec) -> HandSpec:
+            wps = tuple(Waypoint(w.t, w.pose.mirrored()) for w in spec.waypoints)
+            return replace(spec, waypoints=wps)
+
+        segments = tuple(
+            replace(
+                s,
+                category=s.category.mirrored(),
+                left=mirror_spec(s.right),
+                right=mirror_spec(s.left),
+            )
+            for s in self.segments
+        )
+        return replace(
+            self,
+            start_left=self.start_right.mirrored(),
+            start_right=self.start_left.mirrored(),
+            segments=segments,
+        )
