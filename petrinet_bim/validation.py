@@ -1,0 +1,55 @@
+"""Full validation of a task (spatial and temporal) and the :class:`ValidatedTask` proof.
+
+The scheduler accepts only a :class:`ValidatedTask`, and only :func:`validate_task` makes
+one: so a task that reached the robot passed every check of DESIGN section 7.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from petrinet_bim.compose import task_net
+from petrinet_bim.net import PetriNet
+from spatial_graph.errors import ErrorCode, Problem, TaskInvalid
+from spatial_graph.model import Task
+
+__all__ = ["ValidatedTask", "validate_task", "temporal_problems"]
+
+_TOKEN = object()
+
+
+@dataclass(frozen=True, init=False)
+class ValidatedTask:
+    """A task that passed the spatial and temporal checks, with its verified task net."""
+
+    task: Task
+    net: PetriNet
+
+    def __init__(self, task: Task, net: PetriNet, _token: object = None) -> None:
+        if _token is not _TOKEN:
+            raise TypeError("a ValidatedTask is made by petrinet_bim.validation.validate_task")
+        object.__setattr__(self, "task", task)
+        object.__setattr__(self, "net", net)
+
+
+def temporal_problems(task: Task) -> tuple[Problem, ...]:
+    """Problems (code ``temporal``) of the composed net of ``task``; empty when sound."""
+    from petrinet_bim.soundness import check_soundness
+
+    report = check_soundness(task_net(task))
+    return tuple(
+        Problem(ErrorCode.TEMPORAL, f"composed Petri net fails {check}: {detail}")
+        for check, detail in report.failures()
+    )
+
+
+def validate_task(task: Task) -> ValidatedTask:
+    """``task`` as a :class:`ValidatedTask`, or :class:`TaskInvalid` listing every problem."""
+    from spatial_graph.validate import spatial_problems
+
+    problems = spatial_problems(task)
+    if not problems:
+        problems = temporal_problems(task)
+    if problems:
+        raise TaskInvalid(problems)
+    return ValidatedTask(task, task_net(task), _TOKEN)
