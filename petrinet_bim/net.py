@@ -147,9 +147,7 @@ class PetriNet:
 
     def marking_of(self, vector: Iterable[int]) -> Marking:
         """The :data:`Marking` of a token-count vector in place order."""
-        return normalise(
-            (self.places[i].name, n) for i, n in enumerate(vector) if n
-        )
+        return normalise((self.places[i].name, n) for i, n in enumerate(vector) if n)
 
 
 def normalise(items: Iterable[tuple[str, int]]) -> Marking:

@@ -116,7 +116,9 @@ class _Builder:
 
 def _independent_hand(b: _Builder, h: Hand, th: Thresholds, *, start: bool, finish: bool) -> None:
     """Per-hand pause/resume (and optionally start/finish) of the uncoordinated template."""
-    r1, a2, p3, c4 = (b.p(h, role) for role in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED))
+    r1, a2, p3, c4 = (
+        b.p(h, role) for role in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED)
+    )
     x = h.letter
     if start:
         b.t(f"start_{x}", [r1], [a2])
@@ -127,7 +129,11 @@ def _independent_hand(b: _Builder, h: Hand, th: Thresholds, *, start: bool, fini
 
 
 def _joint_start(b: _Builder) -> None:
-    b.t("start", [b.p(L, Role.READY), b.p(R, Role.READY)], [b.p(L, Role.ACTIVE), b.p(R, Role.ACTIVE)])
+    b.t(
+        "start",
+        [b.p(L, Role.READY), b.p(R, Role.READY)],
+        [b.p(L, Role.ACTIVE), b.p(R, Role.ACTIVE)],
+    )
 
 
 def _joint_end(b: _Builder) -> None:
@@ -159,13 +165,23 @@ def _sym(b: _Builder, th: Thresholds, grounding: Grounding) -> None:
     both_done = [b.p(L, Role.COMPLETED), b.p(R, Role.COMPLETED)]
     for h in (L, R):
         b.t(f"pause_{h.letter}", both_active, both_paused, error_above(h, th.pause))
-    b.t("resume", both_paused, both_active, conjunction(error_below(L, th.resume), error_below(R, th.resume)))
+    b.t(
+        "resume",
+        both_paused,
+        both_active,
+        conjunction(error_below(L, th.resume), error_below(R, th.resume)),
+    )
     finish_guard = conjunction(phase_complete(L), phase_complete(R))
     if grounding is Grounding.LEADER_SWITCH:
         lead = {h: b.lead(h) for h in (L, R)}
         b.t("start", both_ready, [*both_active, lead[L]])
         for h in (L, R):
-            b.t(f"switch_to_{h.letter}", [lead[h.other]], [lead[h]], error_exceeds(h, h.other, th.margin))
+            b.t(
+                f"switch_to_{h.letter}",
+                [lead[h.other]],
+                [lead[h]],
+                error_exceeds(h, h.other, th.margin),
+            )
         for h in (L, R):
             b.t(f"finish_lead_{h.letter}", [*both_active, lead[h]], both_done, finish_guard)
     else:
@@ -175,7 +191,9 @@ def _sym(b: _Builder, th: Thresholds, grounding: Grounding) -> None:
 
 def _asym(b: _Builder, th: Thresholds, leader: Hand) -> None:
     f = leader.other
-    lr, la, lp, lc = (b.p(leader, r) for r in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED))
+    lr, la, lp, lc = (
+        b.p(leader, r) for r in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED)
+    )
     fr, fa, fp, fc = (b.p(f, r) for r in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED))
     lx, fx = leader.letter, f.letter
     b.t("start", [lr, fr] if leader is L else [fr, lr], [la, fa] if leader is L else [fa, la])

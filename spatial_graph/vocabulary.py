@@ -76,7 +76,9 @@ class Category(str, Enum):
             return cls(text)
         except ValueError:
             names = ", ".join(c.value for c in cls)
-            raise ValueError(f"unknown category {text!r}; valid: {names} (or uncoord_bim)") from None
+            raise ValueError(
+                f"unknown category {text!r}; valid: {names} (or uncoord_bim)"
+            ) from None
 
     def mirrored(self) -> Category:
         """The category with the roles of the hands swapped (``uni_l`` <-> ``uni_r`` ...)."""
