@@ -182,6 +182,14 @@ class Phases:
     right_segment: int = 0
     right: float = 0.0
 
+    def mapping(self) -> dict[Hand, float]:
+        """``{hand: phi_h}``, the shape the scheduler's guards read.
+
+        >>> Phases(0, 0.25, 0, 1.0).mapping()[Hand.RIGHT]
+        1.0
+        """
+        return {Hand.LEFT: self.left, Hand.RIGHT: self.right}
+
 
 def _roles(segment: Segment, index: int) -> tuple[Role, Role]:
     """(left, right) roles of one segment (``index`` is 1-based, for errors)."""
