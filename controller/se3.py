@@ -103,8 +103,8 @@ def so3_log(rotation: np.ndarray) -> np.ndarray:
         return s * (1.0 + theta * theta / 6.0)
     if theta < math.pi - 1e-3:
         return s * (theta / sin_theta)
-    # Near pi: R = I + (1 - cos) [k]x^2, so (R + I) / 2 ~ k k^T; take its largest column.
-    b = 0.5 * (r + np.eye(3))
+    # Near pi: the symmetric part is cos I + (1 - cos) k k^T; read k off its largest column.
+    b = (0.5 * (r + r.T) - cos_theta * np.eye(3)) / (1.0 - cos_theta)
     i = int(np.argmax(np.diag(b)))
     k = b[:, i] / math.sqrt(max(float(b[i, i]), 1e-300))
     k /= float(np.linalg.norm(k))
