@@ -1,0 +1,640 @@
+"""Reading task files (YAML or JSON, format version 1) into :class:`~spatial_graph.model.Task`.
+
+A task file is untrusted input. The loader
+
+* refuses paths it cannot read and files over :data:`MAX_FILE_BYTES` (:class:`TaskUnreadable`,
+  exit code 2 on the command line);
+* parses YAML with a *safe* loader only (``!!python/...`` tags are a ``schema`` problem and
+  nothing is ever constructed from them), bounds nesting depth (:data:`MAX_DEPTH`) while
+  composing and the alias-expanded size (:data:`MAX_NODES`) before constructing, so alias
+  bombs and deep nesting are refused in milliseconds; duplicate mapping keys are refused;
+* parses ``.json`` files with :mod:`json` (``NaN``/``Infinity`` are read and then reported
+  as ``numeric``);
+* checks the shape with the strict pydantic models of :mod:`spatial_graph.schema`, one
+  segment at a time, so a broken segment does not hide the problems of the others;
+* fills in Table II defaults, the default ``sym`` grounding (``leader-switch``), segment
+  names (the category's name) and thresholds (segment <- ``defaults`` <- built-in
+  :class:`~spatial_graph.model.Thresholds`), then runs the rules of
+  :mod:`spatial_graph.validate` on every segment it could build.
+
+:func:`analyse` returns everything found. :func:`parse_task` and :func:`load_task` return the
+:class:`Task` when the file has no ``schema`` or ``numeric`` problem (the task may still be
+spatially inconsistent: :func:`spatial_graph.validate.spatial_problems` says how), and raise
+:class:`TaskInvalid` with *all* problems of the file otherwise.
+
+Decisions where DESIGN leaves room:
+
+* A hand block may give only one of ``trajectory`` / ``goal``; the other comes from the
+  category's Table II default (so ``uni_l`` with ``right: {trajectory: global}`` is a
+  ``contradiction``). For ``loosely`` both must be written for both hands (``schema``).
+* A missing hand block is an empty one. A pose needs exactly one of ``rpy`` / ``quat`` /
+  ``rotation`` (``schema`` otherwise); a quaternion must have norm 1 within
+  :data:`UNIT_TOLERANCE`, a rotation matrix must satisfy ``|R^T R - I| <= UNIT_TOLERANCE``
+  and ``det R > 0`` (``numeric`` otherwise); both are then normalised.
+* A bad ``defaults.thresholds`` is reported once (no segment), not on every segment
+  inheriting it.
+* An unknown ``grounding`` / ``sync`` value has code ``grounding`` / ``sync``; an unknown
+  category is ``schema``. Non-UTF-8 text, a YAML or JSON syntax error, several YAML
+  documents in one file, or an empty file are ``schema`` problems.
+
+Examples
+--------
+>>> doc = {"version": 1, "name": "wave", "start": {
+...     "left": {"position": [0.4, 0.22, 0.1], "rpy": [0, 0, 0]},
+...     "right": {"position": [0.4, -0.22, 0.1], "rpy": [0, 0, 0]}},
+...     "segments": [{"category": "uni_l", "duration": 2.0, "left": {"waypoints": [
+...         {"t": 2.0, "position": [0.45, 0.22, 0.1], "rpy": [0, 0, 0]}]}}]}
+>>> task = parse_task(doc)
+>>> seg = task.segments[0]
+>>> seg.name, seg.left.trajectory.value, seg.right.goal.value
+('uni_l', 'global', 'unspecified')
+>>> doc["segments"][0]["duration"] = -1.0
+>>> try:
+...     parse_task(doc)
+... except TaskInvalid as exc:
+...     print([(p.code.value, p.segment) for p in exc.problems])
+[('numeric', 1)]
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from pydantic import ValidationError
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from spatial_graph.errors import ErrorCode, Problem, TaskInvalid, TaskUnreadable
+from spatial_graph.model import HandSpec, Pose, Segment, Task, Thresholds, Waypoint
+from spatial_graph.schema import (
+    HandBlock,
+    PoseSpec,
+    SegmentSpec,
+    TaskHeader,
+    ThresholdsSpec,
+)
+from spatial_graph.validate import segment_problems, start_pose_findings, threshold_findings
+from spatial_graph.vocabulary import (
+    DEFAULT_TYPES,
+    Category,
+    Grounding,
+    Hand,
+    SpatialType,
+    Sync,
+)
+
+__all__ = [
+    "MAX_FILE_BYTES",
+    "MAX_DEPTH",
+    "MAX_NODES",
+    "UNIT_TOLERANCE",
+    "Analysis",
+    "read_document",
+    "analyse",
+    "analyse_file",
+    "parse_task",
+    "load_task",
+    "dump_task",
+]
+
+#: Largest task file read [bytes]; larger ones are refused as unreadable.
+MAX_FILE_BYTES = 4 * 1024 * 1024
+#: Deepest nesting of collections accepted (a task file needs 6).
+MAX_DEPTH = 64
+#: Most collection and scalar nodes a document may expand to once aliases are followed.
+MAX_NODES = 1_000_000
+#: Tolerance on the unit norm of a quaternion and the orthonormality of a rotation matrix.
+UNIT_TOLERANCE = 1e-3
+
+_HANDS = (Hand.LEFT, Hand.RIGHT)
+
+
+# --- reading ---------------------------------------------------------------------------
+
+
+def _schema(message: str) -> TaskInvalid:
+    return TaskInvalid((Problem(ErrorCode.SCHEMA, message),))
+
+
+class _GuardedLoader(yaml.SafeLoader):
+    """A SafeLoader that bounds nesting depth while composing and refuses duplicate keys."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent: Node | None, index: object) -> Node | None:
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise yaml.YAMLError(f"nesting deeper than {MAX_DEPTH} levels")
+        try:
+            return super().compose_node(parent, index)  # type: ignore[arg-type]
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[tuple[str, str]] = set()
+        for key_node, _ in node.value:
+            if isinstance(key_node, ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                key = (key_node.tag, key_node.value)
+                if key in seen:
+                    raise yaml.YAMLError(f"duplicate key {_short(key_node.value)}")
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _check_expansion(root: Node) -> None:
+    """Refuse documents whose alias-expanded size or depth is too large, or that are cyclic.
+
+    Works on the composed node graph (aliases are shared nodes there), iteratively and with
+    memoisation, so a billion-laughs document is measured without being expanded.
+    """
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    active: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            children = _children(node)
+            size[key] = 1 + sum(size[id(c)] for c in children)
+            depth[key] = 1 + max((depth[id(c)] for c in children), default=0)
+            active.discard(key)
+            if size[key] > MAX_NODES:
+                raise yaml.YAMLError(f"document expands to more than {MAX_NODES} nodes")
+            if depth[key] > MAX_DEPTH:
+                raise yaml.YAMLError(f"nesting deeper than {MAX_DEPTH} levels")
+            continue
+        if key in size:
+            continue
+        if key in active:
+            raise yaml.YAMLError("recursive alias (a collection that contains itself)")
+        active.add(key)
+        stack.append((node, True))
+        for child in _children(node):
+            if id(child) in active:
+                raise yaml.YAMLError("recursive alias (a collection that contains itself)")
+            if id(child) not in size:
+                stack.append((child, False))
+
+
+def _children(node: Node) -> list[Node]:
+    if isinstance(node, SequenceNode):
+        return list(node.value)
+    if isinstance(node, MappingNode):
+        return [n for pair in node.value for n in pair]
+    return []
+
+
+def _check_depth(data: object) -> None:
+    """Refuse parsed JSON nested deeper than :data:`MAX_DEPTH` (iteratively)."""
+    stack = [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, dict | list):
+            if level > MAX_DEPTH:
+                raise ValueError(f"nesting deeper than {MAX_DEPTH} levels")
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((v, level + 1) for v in items)
+
+
+def _parse_yaml(text: str) -> object:
+    loader = _GuardedLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_expansion(node)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {_short(key)}")
+        out[key] = value
+    return out
+
+
+def _parse_text(text: str, suffix: str) -> object:
+    """The document in ``text``; JSON for a ``.json`` suffix, YAML otherwise."""
+    try:
+        if suffix.lower() == ".json":
+            data = json.loads(text, object_pairs_hook=_unique_pairs)
+            _check_depth(data)
+            return data
+        return _parse_yaml(text)
+    except yaml.YAMLError as exc:
+        raise _schema(f"not valid YAML: {_one_line(exc)}") from None
+    except (ValueError, RecursionError) as exc:
+        raise _schema(f"not valid JSON: {_one_line(exc)}") from None
+
+
+def read_document(path: str | Path) -> object:
+    """The parsed (untyped) document of the task file at ``path``.
+
+    Raises :class:`TaskUnreadable` when the path cannot be read or the file is larger than
+    :data:`MAX_FILE_BYTES`, and :class:`TaskInvalid` (code ``schema``) when it is not valid
+    UTF-8 YAML or JSON.
+    """
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except IsADirectoryError:
+        raise TaskUnreadable(f"cannot read {p}: it is a directory") from None
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise TaskUnreadable(f"cannot read {p}: {reason}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise TaskUnreadable(
+            f"refusing {p}: larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB, "
+            "which no task file needs"
+        )
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise _schema(f"not UTF-8 text (byte {exc.start})") from None
+    return _parse_text(text, p.suffix)
+
+
+# --- pydantic errors as problems ---------------------------------------------------------
+
+
+def _short(value: object, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())[:300]
+
+
+def _path(loc: Sequence[object]) -> str:
+    """A readable key path; list positions are 1-based like segment and waypoint numbers."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part + 1}]"
+        else:
+            out += ("." if out else "") + (part if isinstance(part, str) else _short(part))
+    return out or "document"
+
+
+def _hand_of(loc: Sequence[object]) -> Hand | None:
+    """The hand a location's first key names, if it names one."""
+    if loc and isinstance(loc[0], str) and loc[0] in ("left", "right"):
+        return Hand(loc[0])
+    return None
+
+
+def _schema_problems(
+    error: ValidationError,
+    prefix: tuple[object, ...] = (),
+    segment: int | None = None,
+    segment_name: str | None = None,
+) -> list[Problem]:
+    out = []
+    for err in error.errors(include_url=False):
+        loc = tuple(err["loc"])
+        full = prefix + loc
+        kind = err["type"]
+        where = f" in {_path(full[:-1])}" if full[:-1] else ""
+        if kind == "extra_forbidden":
+            message = f"unknown key {_short(loc[-1])}{where}"
+        elif kind == "missing":
+            message = f"missing key {_short(loc[-1])}{where}"
+        elif kind == "value_error":
+            message = f"{_path(full)}: {err['msg'].removeprefix('Value error, ')}"
+        else:
+            message = f"{_path(full)}: {err['msg']}"
+        if segment is None:
+            hand = _hand_of(loc[1:]) if loc[:1] == ("start",) else None
+        else:
+            hand = _hand_of(loc)
+        out.append(Problem(ErrorCode.SCHEMA, message, segment, segment_name, hand))
+    return out
+
+
+# --- building the model ------------------------------------------------------------------
+
+
+class _Collector:
+    """Problems found while turning validated specs into model values."""
+
+    def __init__(self, segment: int | None = None, name: str | None = None) -> None:
+        self.segment = segment
+        self.name = name
+        self.problems: list[Problem] = []
+
+    def add(self, code: ErrorCode, message: str, hand: Hand | None = None) -> None:
+        self.problems.append(Problem(code, message, self.segment, self.name, hand))
+
+
+_NAN_QUAT = (math.nan, math.nan, math.nan, math.nan)
+
+
+def _pose(spec: PoseSpec, what: str, hand: Hand | None, out: _Collector) -> Pose | None:
+    """The :class:`Pose` of a spec, or None (with a problem) if its orientation is unusable."""
+    given = [k for k in ("rpy", "quat", "rotation") if getattr(spec, k) is not None]
+    if len(given) != 1:
+        found = ", ".join(given) if given else "none"
+        out.add(
+            ErrorCode.SCHEMA, f"{what}: give exactly one of rpy, quat, rotation ({found})", hand
+        )
+        return None
+    position = (spec.position[0], spec.position[1], spec.position[2])
+    if spec.rpy is not None:
+        return Pose.from_rpy(position, spec.rpy)
+    numbers = (
+        spec.quat if spec.quat is not None else [v for row in spec.rotation or [] for v in row]
+    )
+    if not all(math.isfinite(v) for v in numbers):
+        return Pose(position, _NAN_QUAT)  # reported as numeric by the rules
+    if spec.quat is not None:
+        q = np.asarray(spec.quat, dtype=float)
+        norm = float(np.linalg.norm(q))
+        if abs(norm - 1.0) > UNIT_TOLERANCE:
+            out.add(ErrorCode.NUMERIC, f"{what}: quat has norm {norm:.6g}, not 1", hand)
+            return None
+        q = q / norm if q[0] >= 0 else -q / norm
+        return Pose(position, (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+    r = np.asarray(spec.rotation, dtype=float)
+    off = float(np.max(np.abs(r.T @ r - np.eye(3))))
+    det = float(np.linalg.det(r))
+    if off > UNIT_TOLERANCE or det <= 0:
+        out.add(
+            ErrorCode.NUMERIC,
+            f"{what}: rotation is not orthonormal with det +1 "
+            f"(max |R^T R - I| = {off:.3g}, det = {det:.3g})",
+            hand,
+        )
+        return None
+    m = np.eye(4)
+    m[:3, :3] = r
+    m[:3, 3] = position
+    return Pose(position, Pose.from_matrix(m).quat)
+
+
+def _merge(base: Thresholds, spec: ThresholdsSpec | None) -> Thresholds:
+    if spec is None:
+        return base
+    return Thresholds(
+        pause=base.pause if spec.pause is None else spec.pause,
+        resume=base.resume if spec.resume is None else spec.resume,
+        margin=base.margin if spec.margin is None else spec.margin,
+    )
+
+
+def _hand_spec(
+    block: HandBlock | None, category: Category, hand: Hand, out: _Collector
+) -> HandSpec | None:
+    block = block or HandBlock()
+    defaults = DEFAULT_TYPES.get(category)
+    if defaults is None and (block.trajectory is None or block.goal is None):
+        out.add(
+            ErrorCode.SCHEMA,
+            f"{category.value} has no default spatial types (Table II): "
+            f"write {hand.value}.trajectory and {hand.value}.goal",
+            hand,
+        )
+        return None
+    traj = SpatialType(block.trajectory) if block.trajectory else defaults[hand][0]  # type: ignore[index]
+    goal = SpatialType(block.goal) if block.goal else defaults[hand][1]  # type: ignore[index]
+    waypoints = []
+    ok = True
+    for i, wp in enumerate(block.waypoints, start=1):
+        pose = _pose(wp, f"waypoint {i}", hand, out)
+        if pose is None:
+            ok = False
+        else:
+            waypoints.append(Waypoint(wp.t, pose))
+    return HandSpec(traj, goal, tuple(waypoints)) if ok else None
+
+
+def _segment(spec: SegmentSpec, base: Thresholds, out: _Collector) -> Segment | None:
+    try:
+        category = Category.parse(spec.category)
+    except ValueError as exc:
+        out.add(ErrorCode.SCHEMA, str(exc))
+        return None
+    out.name = spec.name or category.value
+    left = _hand_spec(spec.left, category, Hand.LEFT, out)
+    right = _hand_spec(spec.right, category, Hand.RIGHT, out)
+    grounding: Grounding | None = Grounding.LEADER_SWITCH if category is Category.SYM else None
+    if spec.grounding is not None:
+        try:
+            grounding = Grounding(spec.grounding)
+        except ValueError:
+            valid = ", ".join(g.value for g in Grounding)
+            out.add(
+                ErrorCode.GROUNDING, f"unknown grounding {_short(spec.grounding)}; valid: {valid}"
+            )
+    sync: Sync | None = None
+    if spec.sync is not None:
+        try:
+            sync = Sync(spec.sync)
+        except ValueError:
+            valid = ", ".join(s.value for s in Sync)
+            out.add(ErrorCode.SYNC, f"unknown sync {_short(spec.sync)}; valid: {valid}")
+            sync = Sync.NONE if category is Category.LOOSELY else None
+    if left is None or right is None:
+        return None
+    return Segment(
+        name=out.name,
+        category=category,
+        duration=spec.duration,
+        left=left,
+        right=right,
+        thresholds=_merge(base, spec.thresholds),
+        grounding=grounding,
+        sync=sync,
+    )
+
+
+# --- the analysis ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What the loader found in a document: the task (None if it could not be built) and
+    every problem (schema, numeric and spatial; the temporal check is not part of it)."""
+
+    task: Task | None
+    problems: tuple[Problem, ...]
+
+    @property
+    def valid(self) -> bool:
+        """True when a task was built and no problem was found."""
+        return self.task is not None and not self.problems
+
+    @property
+    def refused(self) -> bool:
+        """True when :func:`parse_task` refuses the document (schema or numeric problems)."""
+        return self.task is None or any(
+            p.code in (ErrorCode.SCHEMA, ErrorCode.NUMERIC) for p in self.problems
+        )
+
+
+def analyse(data: object) -> Analysis:
+    """Every problem of a parsed document, and the task if one can be built from it."""
+    if not isinstance(data, dict):
+        message = (
+            "a task file must be a mapping with keys version, name, start, segments; "
+            f"got {type(data).__name__}"
+        )
+        return Analysis(None, (Problem(ErrorCode.SCHEMA, message),))
+    problems: list[Problem] = []
+    header: TaskHeader | None = None
+    try:
+        header = TaskHeader.model_validate(data)
+    except ValidationError as exc:
+        problems.extend(_schema_problems(exc))
+
+    base = Thresholds()
+    skip_threshold = header is None  # unknown defaults: do not guess on inheriting segments
+    start: dict[Hand, Pose | None] = {}
+    top = _Collector()
+    if header is not None:
+        defaults = header.defaults.thresholds if header.defaults else None
+        base = _merge(base, defaults)
+        findings = threshold_findings(base) if defaults is not None else []
+        for sentence in findings:
+            top.add(ErrorCode.THRESHOLD, f"defaults: {sentence}")
+        skip_threshold = bool(findings)
+        for hand in _HANDS:
+            pose = _pose(getattr(header.start, hand.value), "start pose", hand, top)
+            start[hand] = pose
+            for sentence in start_pose_findings(pose) if pose is not None else ():
+                top.add(ErrorCode.NUMERIC, sentence, hand)
+    problems.extend(top.problems)
+
+    raw_segments = data.get("segments")
+    segments: list[Segment] = []
+    built_all = isinstance(raw_segments, list)
+    for index, raw in enumerate(raw_segments if isinstance(raw_segments, list) else (), 1):
+        segment = _analyse_segment(raw, index, base, skip_threshold, problems)
+        if segment is None:
+            built_all = False
+        else:
+            segments.append(segment)
+
+    left, right = start.get(Hand.LEFT), start.get(Hand.RIGHT)
+    task = None
+    if header is not None and left is not None and right is not None and built_all:
+        task = Task(header.name, left, right, tuple(segments), header.version)
+    return Analysis(task, tuple(_ordered(problems)))
+
+
+def _analyse_segment(
+    raw: object, index: int, base: Thresholds, skip_threshold: bool, problems: list[Problem]
+) -> Segment | None:
+    name = None
+    if isinstance(raw, dict):  # best guess for messages: the name, else the category
+        name = next((v for v in (raw.get("name"), raw.get("category")) if isinstance(v, str)), None)
+    try:
+        spec = SegmentSpec.model_validate(raw)
+    except ValidationError as exc:
+        problems.extend(_schema_problems(exc, (), index, name))
+        return None
+    out = _Collector(index, name)
+    segment = _segment(spec, base, out)
+    problems.extend(out.problems)
+    if segment is None:
+        return None
+    skip = (
+        frozenset({ErrorCode.THRESHOLD})
+        if skip_threshold and spec.thresholds is None
+        else frozenset()
+    )
+    problems.extend(segment_problems(segment, index, skip))
+    return segment
+
+
+def _ordered(problems: Iterable[Problem]) -> list[Problem]:
+    """Task-wide problems first, then by segment, each group in the order found."""
+    return sorted(problems, key=lambda p: 0 if p.segment is None else p.segment)
+
+
+def parse_task(data: object) -> Task:
+    """The :class:`Task` of a parsed document.
+
+    Raises :class:`TaskInvalid` with every problem of the document when it has a ``schema``
+    or ``numeric`` problem. A returned task can still be spatially inconsistent.
+    """
+    result = analyse(data)
+    if result.refused or result.task is None:
+        raise TaskInvalid(result.problems)
+    return result.task
+
+
+def analyse_file(path: str | Path) -> Analysis:
+    """:func:`analyse` of the file at ``path``; raises :class:`TaskUnreadable` only."""
+    try:
+        data = read_document(path)
+    except TaskInvalid as exc:
+        return Analysis(None, exc.problems)
+    return analyse(data)
+
+
+def load_task(path: str | Path) -> Task:
+    """The :class:`Task` in the YAML or JSON file at ``path`` (see :func:`parse_task`)."""
+    return parse_task(read_document(path))
+
+
+# --- writing ----------------------------------------------------------------------------
+
+
+def _pose_doc(pose: Pose) -> dict[str, list[float]]:
+    return {"position": list(pose.position), "quat": list(pose.quat)}
+
+
+def dump_task(task: Task) -> dict[str, object]:
+    """A format-version-1 document of ``task`` (orientations as quaternions).
+
+    Spatial types, groundings, syncs and thresholds are written out in full, so
+    ``parse_task(dump_task(task))`` rebuilds the same task.
+    """
+
+    def hand_doc(spec: HandSpec) -> dict[str, object]:
+        return {
+            "trajectory": spec.trajectory.value,
+            "goal": spec.goal.value,
+            "waypoints": [{"t": w.t, **_pose_doc(w.pose)} for w in spec.waypoints],
+        }
+
+    segments = []
+    for s in task.segments:
+        doc: dict[str, object] = {
+            "name": s.name,
+            "category": s.category.value,
+            "duration": s.duration,
+            "left": hand_doc(s.left),
+            "right": hand_doc(s.right),
+            "thresholds": {
+                "pause": s.thresholds.pause,
+                "resume": s.thresholds.resume,
+                "margin": s.thresholds.margin,
+            },
+        }
+        if s.grounding is not None:
+            doc["grounding"] = s.grounding.value
+        if s.sync is not None:
+            doc["sync"] = s.sync.value
+        segments.append(doc)
+    return {
+        "version": task.version,
+        "name": task.name,
+        "start": {"left": _pose_doc(task.start_left), "right": _pose_doc(task.start_right)},
+        "segments": segments,
+    }

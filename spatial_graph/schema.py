@@ -1,0 +1,151 @@
+"""Pydantic models of the task file format, version 1 (DESIGN section 6).
+
+These models describe the *shape* of a file: keys, types and the choices a key allows. They
+are strict (no string-to-number coercion, no booleans for numbers) and forbid unknown keys.
+What they deliberately leave to later stages, so that the right error code is reported:
+
+* ``grounding`` and ``sync`` are plain strings here; an unknown value is reported by the
+  loader with code ``grounding`` / ``sync``, not ``schema``.
+* ``category`` is a plain string checked by :meth:`Category.parse` in the loader (an unknown
+  category is a ``schema`` problem, the paper's alias ``uncoord_bim`` is accepted).
+* Numbers may be NaN or infinite here; those are ``numeric`` problems (or ``threshold``
+  problems inside a ``thresholds`` block), found by :mod:`spatial_graph.validate`.
+* "Exactly one of ``rpy`` / ``quat`` / ``rotation``" and the validity of a rotation are
+  checked by the loader when it turns a :class:`PoseSpec` into a :class:`~spatial_graph.model.Pose`.
+
+Examples
+--------
+>>> spec = PoseSpec.model_validate({"position": [0.4, 0.22, 0.1], "rpy": [0, 0, 0]})
+>>> spec.position
+[0.4, 0.22, 0.1]
+>>> HandBlock.model_validate({"trajectory": "global"}).goal is None
+True
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+__all__ = [
+    "FORMAT_VERSION",
+    "Vector3",
+    "PoseSpec",
+    "WaypointSpec",
+    "HandBlock",
+    "ThresholdsSpec",
+    "SegmentSpec",
+    "StartSpec",
+    "DefaultsSpec",
+    "TaskHeader",
+    "TaskFile",
+]
+
+#: The only file format version this toolkit reads.
+FORMAT_VERSION = 1
+
+#: Three numbers (a position [m] or roll-pitch-yaw [rad]).
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+#: Four numbers, a quaternion (w, x, y, z).
+Vector4 = Annotated[list[float], Field(min_length=4, max_length=4)]
+#: A 3x3 matrix, row by row.
+Matrix3 = Annotated[list[Vector3], Field(min_length=3, max_length=3)]
+
+SpatialTypeName = Literal["unspecified", "global", "relative"]
+
+
+class _Strict(BaseModel):
+    """Base of every file model: strict types, unknown keys are errors, immutable."""
+
+    model_config = ConfigDict(strict=True, extra="forbid", frozen=True)
+
+
+class PoseSpec(_Strict):
+    """A pose in the world (robot base) frame: position [m] and one orientation form.
+
+    ``rpy`` is roll-pitch-yaw [rad], XYZ extrinsic; ``quat`` is (w, x, y, z) and must be
+    unit; ``rotation`` is a 3x3 matrix, orthonormal with determinant +1. Exactly one of the
+    three is required (checked by the loader, code ``schema``).
+    """
+
+    position: Vector3
+    rpy: Vector3 | None = None
+    quat: Vector4 | None = None
+    rotation: Matrix3 | None = None
+
+
+class WaypointSpec(PoseSpec):
+    """A demonstrated global pose at time ``t`` [s] since the start of its segment."""
+
+    t: float
+
+
+class HandBlock(_Strict):
+    """One hand's part of a segment; missing spatial types take the category's defaults."""
+
+    trajectory: SpatialTypeName | None = None
+    goal: SpatialTypeName | None = None
+    waypoints: list[WaypointSpec] = Field(default_factory=list)
+
+
+class ThresholdsSpec(_Strict):
+    """Guard thresholds [m]; a missing one is inherited (segment <- defaults <- built-in)."""
+
+    pause: float | None = None
+    resume: float | None = None
+    margin: float | None = None
+
+
+class SegmentSpec(_Strict):
+    """One segment: a taxonomy category, a duration [s] and both hands' blocks.
+
+    A missing hand block is the same as an empty one (types from Table II, no waypoints).
+    A missing ``name`` defaults to the category's name.
+    """
+
+    name: str | None = None
+    category: str
+    duration: float
+    left: HandBlock | None = None
+    right: HandBlock | None = None
+    thresholds: ThresholdsSpec | None = None
+    grounding: str | None = None
+    sync: str | None = None
+
+
+class StartSpec(_Strict):
+    """Initial global poses of both hands."""
+
+    left: PoseSpec
+    right: PoseSpec
+
+
+class DefaultsSpec(_Strict):
+    """Task-wide defaults, currently only the guard thresholds."""
+
+    thresholds: ThresholdsSpec | None = None
+
+
+class TaskHeader(_Strict):
+    """A task file with its segments left raw: the loader checks each segment on its own,
+    so that one broken segment does not hide the problems of the others."""
+
+    version: int
+    name: str
+    start: StartSpec
+    defaults: DefaultsSpec | None = None
+    segments: Annotated[list[Any], Field(min_length=1)]
+
+    @field_validator("version")
+    @classmethod
+    def _known_version(cls, value: int) -> int:
+        if value != FORMAT_VERSION:
+            raise ValueError(f"unsupported version {value}; this toolkit reads version 1")
+        return value
+
+
+class TaskFile(TaskHeader):
+    """A whole task file, format version 1 (DESIGN section 6)."""
+
+    segments: Annotated[list[SegmentSpec], Field(min_length=1)]

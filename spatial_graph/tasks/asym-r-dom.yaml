@@ -1,0 +1,20 @@
+# asym_r_dom: the right hand dominates, the left hand leads (global trajectory and goal)
+# and the right hand follows relative to it (Table II defaults). Both hands carry an
+# object downwards with a constant offset, as in the paper's reference experiment.
+version: 1
+name: asym-r-dom
+start:
+  left:  {position: [0.42, 0.22, 0.15], rpy: [0, 0, 0]}
+  right: {position: [0.42, -0.22, 0.15], rpy: [0, 0, 0]}
+segments:
+  - name: lower box, right hand dominant
+    category: asym_r_dom
+    duration: 5.0
+    left:
+      waypoints:
+        - {t: 2.5, position: [0.43, 0.22, 0.10], rpy: [0, 0, 0]}
+        - {t: 5.0, position: [0.44, 0.22, 0.05], rpy: [0, 0, 0]}
+    right:
+      waypoints:
+        - {t: 2.5, position: [0.43, -0.22, 0.10], rpy: [0, 0, 0]}
+        - {t: 5.0, position: [0.44, -0.22, 0.05], rpy: [0, 0, 0]}
