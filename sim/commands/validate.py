@@ -1,0 +1,137 @@
+"""``bimanual validate FILE... [--json] [--draw OUT.png]``: check task files before anything moves.
+
+For every file: the schema, numeric and spatial rules (:mod:`spatial_graph.loader`,
+:mod:`spatial_graph.validate`) and, when those found nothing, the temporal soundness check
+of the composed Petri net (:func:`petrinet_bim.validation.temporal_problems`).
+
+Output (DESIGN section 7): one line per problem on stderr naming file, segment (1-based
+index and name), hand and code, followed by a sentence; without ``--json`` one verdict line
+per file on stdout; with ``--json`` stdout holds only the JSON list
+``[{"file", "valid", "errors": [{"segment", "hand", "code", "message"}]}]``.
+
+Exit code 0 when every file is valid, 1 when some file is invalid (a file that is not valid
+YAML/JSON included, code ``schema``), 2 when a file is unreadable or refused as too large,
+or on a usage error. Decisions: an unreadable file still gets its JSON entry (``valid``
+false, one ``schema`` error with no segment); ``--draw`` needs exactly one FILE and draws
+the spatial graph whenever the task could be built, even if it is spatially invalid.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+
+from spatial_graph.errors import ErrorCode, Problem, TaskError, TaskInvalid, TaskUnreadable
+from spatial_graph.loader import analyse_file
+from spatial_graph.model import Task
+
+__all__ = ["register", "run", "FileResult", "check_file"]
+
+
+@dataclass(frozen=True)
+class FileResult:
+    """The verdict on one file."""
+
+    file: str
+    task: Task | None
+    problems: tuple[Problem, ...]
+    unreadable: bool = False
+
+    @property
+    def valid(self) -> bool:
+        """True when the task was built and no problem was found."""
+        return self.task is not None and not self.problems and not self.unreadable
+
+    def to_json(self) -> dict[str, object]:
+        """The ``--json`` entry of this file."""
+        return {
+            "file": self.file,
+            "valid": self.valid,
+            "errors": [p.to_json() for p in self.problems],
+        }
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``validate`` sub-command."""
+    parser = subparsers.add_parser(
+        "validate",
+        help="check task files (schema, spatial and temporal consistency)",
+        description="Check task files: schema, numbers, spatial types (Tables II, III) and "
+        "the temporal soundness of the composed Petri net.",
+    )
+    parser.add_argument("files", nargs="+", metavar="FILE", help="task file (.yaml, .yml, .json)")
+    parser.add_argument("--json", action="store_true", help="print the verdicts as JSON")
+    parser.add_argument(
+        "--draw", metavar="OUT.png", help="draw the spatial graph of the (single) FILE"
+    )
+    parser.set_defaults(func=run)
+
+
+def _temporal(task: Task) -> tuple[Problem, ...]:
+    """Problems of the temporal check; the Petri-net layer is imported only when needed."""
+    try:
+        from petrinet_bim.validation import temporal_problems
+
+        return tuple(temporal_problems(task))
+    except ImportError as exc:  # the Petri-net layer (or a part of it) is not installed
+        print(f"bimanual validate: warning: temporal check unavailable ({exc})", file=sys.stderr)
+        return ()
+    except TaskInvalid as exc:
+        return exc.problems
+    except TaskError as exc:
+        return (exc.as_problem(),)
+
+
+def check_file(path: str) -> FileResult:
+    """Every problem of the task file at ``path`` (temporal only once the rest is clean)."""
+    try:
+        analysis = analyse_file(path)
+    except TaskUnreadable as exc:
+        return FileResult(path, None, (Problem(ErrorCode.SCHEMA, exc.message),), unreadable=True)
+    problems = analysis.problems
+    if analysis.task is not None and not problems:
+        problems = _temporal(analysis.task)
+    return FileResult(path, analysis.task, problems)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate every FILE; the exit code of DESIGN section 7."""
+    if args.draw is not None and len(args.files) != 1:
+        print("bimanual validate: error: --draw takes exactly one FILE", file=sys.stderr)
+        return 2
+    results = [check_file(path) for path in args.files]
+    for result in results:
+        for problem in result.problems:
+            print(problem.describe(result.file), file=sys.stderr)
+        if not args.json:
+            if result.unreadable:
+                print(f"{result.file}: unreadable")
+            elif result.valid:
+                n = len(result.task.segments) if result.task else 0
+                print(f"{result.file}: valid ({n} segment{'s' if n != 1 else ''})")
+            else:
+                k = len(result.problems)
+                print(f"{result.file}: invalid ({k} problem{'s' if k != 1 else ''})")
+    if args.json:
+        json.dump([r.to_json() for r in results], sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    code = 2 if any(r.unreadable for r in results) else 0 if all(r.valid for r in results) else 1
+    if args.draw is not None:
+        code = max(code, _draw(results[0], args.draw))
+    return code
+
+
+def _draw(result: FileResult, out: str) -> int:
+    if result.task is None:
+        print(f"bimanual validate: cannot draw {result.file}: no task was built", file=sys.stderr)
+        return 0
+    from spatial_graph.draw import draw_spatial_graph
+
+    try:
+        draw_spatial_graph(result.task, out)
+    except (OSError, ValueError) as exc:
+        print(f"bimanual validate: error: cannot write {out}: {exc}", file=sys.stderr)
+        return 2
+    return 0
