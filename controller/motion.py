@@ -333,8 +333,8 @@ class MotionGenerator:
             xi_rel = inverse(xi_ld) @ xi_rd
 
         mode_l, mode_r = sl.mode, sr.mode
-        hold_l = previous is not None and (mode_l is Mode.READY or mode_l is Mode.COMPLETED)
-        hold_r = previous is not None and (mode_r is Mode.READY or mode_r is Mode.COMPLETED)
+        hold_l = mode_l is Mode.READY or mode_l is Mode.COMPLETED
+        hold_r = mode_r is Mode.READY or mode_r is Mode.COMPLETED
 
         delta = None
         if role_l is Role.SHARED and role_r is Role.SHARED and kl == kr:
@@ -346,7 +346,7 @@ class MotionGenerator:
         if role_l is Role.COMPLIANT:
             left = np.array(xi_left_measured, dtype=float)
         elif hold_l:
-            left = previous.left  # type: ignore[union-attr]
+            left = previous.left if previous is not None else xi_ld
         elif role_l is Role.FOLLOWER:
             left = xi_right_measured @ inverse(xi_rel)
         elif delta is not None:
@@ -358,7 +358,7 @@ class MotionGenerator:
         if role_r is Role.COMPLIANT:
             right = np.array(xi_right_measured, dtype=float)
         elif hold_r:
-            right = previous.right  # type: ignore[union-attr]
+            right = previous.right if previous is not None else xi_rd
         elif role_r is Role.FOLLOWER:
             right = xi_left_measured @ xi_rel
         elif delta is not None:
