@@ -96,6 +96,7 @@ __all__ = [
     "UNIT_TOLERANCE",
     "Analysis",
     "read_document",
+    "parse_text",
     "analyse",
     "analyse_file",
     "parse_task",
@@ -226,8 +227,12 @@ def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _parse_text(text: str, suffix: str) -> object:
-    """The document in ``text``; JSON for a ``.json`` suffix, YAML otherwise."""
+def parse_text(text: str, suffix: str = ".yaml") -> object:
+    """The document in ``text``; JSON for a ``.json`` suffix, YAML otherwise.
+
+    Raises :class:`TaskInvalid` (code ``schema``) for text that is not valid, or too deeply
+    nested, or expands too far through aliases.
+    """
     try:
         if suffix.lower() == ".json":
             data = json.loads(text, object_pairs_hook=_unique_pairs)
@@ -265,7 +270,7 @@ def read_document(path: str | Path) -> object:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise _schema(f"not UTF-8 text (byte {exc.start})") from None
-    return _parse_text(text, p.suffix)
+    return parse_text(text, p.suffix)
 
 
 # --- pydantic errors as problems ---------------------------------------------------------
