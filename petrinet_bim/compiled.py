@@ -144,7 +144,7 @@ class CompiledNet:
     by_input: tuple[tuple[int, ...], ...]
     guards: tuple[GuardFn | None, ...]
     resets: tuple[tuple[int, ...], ...]
-    #: per place: 0 left hand, 1 right hand, 2 leader-role place
+    #: per place: 0 left hand, 1 right hand, 2 leader-role place, 3 other (no hand)
     slot: tuple[int, ...]
     #: per place: the status a hand token there reports (``None`` on leader places)
     status: tuple[HandStatus | None, ...]
@@ -182,8 +182,9 @@ def compile_net(net: PetriNet) -> CompiledNet:
     """Compile a task net built by :mod:`petrinet_bim.compose` into index tables.
 
     Raises :class:`CompileError` for nets the token game cannot run: arc weights other
-    than 1, a hand place without hand and segment, or an initial marking that is not one
-    token on a hand place of each hand.
+    than 1, a hand or leader place without hand and segment, or an initial or final
+    marking that is not one token on a hand place of each hand. Places of role ``OTHER``
+    (template bookkeeping) are allowed and ignored by the hand status.
     """
     if net.final is None:
         raise CompileError(f"net {net.name!r} has no final marking")
@@ -191,8 +192,13 @@ def compile_net(net: PetriNet) -> CompiledNet:
     status: list[HandStatus | None] = []
     lead: list[Hand | None] = []
     for p in net.places:
-        if p.hand is None or p.segment is None or p.role is Role.OTHER:
-            raise CompileError(f"place {p.name!r} has no hand, segment and role")
+        if p.role is Role.OTHER:
+            slot.append(3)  # bookkeeping place of a template (e.g. asym ``follow_ok``)
+            status.append(None)
+            lead.append(None)
+            continue
+        if p.hand is None or p.segment is None:
+            raise CompileError(f"place {p.name!r} (role {p.role.value}) has no hand or segment")
         if p.role is Role.LEAD:
             slot.append(2)
             status.append(None)
@@ -209,7 +215,7 @@ def compile_net(net: PetriNet) -> CompiledNet:
     for label, marking in (("initial", net.initial), ("final", net.final)):
         if any(n != 1 for _, n in marking):
             raise CompileError(f"net {net.name!r}: {label} marking is not 1-safe")
-        slots = sorted(slot[index[p]] for p, _ in marking)
+        slots = sorted(slot[index[p]] for p, _ in marking if slot[index[p]] < 2)
         if slots != [0, 1]:
             raise CompileError(
                 f"net {net.name!r}: {label} marking must be one token per hand, got {marking}"

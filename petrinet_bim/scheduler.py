@@ -237,16 +237,16 @@ class Scheduler:
         c = self._c
         hands: list[HandStatus | None] = [None, None]
         leader: Hand | None = None
+        tokens = 0
         for p in self._marked:
             s = c.slot[p]
-            if s == 2:
-                leader = c.lead[p]
-            elif hands[s] is None:
+            if s < 2:
                 hands[s] = c.status[p]
-            else:
-                break
+                tokens += 1
+            elif s == 2:
+                leader = c.lead[p]
         left, right = hands
-        if left is None or right is None or len(self._marked) > 2 + (leader is not None):
+        if left is None or right is None or tokens != 2:
             name = c.transitions[fired[-1]].name if fired else "(initial)"
             raise MarkingError(
                 f"not one token per hand after {name}", c.marking_of(self._marked), name

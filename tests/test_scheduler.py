@@ -82,8 +82,9 @@ def test_compile_rejects_nets_the_token_game_cannot_run() -> None:
         Scheduler._unverified(PetriNet("w", places, (weighted,), (("a", 1), ("b", 1)), ()), (1.0,))
     with pytest.raises(CompileError, match="one token per hand"):
         Scheduler._unverified(PetriNet("one", places, (), (("a", 1),), (("a", 1),)), (1.0,))
-    with pytest.raises(CompileError, match="no hand"):
-        Scheduler._unverified(PetriNet("x", (Place("a"),), (), (("a", 1),), ()), (1.0,))
+    bad = (Place("a", L, None, Role.READY), places[1])
+    with pytest.raises(CompileError, match="no hand or segment"):
+        Scheduler._unverified(PetriNet("x", bad, (), (("a", 1), ("b", 1)), ()), (1.0,))
 
 
 def test_a_firing_that_marks_a_place_twice_is_a_marking_error() -> None:
@@ -187,14 +188,13 @@ def test_asym_l_dom_is_the_mirror_image() -> None:
     assert all(modes(x) == (Mode.PAUSED, Mode.PAUSED) for x in steps[5:8])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="templates.py asym: resume of the leader needs the follower active, so a leader "
-    "paused while the follower finishes is a deadlock (marking L3+R4 of asym_r_dom)",
-)
 def test_asym_leader_resumes_after_follower_finished() -> None:
+    # The leader is held until after the follower finished; it must still resume and finish.
     s = make(Category.ASYM_R_DOM)
     steps = trace(s, (2, (0.0, 0.0)), (20, (HIGH, 0.0)))
+    assert steps[12].result.right.mode is Mode.COMPLETED
+    assert steps[21].result.left.mode is Mode.PAUSED
+    assert steps[22].result.fired == ("s0.resume_L",)
     assert steps[-1].result.done
 
 
