@@ -128,13 +128,11 @@ CASES = {
         [("numeric", 1, None)],
     ),
     "numeric last waypoint before the end": (
-        "  - category: uni_l\n    duration: 3.0\n"
-        f"    left: {{waypoints: [{WL}]}}\n",
+        f"  - category: uni_l\n    duration: 3.0\n    left: {{waypoints: [{WL}]}}\n",
         [("numeric", 1, "left")],
     ),
     "numeric time beyond the duration": (
-        "  - category: uni_l\n    duration: 1.0\n"
-        f"    left: {{waypoints: [{WL}]}}\n",
+        f"  - category: uni_l\n    duration: 1.0\n    left: {{waypoints: [{WL}]}}\n",
         [("numeric", 1, "left")],
     ),
     "numeric times not increasing": (
@@ -212,9 +210,7 @@ def test_every_code_but_temporal_has_a_rule() -> None:
 
 def test_bad_version_is_schema() -> None:
     segment = f"  - {{category: uni_l, duration: 2.0, left: {{waypoints: [{WL}]}}}}"
-    assert found(segment, HEADER.replace("version: 1", "version: 2")) == [
-        ("schema", None, None)
-    ]
+    assert found(segment, HEADER.replace("version: 1", "version: 2")) == [("schema", None, None)]
 
 
 def test_bad_default_thresholds_reported_once() -> None:
