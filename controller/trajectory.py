@@ -324,4 +324,7 @@ def _segment_trajectory(
             hand,
             segment.name,
         )
-    return HandTrajectory(start, spec.waypoints, segment.duration, segment=index, hand=hand)
+    try:
+        return HandTrajectory(start, spec.waypoints, segment.duration, segment=index, hand=hand)
+    except TrajectoryError as e:  # add the segment's name to the location
+        raise TrajectoryError(e.code, e.message, index, hand, segment.name) from None

@@ -238,3 +238,12 @@ def test_plan_rejects_waypoints_on_unspecified_hand() -> None:
     with pytest.raises(TrajectoryError) as info:
         TaskPlan(_task(seg))
     assert info.value.code is ErrorCode.WAYPOINTS and info.value.hand is Hand.LEFT
+
+
+def test_plan_errors_name_the_segment() -> None:
+    bad = HandSpec(S.GLOBAL, S.GLOBAL, (Waypoint(1.0, Pose((0.4, 0.3, 0.0))),))  # not at 2 s
+    seg = Segment("reach", Category.UNI_L, 2.0, bad, _UNSPEC)
+    with pytest.raises(TrajectoryError) as info:
+        TaskPlan(_task(seg))
+    assert info.value.code is ErrorCode.NUMERIC
+    assert (info.value.segment, info.value.segment_name, info.value.hand) == (1, "reach", Hand.LEFT)
