@@ -15,8 +15,11 @@ Decisions where the paper's figure is lost:
   ARMAR-6) and consumed by the joint finish, so a completed segment holds no role token;
   while the segment runs ``lead_L + lead_R = L2 + L3`` (one leader token).
 - asymmetric: a perturbed follower pauses both hands, also when the leader is already
-  paused; the leader may resume only while the follower is active, so a paused follower
-  always implies a paused leader.
+  paused; the leader may resume only while the follower is not paused, so a paused
+  follower always implies a paused leader. "Not paused" is the complement place
+  ``s{k}.follow_ok`` (marked from the joint start until the leader finishes, except while
+  the follower is paused): reading the follower's active place instead deadlocks when the
+  follower finishes while the leader is paused (found by the deadlock check).
 - ``loosely``: ``none`` is ``uncoord_bi``; ``start`` adds the joint start; ``end`` lets each
   hand reach a waiting place when its phase is done and completes both jointly.
 
@@ -87,6 +90,12 @@ class _Builder:
     def lead(self, hand: Hand) -> str:
         name = lead_place(self.segment, hand)
         self.places.setdefault(name, Place(name, hand, self.segment, Role.LEAD))
+        return name
+
+    def other(self, suffix: str) -> str:
+        """A segment-internal place that belongs to no hand (role ``OTHER``)."""
+        name = f"s{self.segment}.{suffix}"
+        self.places.setdefault(name, Place(name, None, self.segment, Role.OTHER))
         return name
 
     def t(self, kind: str, pre: list[str], post: list[str], guard: Guard = TRUE) -> None:
@@ -195,14 +204,19 @@ def _asym(b: _Builder, th: Thresholds, leader: Hand) -> None:
         b.p(leader, r) for r in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED)
     )
     fr, fa, fp, fc = (b.p(f, r) for r in (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED))
+    ok = b.other("follow_ok")  # complement of fp while the leader runs: ok + fp = la + lp
     lx, fx = leader.letter, f.letter
-    b.t("start", [lr, fr] if leader is L else [fr, lr], [la, fa] if leader is L else [fa, la])
+    b.t(
+        "start",
+        [lr, fr] if leader is L else [fr, lr],
+        [*([la, fa] if leader is L else [fa, la]), ok],
+    )
     b.t(f"pause_{lx}", [la], [lp], error_above(leader, th.pause))
-    b.t(f"resume_{lx}", [lp, fa], [la, fa], error_below(leader, th.resume))
-    b.t(f"pause_{fx}", [la, fa], [lp, fp], error_above(f, th.pause))
-    b.t(f"pause_{fx}_leader_paused", [lp, fa], [lp, fp], error_above(f, th.pause))
-    b.t(f"resume_{fx}", [lp, fp], [lp, fa], error_below(f, th.resume))
-    b.t(f"finish_{lx}", [la], [lc], phase_complete(leader))
+    b.t(f"resume_{lx}", [lp, ok], [la, ok], error_below(leader, th.resume))
+    b.t(f"pause_{fx}", [la, fa, ok], [lp, fp], error_above(f, th.pause))
+    b.t(f"pause_{fx}_leader_paused", [lp, fa, ok], [lp, fp], error_above(f, th.pause))
+    b.t(f"resume_{fx}", [lp, fp], [lp, fa, ok], error_below(f, th.resume))
+    b.t(f"finish_{lx}", [la, ok], [lc], phase_complete(leader))
     b.t(f"finish_{fx}", [fa], [fc], phase_complete(f))
 
 

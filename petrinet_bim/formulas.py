@@ -1,0 +1,289 @@
+"""A tiny state-formula language over markings, with ``AG`` and ``EF``, checked on a
+:class:`~petrinet_bim.reachability.StateSpace`.
+
+Atoms say "place ``p`` is marked". Formulas are frozen values built with :class:`Marked`,
+:class:`Not`, :class:`And`, :class:`Or`, :func:`implies`, :func:`iff`, :class:`AG` and
+:class:`EF`. Satisfaction sets are Python ``int`` bit sets over the state numbers, so
+boolean connectives cost one big-integer operation whatever the state count; ``EF`` is a
+backward breadth-first search. Every state of a :class:`StateSpace` is reachable from the
+initial one, so ``EF f`` holds initially exactly when ``f`` holds somewhere.
+
+Examples
+--------
+>>> from petrinet_bim.compose import SegmentKind, compose_kinds
+>>> from petrinet_bim.reachability import explore
+>>> from spatial_graph.vocabulary import Category
+>>> space = explore(compose_kinds([SegmentKind(Category.SYM)]))
+>>> check(space, AG(iff(Marked("s0.L3"), Marked("s0.R3")))).holds
+True
+>>> r = check(space, AG(Not(Marked("s0.L3"))))
+>>> r.holds, r.sequence
+(False, ('s0.start', 's0.pause_L'))
+>>> str(AG(implies(Marked("s0.L3"), Marked("s0.R3"))))
+'AG (!s0.L3 | s0.R3)'
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Union
+
+from petrinet_bim.net import Marking
+from petrinet_bim.reachability import StateSpace
+
+__all__ = [
+    "Formula",
+    "Marked",
+    "Not",
+    "And",
+    "Or",
+    "AG",
+    "EF",
+    "TrueF",
+    "implies",
+    "iff",
+    "FormulaResult",
+    "sat",
+    "check",
+]
+
+
+@dataclass(frozen=True)
+class Marked:
+    """Atom: ``place`` holds at least one token."""
+
+    place: str
+
+    def __str__(self) -> str:
+        return self.place
+
+
+@dataclass(frozen=True)
+class TrueF:
+    """The formula that always holds."""
+
+    def __str__(self) -> str:
+        return "true"
+
+
+@dataclass(frozen=True)
+class Not:
+    """Negation."""
+
+    arg: Formula
+
+    def __str__(self) -> str:
+        return f"!{self.arg}"
+
+
+@dataclass(frozen=True)
+class And:
+    """Conjunction of ``args``."""
+
+    args: tuple[Formula, ...]
+
+    def __str__(self) -> str:
+        return "(" + " & ".join(map(str, self.args)) + ")"
+
+
+@dataclass(frozen=True)
+class Or:
+    """Disjunction of ``args``."""
+
+    args: tuple[Formula, ...]
+
+    def __str__(self) -> str:
+        return "(" + " | ".join(map(str, self.args)) + ")"
+
+
+@dataclass(frozen=True)
+class AG:
+    """``AG f``: ``f`` holds in every marking reachable from here."""
+
+    arg: Formula
+
+    def __str__(self) -> str:
+        return f"AG {self.arg}"
+
+
+@dataclass(frozen=True)
+class EF:
+    """``EF f``: some marking reachable from here satisfies ``f``."""
+
+    arg: Formula
+
+    def __str__(self) -> str:
+        return f"EF {self.arg}"
+
+
+Formula = Union[Marked, TrueF, Not, And, Or, AG, EF]  # noqa: UP007 (a runtime alias)
+
+
+def implies(a: Formula, b: Formula) -> Formula:
+    """``a -> b``."""
+    return Or((Not(a), b))
+
+
+def iff(a: Formula, b: Formula) -> Formula:
+    """``a <-> b``."""
+    return Or((And((a, b)), And((Not(a), Not(b)))))
+
+
+@dataclass(frozen=True)
+class FormulaResult:
+    """Verdict of a formula in the initial marking.
+
+    For a failed ``AG f`` the counterexample is a shortest path to a marking violating
+    ``f``; for a held ``EF f`` the witness is a shortest path to a marking satisfying
+    ``f``; otherwise ``marking`` is the initial marking and ``sequence`` empty.
+    """
+
+    formula: Formula
+    holds: bool
+    marking: Marking
+    sequence: tuple[str, ...]
+
+
+class _Ctx:
+    """Per-state-space caches: one bit set per place, predecessor lists."""
+
+    def __init__(self, space: StateSpace) -> None:
+        self.space = space
+        self.n = len(space)
+        self.all = (1 << self.n) - 1
+        self._atoms: dict[str, int] | None = None
+        self._preds: list[list[int]] | None = None
+
+    def atom(self, place: str) -> int:
+        if self._atoms is None:
+            self._atoms = _atom_sets(self.space)
+        return self._atoms.get(place, 0)
+
+    def preds(self) -> list[list[int]]:
+        if self._preds is None:
+            sp = self.space
+            preds: list[list[int]] = [[] for _ in range(self.n)]
+            for i in range(self.n):
+                for k in range(sp.offsets[i], sp.offsets[i + 1]):
+                    preds[sp.edge_target[k]].append(i)
+            self._preds = preds
+        return self._preds
+
+
+def _bits_of(states: list[int], n: int) -> int:
+    buf = bytearray((n + 8) // 8)
+    for s in states:
+        buf[s >> 3] |= 1 << (s & 7)
+    return int.from_bytes(buf, "little")
+
+
+def _members(bits: int) -> list[int]:
+    out = []
+    raw = bits.to_bytes((bits.bit_length() + 7) // 8, "little")
+    for byte_i, byte in enumerate(raw):
+        while byte:
+            low = byte & -byte
+            out.append(byte_i * 8 + low.bit_length() - 1)
+            byte ^= low
+    return out
+
+
+def _atom_sets(space: StateSpace) -> dict[str, int]:
+    names = [p.name for p in space.net.places]
+    per_place: list[list[int]] = [[] for _ in names]
+    if space.encoding == "bits":
+        for s, m in enumerate(space.markings):
+            while m:
+                low = m & -m
+                per_place[low.bit_length() - 1].append(s)
+                m ^= low
+    else:
+        for s, m in enumerate(space.markings):
+            for p, c in enumerate(m):
+                if c:
+                    per_place[p].append(s)
+    n = len(space)
+    return {names[p]: _bits_of(states, n) for p, states in enumerate(per_place) if states}
+
+
+def _sat(ctx: _Ctx, f: Formula) -> int:
+    if isinstance(f, Marked):
+        return ctx.atom(f.place)
+    if isinstance(f, TrueF):
+        return ctx.all
+    if isinstance(f, Not):
+        return ctx.all ^ _sat(ctx, f.arg)
+    if isinstance(f, And):
+        acc = ctx.all
+        for a in f.args:
+            acc &= _sat(ctx, a)
+        return acc
+    if isinstance(f, Or):
+        acc = 0
+        for a in f.args:
+            acc |= _sat(ctx, a)
+        return acc
+    if isinstance(f, EF):
+        return _backward(ctx, _sat(ctx, f.arg))
+    if isinstance(f, AG):
+        return ctx.all ^ _backward(ctx, ctx.all ^ _sat(ctx, f.arg))
+    raise TypeError(f"not a formula: {f!r}")
+
+
+def _backward(ctx: _Ctx, target: int) -> int:
+    """States from which some state of ``target`` is reachable."""
+    if target == 0 or target == ctx.all:
+        return target
+    preds = ctx.preds()
+    seen = bytearray(ctx.n)
+    stack = _members(target)
+    for s in stack:
+        seen[s] = 1
+    while stack:
+        s = stack.pop()
+        for p in preds[s]:
+            if not seen[p]:
+                seen[p] = 1
+                stack.append(p)
+    return _bits_of([i for i in range(ctx.n) if seen[i]], ctx.n)
+
+
+def sat(space: StateSpace, f: Formula) -> int:
+    """The states satisfying ``f``, as an ``int`` bit set (bit ``i`` = state ``i``)."""
+    return _sat(_Ctx(space), f)
+
+
+def _lowest(bits: int) -> int:
+    return (bits & -bits).bit_length() - 1
+
+
+def check(space: StateSpace, f: Formula, *, _ctx: _Ctx | None = None) -> FormulaResult:
+    """Whether ``f`` holds in the initial marking, with a counterexample or witness.
+
+    States are numbered in BFS order, so the lowest-numbered offending state is one at the
+    least depth, and its BFS parent chain is a shortest firing sequence reaching it.
+    """
+    ctx = _ctx or _Ctx(space)
+    if isinstance(f, AG):
+        bad = ctx.all ^ _sat(ctx, f.arg)
+        if bad:
+            s = _lowest(bad)
+            return FormulaResult(f, False, space.marking(s), space.sequence(s))
+        return FormulaResult(f, True, space.marking(0), ())
+    if isinstance(f, EF):
+        good = _sat(ctx, f.arg)
+        if good:
+            s = _lowest(good)
+            return FormulaResult(f, True, space.marking(s), space.sequence(s))
+        return FormulaResult(f, False, space.marking(0), ())
+    holds = bool(_sat(ctx, f) & 1)
+    return FormulaResult(f, holds, space.marking(0), ())
+
+
+def check_all(space: StateSpace, formulas: list[Formula]) -> list[FormulaResult]:
+    """:func:`check` of each formula, sharing the per-place bit sets."""
+    ctx = _Ctx(space)
+    return [check(space, f, _ctx=ctx) for f in formulas]
+
+
+__all__.append("check_all")

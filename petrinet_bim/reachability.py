@@ -1,0 +1,378 @@
+"""Explicit state-space exploration of a :class:`~petrinet_bim.net.PetriNet`.
+
+Guards are treated as free choices of the environment: a transition is enabled when its
+input places carry enough tokens, whatever its guard says. That is the right reading for
+verification, because the environment (errors and phases of the robot) can make any guard
+true at some control step.
+
+Two encodings, chosen per net:
+
+- **bits** (1-safe nets with unit arc weights): a marking is one Python ``int`` with bit
+  ``i`` set when place ``i`` holds a token. Enabling is ``m & pre == pre``, firing is
+  ``(m & ~pre) | post``; a firing that would put a second token on a place proves the net
+  is not 1-safe and the exploration restarts with counts.
+- **counts** (any other net): a marking is a tuple of token counts. Unboundedness is found
+  by the Karp-Miller argument: when a new marking strictly covers one of its ancestors on
+  the BFS tree path, the firing sequence between them can be repeated forever, so the net
+  is unbounded; the exploration stops there instead of running out of memory. (On an
+  unbounded net such a pair exists on some path at finite depth, by Dickson's lemma and
+  Koenig's lemma, so the search always terminates.)
+
+Each transition is filed under its lowest-numbered input place and tested only in markings
+where that place is marked, so a state costs time in the number of *plausible*
+transitions, not all of them. States are numbered in BFS order, so the BFS parent chain of
+a state is a shortest firing sequence reaching it.
+
+Examples
+--------
+>>> from petrinet_bim.compose import SegmentKind, compose_kinds
+>>> from spatial_graph.vocabulary import Category
+>>> space = explore(compose_kinds([SegmentKind(Category.SYM)]))
+>>> space.encoding, space.bounded, len(space), space.edge_count
+('bits', True, 6, 13)
+>>> g = reachability_graph(compose_kinds([SegmentKind(Category.UNI_L)]))
+>>> g.number_of_nodes(), g.graph["initial"]
+(8, (('s0.L1', 1), ('s0.R1', 1)))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import networkx as nx
+
+from petrinet_bim.net import Marking, PetriNet
+
+__all__ = [
+    "StateSpace",
+    "ExplorationError",
+    "StateSpaceTooLarge",
+    "UnboundedNet",
+    "explore",
+    "reachability_graph",
+    "fire",
+    "enabled",
+    "replay",
+    "DEFAULT_MAX_STATES",
+]
+
+#: Default cap on explored states; beyond it :class:`StateSpaceTooLarge` is raised.
+DEFAULT_MAX_STATES = 2_000_000
+
+
+class ExplorationError(Exception):
+    """Root of the exploration errors; carries a marking and a firing sequence reaching it."""
+
+    def __init__(self, message: str, marking: Marking, sequence: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.marking = marking
+        self.sequence = sequence
+
+
+class StateSpaceTooLarge(ExplorationError):
+    """More reachable markings than the cap allows (the last marking found is attached)."""
+
+
+class UnboundedNet(ExplorationError):
+    """The net is unbounded: ``marking`` strictly covers an ancestor on ``sequence``."""
+
+
+@dataclass(frozen=True, eq=False)
+class StateSpace:
+    """The explored reachability graph in compact form.
+
+    States are numbered in BFS order (0 is the initial marking). ``markings[i]`` is state
+    ``i`` in the net's ``encoding`` (an ``int`` bit mask for ``"bits"``, a count tuple for
+    ``"counts"``). Edges of state ``i`` are ``edge_transition[k]`` / ``edge_target[k]`` for
+    ``k`` in ``range(offsets[i], offsets[i + 1])`` (transition indices into
+    ``net.transitions``). ``parent`` / ``parent_transition`` give the BFS tree (-1 at the
+    root). When ``bounded`` is false the exploration stopped early at state
+    ``unbounded_at``; the lists then hold the part explored so far and must not be used for
+    the other checks. The lists are owned by this object: do not mutate them.
+    """
+
+    net: PetriNet
+    encoding: str
+    markings: list
+    offsets: list[int]
+    edge_transition: list[int]
+    edge_target: list[int]
+    parent: list[int]
+    parent_transition: list[int]
+    bounded: bool = True
+    unbounded_at: int | None = None
+
+    def __len__(self) -> int:
+        return len(self.markings)
+
+    @property
+    def edge_count(self) -> int:
+        """Number of labelled edges (one per enabled transition per state)."""
+        return len(self.edge_transition)
+
+    def marking(self, state: int) -> Marking:
+        """State ``state`` as a :data:`~petrinet_bim.net.Marking`."""
+        m = self.markings[state]
+        names = [p.name for p in self.net.places]
+        if self.encoding == "bits":
+            out = []
+            i = 0
+            while m:
+                if m & 1:
+                    out.append((names[i], 1))
+                m >>= 1
+                i += 1
+            return tuple(sorted(out))
+        return tuple(sorted((names[i], n) for i, n in enumerate(m) if n))
+
+    def sequence(self, state: int) -> tuple[str, ...]:
+        """A shortest firing sequence (transition names) from the initial marking to
+        ``state``."""
+        seq: list[str] = []
+        while self.parent[state] >= 0:
+            seq.append(self.net.transitions[self.parent_transition[state]].name)
+            state = self.parent[state]
+        return tuple(reversed(seq))
+
+    def successors(self, state: int) -> Iterator[tuple[int, int]]:
+        """``(transition index, target state)`` of each edge leaving ``state``."""
+        for k in range(self.offsets[state], self.offsets[state + 1]):
+            yield self.edge_transition[k], self.edge_target[k]
+
+    def state_of(self, marking: Marking) -> int | None:
+        """The state number of ``marking``, or ``None`` when it is not reachable."""
+        vec = self.net.marking_vector(marking)
+        key: object
+        if self.encoding == "bits":
+            if any(n > 1 for n in vec):
+                return None
+            key = sum(1 << i for i, n in enumerate(vec) if n)
+        else:
+            key = vec
+        try:
+            return self.markings.index(key)
+        except ValueError:
+            return None
+
+
+def _unit_safe(net: PetriNet) -> bool:
+    if any(n > 1 for _, n in net.initial):
+        return False
+    return all(w == 1 for t in net.transitions for _, w in (*t.pre, *t.post))
+
+
+def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
+    """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe)."""
+    idx = net.place_index
+    pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
+    post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
+    by_first: list[list[int]] = [[] for _ in net.places]
+    always: list[int] = []
+    for ti, pm in enumerate(pre_m):
+        if pm:
+            by_first[(pm & -pm).bit_length() - 1].append(ti)
+        else:
+            always.append(ti)
+    pairs_by_first = [[(t, pre_m[t], post_m[t]) for t in ts] for ts in by_first]
+    always_pairs = [(t, 0, post_m[t]) for t in always]
+    m0 = sum(1 << idx(p) for p, _ in net.initial)
+    markings = [m0]
+    index = {m0: 0}
+    offsets = [0]
+    et: list[int] = []
+    ed: list[int] = []
+    parent = [-1]
+    ptrans = [-1]
+    i = 0
+    while i < len(markings):
+        m = markings[i]
+        bits = m
+        cands = list(always_pairs)
+        while bits:
+            low = bits & -bits
+            bits ^= low
+            cands.extend(pairs_by_first[low.bit_length() - 1])
+        for t, pm, po in cands:
+            if m & pm == pm:
+                rest = m ^ pm
+                if rest & po:
+                    return None
+                m2 = rest | po
+                j = index.get(m2)
+                if j is None:
+                    j = len(markings)
+                    if j >= max_states:
+                        space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
+                        raise StateSpaceTooLarge(
+                            f"more than {max_states} reachable markings",
+                            space.marking(i),
+                            space.sequence(i),
+                        )
+                    index[m2] = j
+                    markings.append(m2)
+                    parent.append(i)
+                    ptrans.append(t)
+                et.append(t)
+                ed.append(j)
+        offsets.append(len(et))
+        i += 1
+    return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
+
+
+def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
+    """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors."""
+    idx = net.place_index
+    n = len(net.places)
+    pre = [tuple((idx(p), w) for p, w in t.pre) for t in net.transitions]
+    delta = []
+    for t in net.transitions:
+        d = [0] * n
+        for p, w in t.pre:
+            d[idx(p)] -= w
+        for p, w in t.post:
+            d[idx(p)] += w
+        delta.append(tuple((i, v) for i, v in enumerate(d) if v))
+    by_first: list[list[int]] = [[] for _ in range(n)]
+    always: list[int] = []
+    for ti, pr in enumerate(pre):
+        if pr:
+            by_first[min(i for i, _ in pr)].append(ti)
+        else:
+            always.append(ti)
+    m0 = net.marking_vector(net.initial)
+    markings: list[tuple[int, ...]] = [m0]
+    index = {m0: 0}
+    offsets = [0]
+    et: list[int] = []
+    ed: list[int] = []
+    parent = [-1]
+    ptrans = [-1]
+    i = 0
+    while i < len(markings):
+        m = markings[i]
+        cands = list(always)
+        for p, c in enumerate(m):
+            if c:
+                cands.extend(by_first[p])
+        for t in cands:
+            if all(m[p] >= w for p, w in pre[t]):
+                v = list(m)
+                for p, d in delta[t]:
+                    v[p] += d
+                m2 = tuple(v)
+                j = index.get(m2)
+                if j is None:
+                    j = len(markings)
+                    index[m2] = j
+                    markings.append(m2)
+                    parent.append(i)
+                    ptrans.append(t)
+                    a = i
+                    while a >= 0:
+                        ma = markings[a]
+                        if all(x >= y for x, y in zip(m2, ma, strict=True)):
+                            et.append(t)
+                            ed.append(j)
+                            offsets.append(len(et))
+                            return StateSpace(
+                                net,
+                                "counts",
+                                markings,
+                                offsets,
+                                et,
+                                ed,
+                                parent,
+                                ptrans,
+                                bounded=False,
+                                unbounded_at=j,
+                            )
+                        a = parent[a]
+                    if j >= max_states:
+                        space = StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
+                        raise StateSpaceTooLarge(
+                            f"more than {max_states} reachable markings",
+                            space.marking(j),
+                            space.sequence(j),
+                        )
+                et.append(t)
+                ed.append(j)
+        offsets.append(len(et))
+        i += 1
+    return StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
+
+
+def explore(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> StateSpace:
+    """The reachability graph of ``net`` in compact form (see the module docstring).
+
+    Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net; raises
+    :class:`StateSpaceTooLarge` when more than ``max_states`` markings are reachable.
+    """
+    if _unit_safe(net):
+        space = _explore_bits(net, max_states)
+        if space is not None:
+            return space
+    return _explore_counts(net, max_states)
+
+
+def reachability_graph(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> nx.DiGraph:
+    """The reachability graph of ``net`` as a :class:`networkx.DiGraph`.
+
+    Nodes are :data:`~petrinet_bim.net.Marking` tuples (hashable); each edge carries
+    ``transitions``, the sorted names of the transitions leading from one marking to the
+    other (two transitions with the same arcs, as the two ``sym`` pauses, share an edge).
+    Graph attributes: ``initial`` and ``final`` markings and ``net`` (the net's name).
+    Raises :class:`UnboundedNet` for an unbounded net and :class:`StateSpaceTooLarge`
+    beyond ``max_states`` markings.
+    """
+    space = explore(net, max_states=max_states)
+    if not space.bounded:
+        at = space.unbounded_at
+        assert at is not None  # set together with bounded=False
+        raise UnboundedNet("the net is unbounded", space.marking(at), space.sequence(at))
+    g = nx.DiGraph(initial=net.initial, final=net.final, net=net.name)
+    nodes = [space.marking(i) for i in range(len(space))]
+    g.add_nodes_from(nodes)
+    names = [t.name for t in net.transitions]
+    labels: dict[tuple[int, int], list[str]] = {}
+    for i in range(len(space)):
+        for t, j in space.successors(i):
+            labels.setdefault((i, j), []).append(names[t])
+    g.add_edges_from(
+        (nodes[i], nodes[j], {"transitions": tuple(sorted(ts))}) for (i, j), ts in labels.items()
+    )
+    return g
+
+
+def enabled(net: PetriNet, marking: Marking) -> tuple[str, ...]:
+    """Names of the transitions enabled in ``marking`` (guards as free choice).
+
+    >>> from petrinet_bim.compose import SegmentKind, compose_kinds
+    >>> from spatial_graph.vocabulary import Category
+    >>> enabled(compose_kinds([SegmentKind(Category.SYM)]), (("s0.L1", 1), ("s0.R1", 1)))
+    ('s0.start',)
+    """
+    have = dict(marking)
+    return tuple(t.name for t in net.transitions if all(have.get(p, 0) >= w for p, w in t.pre))
+
+
+def fire(net: PetriNet, marking: Marking, transition: str) -> Marking:
+    """The marking after firing ``transition`` in ``marking``; ``ValueError`` when it is
+    not enabled."""
+    t = net.transition(transition)
+    have = dict(marking)
+    for p, w in t.pre:
+        if have.get(p, 0) < w:
+            raise ValueError(f"transition {transition!r} is not enabled in {marking}")
+        have[p] -= w
+    for p, w in t.post:
+        have[p] = have.get(p, 0) + w
+    return tuple(sorted((p, n) for p, n in have.items() if n))
+
+
+def replay(net: PetriNet, sequence: tuple[str, ...] | list[str]) -> Marking:
+    """The marking reached by firing ``sequence`` from the initial marking."""
+    m = tuple(sorted(net.initial))
+    for name in sequence:
+        m = fire(net, m, name)
+    return m
