@@ -262,7 +262,8 @@ class Scheduler:
 
 @dataclass(frozen=True)
 class TraceStep:
-    """One step of :func:`run_trace`: inputs (time [s], errors [m], phases) and result."""
+    """One step of :func:`run_trace`: inputs (time [s], errors [m], phases), the result and
+    the marking after the step."""
 
     t: float
     e_left: float
@@ -270,6 +271,7 @@ class TraceStep:
     phi_left: float
     phi_right: float
     result: StepResult
+    marking: Marking
 
 
 def run_trace(
@@ -305,7 +307,7 @@ def run_trace(
     for i, (e_left, e_right) in enumerate(errors):
         t = i * dt
         result = scheduler.step(t, e_left, e_right, phi[0], phi[1])
-        out.append(TraceStep(t, e_left, e_right, phi[0], phi[1], result))
+        out.append(TraceStep(t, e_left, e_right, phi[0], phi[1], result, scheduler.marking))
         for h, st in enumerate((result.left, result.right)):
             if st.segment != seg[h]:
                 seg[h] = st.segment
