@@ -1,0 +1,186 @@
+"""``bimanual validate`` as a user runs it: a subprocess, its exit code, stderr and JSON."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+from sim import cli
+from spatial_graph.bundled import bundled_task_names, bundled_task_path
+from spatial_graph.errors import ErrorCode, Problem
+
+BUNDLED = [str(bundled_task_path(n)) for n in bundled_task_names()]
+ROLL = bundled_task_path("roll-dough").read_text()
+
+
+def bimanual(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sim.cli", "validate", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def write(tmp_path: Path, name: str, text: str) -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_bundled_tasks_are_valid() -> None:
+    run = bimanual("--json", *BUNDLED)
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout)
+    assert [r["file"] for r in report] == BUNDLED
+    assert all(r["valid"] and r["errors"] == [] for r in report)
+    assert "Traceback" not in run.stderr
+    assert "temporal check unavailable" not in run.stderr
+
+
+def test_broken_variants_report_code_segment_and_hand(tmp_path) -> None:
+    # roll-dough with the sym segment's right goal made global: (relative, global)
+    contradiction = ROLL.replace(
+        "    right:\n      trajectory: relative\n      goal: relative",
+        "    right:\n      trajectory: relative\n      goal: global",
+    )
+    assert contradiction != ROLL
+    # the sym segment (both hands relative, grounded) declared asym_r_dom
+    mismatch = ROLL.replace("category: sym", "category: asym_r_dom")
+    good = str(bundled_task_path("uni-l"))
+    files = [write(tmp_path, "c.yaml", contradiction), write(tmp_path, "m.yaml", mismatch), good]
+    run = bimanual("--json", *files)
+    assert run.returncode == 1
+    report = json.loads(run.stdout)
+    assert [r["valid"] for r in report] == [False, False, True]
+    assert report[0]["errors"] == [
+        {
+            "segment": 3,
+            "hand": "right",
+            "code": "contradiction",
+            "message": report[0]["errors"][0]["message"],
+        }
+    ]
+    assert [(e["segment"], e["hand"], e["code"]) for e in report[1]["errors"]] == [
+        (3, None, "underspecified"),
+        (3, None, "grounding"),
+    ]
+    for entry in report:
+        assert set(entry) == {"file", "valid", "errors"}
+        for err in entry["errors"]:
+            assert set(err) == {"segment", "hand", "code", "message"} and err["message"]
+    lines = run.stderr.strip().splitlines()
+    assert lines[0].startswith(f"{files[0]}: segment 3 'roll dough': hand right: [contradiction] ")
+    assert lines[1].startswith(f"{files[1]}: segment 3 'roll dough': [underspecified] ")
+    assert len(lines) == 3
+
+
+def test_plain_output_and_invalid_yaml(tmp_path) -> None:
+    bad = write(tmp_path, "bad.yaml", "version: [1\n")
+    run = bimanual(bad, str(bundled_task_path("sym-shared")))
+    assert run.returncode == 1
+    assert f"{bad}: [schema] not valid YAML" in run.stderr
+    assert f"{bad}: invalid (1 problem)" in run.stdout
+    assert "sym-shared.yaml: valid (1 segment)" in run.stdout
+
+
+def test_unreadable_file_exits_2_without_traceback(tmp_path) -> None:
+    missing = str(tmp_path / "missing.yaml")
+    run = bimanual("--json", missing, str(bundled_task_path("uni-r")))
+    assert run.returncode == 2
+    assert "cannot read" in run.stderr and "Traceback" not in run.stderr
+    report = json.loads(run.stdout)
+    assert report[0] == {
+        "file": missing,
+        "valid": False,
+        "errors": [
+            {
+                "segment": None,
+                "hand": None,
+                "code": "schema",
+                "message": report[0]["errors"][0]["message"],
+            }
+        ],
+    }
+    assert report[1]["valid"] is True
+
+
+@pytest.mark.parametrize("args", [[], ["--draw"], ["--bogus", "x.yaml"]])
+def test_usage_errors_exit_2(args: list[str]) -> None:
+    run = bimanual(*args)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+
+
+def test_draw(tmp_path) -> None:
+    out = tmp_path / "roll.png"
+    run = bimanual(str(bundled_task_path("roll-dough")), "--draw", str(out))
+    assert run.returncode == 0, run.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    two = bimanual(*BUNDLED[:2], "--draw", str(tmp_path / "x.png"))
+    assert two.returncode == 2 and "exactly one FILE" in two.stderr
+
+
+def test_hostile_files_are_refused_quickly(tmp_path) -> None:
+    bomb = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    bomb += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 12)]
+    files = [
+        write(tmp_path, "bomb.yaml", "\n".join(bomb)),
+        write(tmp_path, "deep.yaml", "[" * 100_000 + "]" * 100_000),
+        write(tmp_path, "py.yaml", "!!python/object/apply:os.system ['echo hacked']\n"),
+        write(tmp_path, "nan.json", json.dumps({"version": float("nan")})),
+    ]
+    run = bimanual("--json", *files)
+    assert run.returncode == 1
+    assert "hacked" not in run.stdout
+    report = json.loads(run.stdout)
+    assert [r["valid"] for r in report] == [False] * 4
+    assert all(r["errors"] and {e["code"] for e in r["errors"]} == {"schema"} for r in report)
+
+
+def test_too_large_file_exits_2(tmp_path) -> None:
+    big = tmp_path / "big.yaml"
+    big.write_bytes(b"# " * (3 * 1024 * 1024))
+    run = bimanual(str(big))
+    assert run.returncode == 2 and "larger than" in run.stderr
+
+
+# --- the temporal check (in-process, with a stand-in Petri-net layer) ------------------------
+
+
+def _fake_validation(monkeypatch, problems: tuple[Problem, ...], calls: list) -> None:
+    module = types.ModuleType("petrinet_bim.validation")
+
+    def temporal_problems(task):
+        calls.append(task.name)
+        return problems
+
+    module.temporal_problems = temporal_problems  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "petrinet_bim.validation", module)
+
+
+def test_temporal_problems_are_reported_after_clean_spatial_checks(monkeypatch, capsys) -> None:
+    calls: list[str] = []
+    bad = Problem(ErrorCode.TEMPORAL, "the net deadlocks", 2, "reach rolling pin", None)
+    _fake_validation(monkeypatch, (bad,), calls)
+    code = cli.main(["validate", "--json", str(bundled_task_path("roll-dough"))])
+    out = capsys.readouterr()
+    assert code == 1 and calls == ["roll-dough"]
+    assert json.loads(out.out)[0]["errors"] == [
+        {"segment": 2, "hand": None, "code": "temporal", "message": "the net deadlocks"}
+    ]
+    assert "segment 2 'reach rolling pin': [temporal] the net deadlocks" in out.err
+
+
+def test_temporal_check_skipped_when_spatial_checks_fail(monkeypatch, tmp_path, capsys) -> None:
+    calls: list[str] = []
+    _fake_validation(monkeypatch, (), calls)
+    path = write(tmp_path, "m.yaml", ROLL.replace("category: uni_l", "category: uni_r"))
+    assert cli.main(["validate", path]) == 1
+    assert calls == []
+    assert cli.main(["validate", str(bundled_task_path("uni-l"))]) == 0
+    assert calls == ["uni-l"]
