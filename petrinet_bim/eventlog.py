@@ -101,8 +101,8 @@ class EventLog:
 
     def to_csv(self) -> str:
         """CSV text with a header row :data:`CSV_COLUMNS`; floats round-trip exactly."""
-        out = io.StringIO()
-        writer = csv.writer(out, lineterminator="\n")
+        out = io.StringIO(newline="")
+        writer = csv.writer(out)  # RFC 4180 line ends: fields with \r or \n get quoted
         writer.writerow(CSV_COLUMNS)
         for e in self.events:
             writer.writerow(
@@ -116,7 +116,7 @@ class EventLog:
     @classmethod
     def from_csv(cls, text: str, net: str = "task") -> EventLog:
         """The log of :meth:`to_csv` text (CSV carries no net name: pass it)."""
-        reader = csv.DictReader(io.StringIO(text))
+        reader = csv.DictReader(io.StringIO(text, newline=""))
         if tuple(reader.fieldnames or ()) != CSV_COLUMNS:
             raise ValueError(f"event-log CSV needs the columns {', '.join(CSV_COLUMNS)}")
         return cls(net, tuple(_event_of(row) for row in reader))
