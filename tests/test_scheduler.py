@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from itertools import chain, repeat
 
 import pytest
@@ -13,6 +12,7 @@ from petrinet_bim.eventlog import replay
 from petrinet_bim.modes import Mode
 from petrinet_bim.net import PetriNet, Place, Role, Transition
 from petrinet_bim.scheduler import NotValidated, Scheduler, TraceStep, run_trace
+from petrinet_bim.validation import validate_task
 from spatial_graph.bundled import bundled_task_names, load_bundled
 from spatial_graph.model import Thresholds
 from spatial_graph.vocabulary import Category, Grounding, Hand, Sync, leader_of
@@ -51,17 +51,15 @@ def test_scheduler_refuses_anything_but_a_validated_task() -> None:
     assert issubclass(NotValidated, TypeError)
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("petrinet_bim.soundness") is None,
-    reason="petrinet_bim.soundness (needed by validate_task) has not landed yet",
-)
-@pytest.mark.parametrize("name", [n for n in bundled_task_names() if "asym" not in n])
+@pytest.mark.parametrize("name", bundled_task_names())
 def test_validated_bundled_tasks_run_to_completion(name: str) -> None:
-    from petrinet_bim.validation import validate_task
-
-    s = Scheduler(validate_task(load_bundled(name)))
-    steps = run_trace(s, repeat((0.0, 0.0), 10_000), 0.05)
-    assert steps[-1].result.done
+    task = load_bundled(name)
+    s = Scheduler(validate_task(task))
+    assert s.durations == tuple(seg.duration for seg in task.segments)
+    # A perturbation of each hand in turn in the first second, then clean tracking.
+    errors = chain(repeat((HIGH, 0.0), 5), repeat((0.0, HIGH), 5), repeat((0.0, 0.0), 10_000))
+    steps = run_trace(s, errors, 0.05)
+    assert steps[-1].result.done and s.marking == s.net.final
 
 
 @pytest.mark.parametrize("name", bundled_task_names())

@@ -1,25 +1,24 @@
-"""Laws of the scheduler for random tasks and random error traces (hypothesis).
+"""Laws of the scheduler for random validated tasks and random error traces (hypothesis).
 
-The oracle of reachable markings is a breadth-first search over ``net.transitions`` with
-guards ignored (the environment can make any guard true), written here so the test does
-not depend on the analysis module it would otherwise share code with.
+The oracle is the reachability graph of :mod:`petrinet_bim.reachability` (guards ignored:
+the environment can make any guard true): every marking the scheduler holds is a node,
+and every logged firing is an edge labelled with its transition.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
-from dataclasses import replace
 from itertools import chain, repeat
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from petrinet_bim.compose import task_net
 from petrinet_bim.eventlog import replay
 from petrinet_bim.modes import Mode
-from petrinet_bim.net import PetriNet, Role
+from petrinet_bim.net import Role
+from petrinet_bim.reachability import reachability_graph
 from petrinet_bim.scheduler import Scheduler, run_trace
+from petrinet_bim.validation import validate_task
 from spatial_graph.hypothesis import tasks
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Category, Hand
@@ -28,40 +27,10 @@ DT = 0.1  # control period of the synthetic runs [s]
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def reachable(net: PetriNet) -> frozenset[frozenset[str]]:
-    """Every marking (as a set of marked places) reachable with guards ignored; 1-safe."""
-    start = frozenset(p for p, _ in net.initial)
-    seen = {start}
-    todo = deque([start])
-    while todo:
-        m = todo.popleft()
-        for t in net.transitions:
-            pre = frozenset(t.inputs)
-            if pre <= m:
-                nxt = (m - pre) | frozenset(t.outputs)
-                if nxt not in seen:
-                    seen.add(nxt)
-                    todo.append(nxt)
-    return frozenset(seen)
-
-
 @st.composite
 def runs(draw: st.DrawFn) -> tuple[Task, list[tuple[float, float]]]:
-    """A random valid task (short segments) and a random error trace [m] for it."""
+    """A random valid task (segments of 0.5 to 6 s) and a random error trace [m] for it."""
     task = draw(tasks(max_segments=4))
-    durations = draw(
-        st.lists(
-            st.sampled_from([0.2, 0.3, 0.5]),
-            min_size=len(task.segments),
-            max_size=len(task.segments),
-        )
-    )
-    task = replace(
-        task,
-        segments=tuple(
-            replace(s, duration=d) for s, d in zip(task.segments, durations, strict=True)
-        ),
-    )
     # Error levels around every segment's thresholds: below resume, in the hysteresis
     # band, above pause, and offsets around the leader-switch margin.
     levels = {0.0}
@@ -69,12 +38,12 @@ def runs(draw: st.DrawFn) -> tuple[Task, list[tuple[float, float]]]:
         th = s.thresholds
         levels |= {th.resume / 2, (th.resume + th.pause) / 2, th.pause * 1.5, th.margin * 1.5}
     level = st.sampled_from(sorted(levels))
-    trace = draw(st.lists(st.tuples(level, level), max_size=40))
+    trace = draw(st.lists(st.tuples(level, level), max_size=60))
     return task, trace
 
 
 def scheduler_of(task: Task) -> Scheduler:
-    return Scheduler._unverified(task_net(task), [s.duration for s in task.segments])
+    return Scheduler(validate_task(task))
 
 
 def marked_names(s: Scheduler) -> frozenset[str]:
@@ -89,7 +58,7 @@ def test_marking_is_reachable_conserves_tokens_and_sym_pauses_jointly(
     task, trace = run
     s = scheduler_of(task)
     net = s.net
-    oracle = reachable(net)
+    oracle = reachability_graph(net)
     sym_paused = [
         (f"s{k}.L3", f"s{k}.R3")
         for k, seg in enumerate(task.segments)
@@ -97,8 +66,8 @@ def test_marking_is_reachable_conserves_tokens_and_sym_pauses_jointly(
     ]
     errors = chain(trace, repeat((0.0, 0.0), 2000))
     for step in run_trace(s, errors, DT):
+        assert step.marking in oracle
         m = marked_names(s)
-        assert m in oracle
         for hand in Hand:
             hand_tokens = [
                 p for p in m if net.place(p).hand is hand and net.place(p).role is not Role.LEAD
@@ -141,6 +110,9 @@ def test_replaying_the_event_log_reproduces_the_marking_sequence(
     markings += [x.marking for x in run_trace(s, chain(trace, repeat((0.0, 0.0), 2000)), DT)]
     log = s.event_log()
     replayed = replay(s.net, log, check_guards=True)
+    graph = reachability_graph(s.net)
+    for i, e in enumerate(log.events):
+        assert e.transition in graph.edges[replayed[i], replayed[i + 1]]["transitions"]
     assert replayed[0] == markings[0]
     last_event_of_step = {e.step: i + 1 for i, e in enumerate(log.events)}
     for k, m in enumerate(markings[1:]):
