@@ -43,6 +43,8 @@ KINDS = (
     SegmentKind(Category.UNI_L),
     SegmentKind(Category.SYM, grounding=Grounding.LEADER_SWITCH),
     SegmentKind(Category.UNI_R),
+    SegmentKind(Category.ASYM_R_DOM),
+    SegmentKind(Category.ASYM_L_DOM),
     SegmentKind(Category.SYM, grounding=Grounding.SHARED),
     SegmentKind(Category.LOOSELY, sync=Sync.NONE),
     SegmentKind(Category.LOOSELY, sync=Sync.START),
