@@ -4,10 +4,12 @@ A task file is untrusted input. The loader
 
 * refuses paths it cannot read and files over :data:`MAX_FILE_BYTES` (:class:`TaskUnreadable`,
   exit code 2 on the command line);
-* parses YAML with a *safe* loader only (``!!python/...`` tags are a ``schema`` problem and
-  nothing is ever constructed from them), bounds nesting depth (:data:`MAX_DEPTH`) while
-  composing and the alias-expanded size (:data:`MAX_NODES`) before constructing, so alias
-  bombs and deep nesting are refused in milliseconds; duplicate mapping keys are refused;
+* parses YAML with a *safe* constructor only (``!!python/...`` tags are a ``schema``
+  problem and nothing is ever constructed from them), using libyaml's parser when PyYAML
+  has it (the pure-Python one otherwise); it bounds nesting depth (:data:`MAX_DEPTH`, from
+  the event stream before composing) and the alias-expanded size (:data:`MAX_NODES`, on
+  the composed node graph before constructing), so alias bombs and deep nesting are
+  refused in milliseconds; duplicate mapping keys are refused;
 * parses ``.json`` files with :mod:`json` (``NaN``/``Infinity`` are read and then reported
   as ``numeric``);
 * checks the shape with the strict pydantic models of :mod:`spatial_graph.schema`, one
@@ -68,7 +70,10 @@ from typing import Any
 import numpy as np
 import yaml
 from pydantic import ValidationError
+from yaml.constructor import SafeConstructor
+from yaml.events import AliasEvent, CollectionEndEvent, CollectionStartEvent, StreamEndEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.resolver import Resolver
 
 from spatial_graph.errors import ErrorCode, Problem, TaskInvalid, TaskUnreadable
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Thresholds, Waypoint
@@ -115,6 +120,11 @@ UNIT_TOLERANCE = 1e-3
 
 _HANDS = (Hand.LEFT, Hand.RIGHT)
 
+try:  # libyaml's parser when PyYAML was built with it; the pure-Python one otherwise
+    from yaml.cyaml import CParser as _CParser
+except ImportError:  # pragma: no cover - depends on the PyYAML build
+    _CParser = None
+
 
 # --- reading ---------------------------------------------------------------------------
 
@@ -123,8 +133,22 @@ def _schema(message: str) -> TaskInvalid:
     return TaskInvalid((Problem(ErrorCode.SCHEMA, message),))
 
 
-class _GuardedLoader(yaml.SafeLoader):
-    """A SafeLoader that bounds nesting depth while composing and refuses duplicate keys."""
+class _NoDuplicateKeys(SafeConstructor):
+    """Safe construction that refuses a mapping naming the same key twice."""
+
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[tuple[str, str]] = set()
+        for key_node, _ in node.value:
+            if isinstance(key_node, ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                key = (key_node.tag, key_node.value)
+                if key in seen:
+                    raise yaml.YAMLError(f"duplicate key {_short(key_node.value)}")
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+class _PyLoader(_NoDuplicateKeys, yaml.SafeLoader):
+    """Pure-Python safe loader that bounds nesting depth while composing."""
 
     def __init__(self, stream: str) -> None:
         super().__init__(stream)
@@ -139,15 +163,39 @@ class _GuardedLoader(yaml.SafeLoader):
         finally:
             self._depth -= 1
 
-    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
-        seen: set[tuple[str, str]] = set()
-        for key_node, _ in node.value:
-            if isinstance(key_node, ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
-                key = (key_node.tag, key_node.value)
-                if key in seen:
-                    raise yaml.YAMLError(f"duplicate key {_short(key_node.value)}")
-                seen.add(key)
-        return super().construct_mapping(node, deep=deep)
+
+if _CParser is not None:
+
+    class _CLoader(_NoDuplicateKeys, _CParser, Resolver):  # type: ignore[misc, valid-type]
+        """libyaml parsing and composing (about 7x faster), then the same safe construction."""
+
+        def __init__(self, stream: str) -> None:
+            _CParser.__init__(self, stream)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+
+
+def _check_event_depth(text: str) -> bool:
+    """Refuse nesting deeper than :data:`MAX_DEPTH` from libyaml's (non-recursive) event
+    stream, before the recursive composer ever sees the document; True if it has aliases."""
+    parser = _CParser(text)  # type: ignore[misc]
+    depth = 0
+    aliases = False
+    try:
+        while True:
+            event = parser.get_event()
+            if isinstance(event, CollectionStartEvent):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise yaml.YAMLError(f"nesting deeper than {MAX_DEPTH} levels")
+            elif isinstance(event, CollectionEndEvent):
+                depth -= 1
+            elif isinstance(event, AliasEvent):
+                aliases = True
+            elif isinstance(event, StreamEndEvent):
+                return aliases
+    finally:
+        parser.dispose()
 
 
 def _check_expansion(root: Node) -> None:
@@ -207,12 +255,19 @@ def _check_depth(data: object) -> None:
 
 
 def _parse_yaml(text: str) -> object:
-    loader = _GuardedLoader(text)
+    loader: Any
+    aliases = True
+    if _CParser is not None:
+        aliases = _check_event_depth(text)
+        loader = _CLoader(text)
+    else:
+        loader = _PyLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None
-        _check_expansion(node)
+        if aliases:  # without aliases the size is bounded by the file's
+            _check_expansion(node)
         return loader.construct_document(node)
     finally:
         loader.dispose()

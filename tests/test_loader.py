@@ -309,3 +309,19 @@ def test_json_task_file_loads(tmp_path) -> None:
 
 def test_errors_are_task_errors() -> None:
     assert issubclass(TaskInvalid, TaskError) and issubclass(TaskUnreadable, TaskError)
+
+
+def test_pure_python_parser_has_the_same_guards(monkeypatch) -> None:
+    import spatial_graph.loader as loader
+
+    monkeypatch.setattr(loader, "_CParser", None)
+    text = bundled_task_path("roll-dough").read_text()
+    assert parse_task(parse_text(text)) == load_bundled("roll-dough")
+    for bad, match in [
+        ("[" * 50_000 + "]" * 50_000, "deeper than"),
+        ("a: &a [1, *a]\n", "recursive"),
+        ("a: 1\na: 2\n", "duplicate"),
+        ("x: !!python/name:os.system ''\n", "constructor"),
+    ]:
+        with pytest.raises(TaskInvalid, match=match):
+            parse_text(bad)
