@@ -107,13 +107,16 @@ NOMINAL_TCP_POSITIONS: Mapping[Hand, tuple[float, float, float]] = {
 
 # Found by ``inverse_kinematics(load_arm_model(), nominal_tcp_targets(), NOMINAL_IK_SEED)``; the
 # test ``test_nominal_posture_reaches_targets`` re-derives and checks it.
-_LEFT_IK_SEED = (0.0, 0.3, 0.0, -1.8, 0.0, 0.0, 0.0)
+_LEFT_IK_SEED = (-0.6, 0.8, 0.0, -2.1, 0.0, 0.0, 0.0)
 _MIRROR_SIGNS = (-1.0, -1.0, -1.0, 1.0, -1.0, -1.0, 1.0)
 NOMINAL_IK_SEED: tuple[float, ...] = _LEFT_IK_SEED + tuple(
     s * v for s, v in zip(_MIRROR_SIGNS, _LEFT_IK_SEED, strict=True)
 )
-"""Seed and preferred posture [rad] of the nominal IK: upper arms slightly abducted, elbows at
--1.8 rad (the right arm mirrors the left: the signs of joints 1, 2, 3, 5, 6 flip)."""
+"""Seed and preferred posture [rad] of the nominal IK (the right arm mirrors the left: the
+signs of joints 1, 2, 3, 5, 6 flip). Chosen among a grid of seeds for the largest distance
+of the solution to the joint limits (0.40 rad, the elbow): a posture close to a limit (an
+earlier one had the shoulder abduction 0.11 rad from its stop) lets a 100 N push drive the
+arm into the stop and the impedance loses its stiffness there."""
 
 
 def nominal_tcp_targets() -> dict[Hand, np.ndarray]:
@@ -129,20 +132,20 @@ def nominal_tcp_targets() -> dict[Hand, np.ndarray]:
 # fmt: off
 NOMINAL_ARM_Q: np.ndarray = np.array(
     [
-        0.4012440266315691,
-        0.11287613544076691,
-        -0.7269873254614334,
-        -1.8042694282595255,
-        0.02940774679815342,
-        0.33792739002259037,
-        0.16724942196232556,
-        -0.40124402663334735,
-        -0.11287613543952144,
-        0.7269873254617775,
-        -1.8042694282587994,
-        -0.029407746807683335,
-        -0.3379273900225895,
-        0.1672494219589321,
+        0.030714522465551414,
+        0.44271972206728577,
+        -0.7223779414914863,
+        -1.9557258180761068,
+        0.2541515106625694,
+        0.765476458742396,
+        0.10667759438698123,
+        -0.030714522467452585,
+        -0.4427197220652707,
+        0.722377941491151,
+        -1.9557258180753443,
+        -0.2541515106743376,
+        -0.7654764587408415,
+        0.10667759437850072,
     ]
 )
 # fmt: on

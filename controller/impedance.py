@@ -1,0 +1,254 @@
+"""Task-space impedance law for both hands at once (paper Sec. IV), numpy only.
+
+    tau = clip( J^T (K e - D J qdot) + bias + N^T (K_n (q_n - q) - D_n qdot), +-tau_max )
+
+* ``J`` (2, 6, 14): per hand the world-aligned TCP Jacobian, rows (v [m/s], omega [rad/s]),
+  columns in arm-joint order (:data:`controller.robot_model.ARM_JOINT_NAMES`). Each hand's
+  rows must be zero on the other arm's columns (true for TALOS with the torso fixed); the
+  null-space term relies on it.
+* ``e`` = (position error [m], orientation error) per hand, world axes. The orientation
+  error is ``vee(R_d R^T - R R_d^T) / 2 = sin(theta) * axis`` of the rotation that turns the
+  measured into the desired orientation: exact to first order, cheap (no trigonometry) and
+  restoring up to 180 degrees.
+* ``bias`` (14) [Nm]: the joint torques that hold the arms against gravity (and, optionally,
+  Coriolis/centrifugal forces). The law takes it as an input so its source is the caller's
+  choice: the simulation passes MuJoCo's ``qfrc_bias`` (gravity + Coriolis, computed anyway
+  by ``mj_step1``), a real robot would pass Pinocchio's ``computeGeneralizedGravity``
+  (:meth:`controller.robot_model.ArmModel.gravity`); ``tests/test_robot_model.py`` shows the
+  two agree.
+* ``N^T`` per arm projects the posture torque onto the arm's one-dimensional null space:
+  with ``n`` the unit null vector of the arm's 6x7 Jacobian block, ``N = I - J^+ J = n n^T``.
+  ``n`` is the generalised cross product of the six rows (signed 6x6 minors, one batched
+  determinant call for both arms): no 14x14 (or 6x6) inversion. At a singular Jacobian the
+  minors vanish and the posture torque fades out instead of blowing up.
+
+Why the law takes kinematics as arrays: ``controller`` must not import MuJoCo, and in the
+simulated loop MuJoCo already has the kinematics of the current state after ``mj_step1``
+(``mj_jacSite`` costs about a microsecond per hand); recomputing them with Pinocchio would
+double the work. A real robot would fill the same arrays from :mod:`controller.robot_model`.
+
+:class:`ImpedanceController` is the fast in-place form (preallocated buffers, about 25 small
+numpy calls per step, no allocation); :func:`impedance_torques` is the pure form.
+
+Examples
+--------
+>>> import numpy as np
+>>> ctrl = ImpedanceController(ImpedanceGains(), posture=np.zeros(14))
+>>> J = np.zeros((2, 6, 14)); J[0, :, :6] = np.eye(6); J[1, :, 7:13] = np.eye(6)
+>>> R = np.tile(np.eye(3), (2, 1, 1)); p = np.zeros((2, 3))
+>>> out = ctrl.compute(J, p, R, p, R, np.zeros(14), np.zeros(14), np.zeros(14))
+>>> float(np.abs(out.wrench).max()), float(np.abs(out.tau).max())
+(0.0, 0.0)
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from controller.gains import ImpedanceGains
+from controller.robot_model import RobotModelError
+
+__all__ = ["ControlOutput", "ImpedanceController", "impedance_torques"]
+
+_ARM_DOF = 7
+_N_DOF = 2 * _ARM_DOF
+# flat indices into R_d R^T (3x3, row-major) for vee(E - E^T): (E21-E12, E02-E20, E10-E01)
+_VEE_INDEX = np.array([7, 2, 3, 5, 6, 1])
+_NULL_EPS = 1e-12
+
+
+def _minor_index() -> tuple[np.ndarray, np.ndarray]:
+    """Flat indices into J (2, 6, 14) giving, per arm and removed column i, the 6x6 block of
+    the arm's other six columns, and the cofactor signs (-1)^i."""
+    index = np.empty((2, _ARM_DOF, 6, 6), dtype=np.intp)
+    for arm, removed in itertools.product(range(2), range(_ARM_DOF)):
+        cols = [arm * _ARM_DOF + c for c in range(_ARM_DOF) if c != removed]
+        for row in range(6):
+            index[arm, removed, row] = [(arm * 6 + row) * _N_DOF + c for c in cols]
+    signs = np.array([(-1.0) ** i for i in range(_ARM_DOF)])
+    return index, np.tile(signs, (2, 1))
+
+
+@dataclass(frozen=True, eq=False)
+class ControlOutput:
+    """One control step's result. From :meth:`ImpedanceController.compute` the arrays are the
+    controller's buffers, overwritten by its next call (copy what you keep).
+
+    * ``tau`` (14,) [Nm]: joint torques after clipping to the limits, arm-joint order
+    * ``tau_unclipped`` (14,) [Nm]: the same before clipping
+    * ``wrench`` (2, 6): task wrench per hand (force [N], moment [Nm]) at the TCP, world axes
+    * ``position_error`` (2, 3) [m]: desired minus measured TCP position per hand
+    * ``velocity`` (2, 6): measured TCP twist per hand (v [m/s], omega [rad/s]), ``J qdot``
+    """
+
+    tau: np.ndarray
+    tau_unclipped: np.ndarray
+    wrench: np.ndarray
+    position_error: np.ndarray
+    velocity: np.ndarray
+    torque_limits: np.ndarray
+
+    @property
+    def saturated(self) -> bool:
+        """True when at least one joint torque was clipped."""
+        return bool(np.any(np.abs(self.tau_unclipped) > self.torque_limits))
+
+
+class ImpedanceController:
+    """The impedance law with preallocated buffers for a 1 kHz loop.
+
+    ``posture`` (14) [rad] is the null-space posture. ``set_hand_stiffness_scale`` scales
+    a hand's task stiffness (0: compliant hand, gravity compensation and damping only).
+    """
+
+    def __init__(self, gains: ImpedanceGains, posture: np.ndarray) -> None:
+        posture_arr = np.array(posture, dtype=float)
+        if posture_arr.shape != (_N_DOF,) or not np.all(np.isfinite(posture_arr)):
+            raise RobotModelError(f"posture must be 14 finite angles [rad], got {posture_arr}")
+        self.gains = gains
+        self._posture = posture_arr
+        self._limits = np.array(gains.torque_limits)
+        self._neg_limits = -self._limits
+        k_hand = np.array(
+            [gains.translational_stiffness] * 3 + [0.5 * gains.rotational_stiffness] * 3
+        )  # 0.5: the stored orientation error is vee(E - E^T) = 2 sin(theta) axis
+        self._k_hand = k_hand
+        self._k = np.tile(k_hand, 2)
+        self._d = np.tile(
+            [gains.translational_damping] * 3 + [gains.rotational_damping] * 3, 2
+        ).astype(float)
+        self._kn = gains.nullspace_stiffness
+        self._dn = gains.nullspace_damping
+        self._minor_index, self._minor_signs = _minor_index()
+        # buffers
+        self._v = np.zeros(12)
+        self._e = np.zeros((2, 2, 3))
+        self._e_flat = self._e.reshape(12)
+        self._rot = np.zeros((2, 3, 3))
+        self._rot_flat = self._rot.reshape(2, 9)
+        self._vee = np.zeros((2, 6))
+        self._wrench = np.zeros(12)
+        self._tmp12 = np.zeros(12)
+        self._tau_raw = np.zeros(_N_DOF)
+        self._tau = np.zeros(_N_DOF)
+        self._tau0 = np.zeros(_N_DOF)
+        self._tmp14 = np.zeros(_N_DOF)
+        self._minors = np.zeros((2, _ARM_DOF, 6, 6))
+        self._null_rows = np.zeros((2, _N_DOF))
+        # view of the diagonal blocks: row h, columns 7h..7h+6
+        self._null = np.lib.stride_tricks.as_strided(
+            self._null_rows,
+            shape=(2, _ARM_DOF),
+            strides=(self._null_rows.strides[0] + _ARM_DOF * 8, 8),
+        )
+        self._rows_sq = np.zeros((2, _N_DOF))
+        self._ones = np.ones(_N_DOF)
+        self._dot = np.zeros(2)
+        self._norm = np.zeros(2)
+        self._output = ControlOutput(
+            tau=self._tau,
+            tau_unclipped=self._tau_raw,
+            wrench=self._wrench.reshape(2, 6),
+            position_error=self._e[:, 0, :],
+            velocity=self._v.reshape(2, 6),
+            torque_limits=self._limits,
+        )
+
+    def set_hand_stiffness_scale(self, left: float, right: float) -> None:
+        """Scale each hand's task stiffness (1: nominal, 0: compliant); damping is kept."""
+        for value in (left, right):
+            if not (np.isfinite(value) and value >= 0):
+                raise RobotModelError(f"stiffness scale must be finite and >= 0, got {value}")
+        self._k[:6] = self._k_hand * left
+        self._k[6:] = self._k_hand * right
+
+    def compute(
+        self,
+        jacobian: np.ndarray,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        target_position: np.ndarray,
+        target_rotation: np.ndarray,
+        q: np.ndarray,
+        qvel: np.ndarray,
+        bias: np.ndarray,
+    ) -> ControlOutput:
+        """Torques for one step.
+
+        ``jacobian`` (2, 6, 14) C-contiguous; ``position`` / ``target_position`` (2, 3) [m];
+        ``rotation`` / ``target_rotation`` (2, 3, 3); ``q`` [rad], ``qvel`` [rad/s] and
+        ``bias`` [Nm] (14,), all in world (base_link) axes and arm-joint order.
+        """
+        jac = jacobian.reshape(12, _N_DOF)
+        e = self._e
+        # task velocity and errors
+        np.matmul(jac, qvel, out=self._v)
+        np.subtract(target_position, position, out=e[:, 0, :])
+        np.matmul(target_rotation, rotation.transpose(0, 2, 1), out=self._rot)
+        np.take(self._rot_flat, _VEE_INDEX, axis=1, out=self._vee)
+        np.subtract(self._vee[:, :3], self._vee[:, 3:], out=e[:, 1, :])
+        # task wrench and its joint torques
+        wrench = self._wrench
+        np.multiply(self._k, self._e_flat, out=wrench)
+        np.multiply(self._d, self._v, out=self._tmp12)
+        np.subtract(wrench, self._tmp12, out=wrench)
+        tau = self._tau_raw
+        np.matmul(wrench, jac, out=tau)
+        np.add(tau, bias, out=tau)
+        # null-space posture torque, projected on each arm's null vector
+        tau0 = self._tau0
+        np.subtract(self._posture, q, out=tau0)
+        np.multiply(tau0, self._kn, out=tau0)
+        np.multiply(qvel, self._dn, out=self._tmp14)
+        np.subtract(tau0, self._tmp14, out=tau0)
+        np.take(jacobian, self._minor_index, out=self._minors)
+        # null vectors written into the diagonal blocks of the (2, 14) matrix self._null_rows
+        np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
+        rows = self._null_rows
+        np.dot(rows, tau0, out=self._dot)
+        np.multiply(rows, rows, out=self._rows_sq)
+        np.dot(self._rows_sq, self._ones, out=self._norm)
+        self._norm += _NULL_EPS
+        np.divide(self._dot, self._norm, out=self._dot)
+        np.dot(self._dot, rows, out=self._tmp14)
+        np.add(tau, self._tmp14, out=tau)
+        np.minimum(tau, self._limits, out=self._tau)
+        np.maximum(self._tau, self._neg_limits, out=self._tau)
+        return self._output
+
+
+def impedance_torques(
+    gains: ImpedanceGains,
+    posture: np.ndarray,
+    jacobian: np.ndarray,
+    position: np.ndarray,
+    rotation: np.ndarray,
+    target_position: np.ndarray,
+    target_rotation: np.ndarray,
+    q: np.ndarray,
+    qvel: np.ndarray,
+    bias: np.ndarray,
+) -> ControlOutput:
+    """Pure form of :meth:`ImpedanceController.compute`: fresh arrays, nothing kept."""
+    ctrl = ImpedanceController(gains, posture)
+    out = ctrl.compute(
+        np.ascontiguousarray(jacobian, dtype=float),
+        np.asarray(position, dtype=float),
+        np.asarray(rotation, dtype=float),
+        np.asarray(target_position, dtype=float),
+        np.asarray(target_rotation, dtype=float),
+        np.asarray(q, dtype=float),
+        np.asarray(qvel, dtype=float),
+        np.asarray(bias, dtype=float),
+    )
+    return ControlOutput(
+        tau=out.tau.copy(),
+        tau_unclipped=out.tau_unclipped.copy(),
+        wrench=out.wrench.copy(),
+        position_error=out.position_error.copy(),
+        velocity=out.velocity.copy(),
+        torque_limits=out.torque_limits.copy(),
+    )
