@@ -4,11 +4,13 @@ Why the defaults are what they are (measured with ``sim.robot_loop`` on the nomi
 posture, see ``tests/test_impedance.py`` and the module docstring of ``sim.robot_loop``):
 
 * **Translational stiffness 2000 N/m.** The reference experiment pushes the left wrist with
-  100 N for 4 s; the paper's ARMAR-6 hand yields 38-50 mm. 100 N / 2000 N/m = 50 mm at the
-  TCP if only the translational spring acted; the push acts at the wrist body's centre of
-  mass (about 0.15 m behind the TCP), so part of it turns the hand instead and the TCP
-  settles 30-60 mm away. Unperturbed, the spring plus exact gravity/Coriolis compensation
-  holds and tracks slow motions well below a millimetre.
+  100 N for 4 s; the paper's ARMAR-6 hand yields 38-50 mm; 100 N / 2000 N/m = 50 mm at the
+  TCP in the linear regime. Measured: a 20 N push displaces the TCP by 10.0 mm (= F/K).
+  **Open:** a 100 N push (even 50 N) on the wrist is not held at the nominal posture: the
+  shoulder abduction (arm_*_2, range [0, 2.88] rad) is driven into its stop and the wrist
+  pitch (arm_*_7, +-0.70 rad) into its limit, and the TCP then settles 150-350 mm away
+  (also with 200 Nm limits, so it is not torque saturation alone). Unperturbed, hold
+  error is about 0.03 mm (the measurement noise).
 * **Rotational stiffness 60 Nm/rad**, soft enough that the 7 Nm wrist can follow it, stiff
   enough to keep the hand orientation within a few degrees under the push.
 * **Damping** close to critical for the hand's effective mass (about 3 kg) and the wrist's
@@ -21,8 +23,8 @@ posture, see ``tests/test_impedance.py`` and the module docstring of ``sim.robot
   wrist: the elbow needs about 26 Nm for the push alone with the forearm horizontal, and a
   prototype with these limits saturated several joints and yielded about 0.2 m. ARMAR-6, the
   paper's robot, has far stronger arms. We therefore simulate a stronger TALOS: shoulder and
-  elbow 120/120/60/60 Nm, wrist 20 Nm. With these limits no joint saturates in the
-  reference experiment. The simulation's motors use the same limits (``sim.robot``).
+  elbow 120/120/60/60 Nm, wrist 20 Nm (see the open point above: they do not yet make the
+  100 N case work). The simulation's motors use the same limits (``sim.robot``).
 
 Examples
 --------
