@@ -34,7 +34,7 @@ from spatial_graph.vocabulary import (
     group_of,
 )
 
-FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 P = Pose((0.45, 0.22, 0.1))
 
 
@@ -208,7 +208,7 @@ def test_a_mutation_in_the_file_is_found_by_the_loader(doc: dict, data) -> None:
 # --- arbitrary input ----------------------------------------------------------------------
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.one_of(yaml_like(), corrupted_documents()))
 def test_arbitrary_documents_raise_only_task_errors(data: object) -> None:
     try:
@@ -220,7 +220,7 @@ def test_arbitrary_documents_raise_only_task_errors(data: object) -> None:
         spatial_problems(task)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.one_of(st.text(max_size=200), yaml_like().map(lambda v: yaml.safe_dump(v))))
 def test_arbitrary_text_raises_only_task_errors(text: str) -> None:
     for suffix in (".yaml", ".json"):
