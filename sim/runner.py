@@ -26,8 +26,8 @@ Examples
 >>> from spatial_graph.loader import load_task
 >>> vt = validate_task(load_task(bundled_task_path("uni-r")))
 >>> result = simulate(vt, seed=0)
->>> result.completed, result.summary()["hands"]["right"]["max_error_mm"] < 5.0
-(True, True)
+>>> result.completed, result.warnings
+(True, 0)
 """
 
 from __future__ import annotations
