@@ -163,9 +163,11 @@ class _Ctx:
         if self._preds is None:
             sp = self.space
             preds: list[list[int]] = [[] for _ in range(self.n)]
+            off = sp.offsets
+            targets = sp.edge_target
             for i in range(self.n):
-                for k in range(sp.offsets[i], sp.offsets[i + 1]):
-                    preds[sp.edge_target[k]].append(i)
+                for d in targets[off[i] : off[i + 1]]:
+                    preds[d].append(i)
             self._preds = preds
         return self._preds
 

@@ -37,6 +37,7 @@ Examples
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -184,38 +185,48 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
     ed: list[int] = []
     parent = [-1]
     ptrans = [-1]
+    get = index.get
+    add_marking = markings.append
+    add_t = et.append
+    add_d = ed.append
+    add_off = offsets.append
+    add_parent = parent.append
+    add_ptrans = ptrans.append
     i = 0
     while i < len(markings):
         m = markings[i]
         bits = m
-        cands = list(always_pairs)
+        groups = [always_pairs] if always_pairs else []
         while bits:
             low = bits & -bits
             bits ^= low
-            cands.extend(pairs_by_first[low.bit_length() - 1])
-        for t, pm, po in cands:
-            if m & pm == pm:
-                rest = m ^ pm
-                if rest & po:
-                    return None
-                m2 = rest | po
-                j = index.get(m2)
-                if j is None:
-                    j = len(markings)
-                    if j >= max_states:
-                        space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
-                        raise StateSpaceTooLarge(
-                            f"more than {max_states} reachable markings",
-                            space.marking(i),
-                            space.sequence(i),
-                        )
-                    index[m2] = j
-                    markings.append(m2)
-                    parent.append(i)
-                    ptrans.append(t)
-                et.append(t)
-                ed.append(j)
-        offsets.append(len(et))
+            groups.append(pairs_by_first[low.bit_length() - 1])
+        for group in groups:
+            for t, pm, po in group:
+                if m & pm == pm:
+                    rest = m ^ pm
+                    if rest & po:
+                        return None
+                    m2 = rest | po
+                    j = get(m2)
+                    if j is None:
+                        j = len(markings)
+                        if j >= max_states:
+                            space = StateSpace(
+                                net, "bits", markings, offsets, et, ed, parent, ptrans
+                            )
+                            raise StateSpaceTooLarge(
+                                f"more than {max_states} reachable markings",
+                                space.marking(i),
+                                space.sequence(i),
+                            )
+                        index[m2] = j
+                        add_marking(m2)
+                        add_parent(i)
+                        add_ptrans(t)
+                    add_t(t)
+                    add_d(j)
+        add_off(len(et))
         i += 1
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
@@ -308,11 +319,17 @@ def explore(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> StateSpac
     Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net; raises
     :class:`StateSpaceTooLarge` when more than ``max_states`` markings are reachable.
     """
-    if _unit_safe(net):
-        space = _explore_bits(net, max_states)
-        if space is not None:
-            return space
-    return _explore_counts(net, max_states)
+    enabled_gc = gc.isenabled()
+    gc.disable()  # millions of small acyclic objects: the cyclic collector only costs time
+    try:
+        if _unit_safe(net):
+            space = _explore_bits(net, max_states)
+            if space is not None:
+                return space
+        return _explore_counts(net, max_states)
+    finally:
+        if enabled_gc:
+            gc.enable()
 
 
 def reachability_graph(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> nx.DiGraph:

@@ -323,15 +323,17 @@ def _compositional(net: PetriNet, keys: tuple[TemplateKey, ...]) -> tuple[CheckR
         if name == "invariants":
             results.append(_structural_invariants(net))
             continue
-        verdict: bool | None = True
+        verdicts = []
         detail = f"{len(first)} distinct segment templates"
         for key, k in first.items():
             r = next(c for c in template_checks(key) if c.name == name)
+            verdicts.append(r.holds)
             if r.holds is False:
-                verdict = False
                 what = "/".join(x.value for x in key if x is not None)
                 detail = f"segment {k + 1} template ({what}): {r.detail}"
                 break
+        # a check no template applies to (None everywhere) stays not applicable
+        verdict = False if False in verdicts else True if True in verdicts else None
         results.append(CheckResult(name, verdict, detail))
     return tuple(results)
 
