@@ -70,14 +70,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def _temporal(task: Task) -> tuple[Problem, ...]:
-    """Problems of the temporal check; the Petri-net layer is imported only when needed."""
-    try:
-        from petrinet_bim.validation import temporal_problems
+    """Problems of the temporal check (the composed Petri net's soundness)."""
+    from petrinet_bim.validation import temporal_problems
 
+    try:
         return tuple(temporal_problems(task))
-    except ImportError as exc:  # the Petri-net layer (or a part of it) is not installed
-        print(f"bimanual validate: warning: temporal check unavailable ({exc})", file=sys.stderr)
-        return ()
     except TaskInvalid as exc:
         return exc.problems
     except TaskError as exc:

@@ -1,0 +1,111 @@
+"""``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]``.
+
+Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
+pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
+With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms control
+step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
+``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
+
+Exit codes: 0 the run reached the final marking, 1 the file is invalid or the run did not
+complete within its time limit, 2 unreadable file or usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from sim.commands._common import InvalidTaskFile, load_validated, output_dir, progress_bar
+from sim.perturbation import Perturbation, parse_perturbation
+from sim.runner import SimResult, simulate
+
+__all__ = ["register", "run", "write_outputs"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``simulate`` sub-command."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="run a task on the simulated TALOS humanoid",
+        description="Validate a task file and execute it in MuJoCo on TALOS, optionally "
+        "pushing the wrists.",
+    )
+    parser.add_argument("file", metavar="FILE", help="task file (.yaml, .yml, .json)")
+    parser.add_argument(
+        "--perturb",
+        action="append",
+        default=[],
+        metavar="HAND,T0,T1,FX,FY,FZ",
+        help="force [N] on a wrist for T0 <= t < T1 [s], world axes; repeatable",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of noise and initial state")
+    parser.add_argument("--out", metavar="DIR", help="write trace, event log and plots here")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.set_defaults(func=run)
+
+
+def write_outputs(result: SimResult, out: Path) -> list[Path]:
+    """Write the summary, trace, event log and plots of ``result`` into ``out``."""
+    from sim.outputs import write_csv, write_figure, write_json, write_text
+    from sim.plots import computed_figure, errors_figure, positions_figure
+
+    events = result.events
+    return [
+        write_json(out / "summary.json", result.summary()),
+        write_csv(out / "trace.csv", result.csv_header(), result.csv_rows()),
+        write_text(out / "events.csv", events.to_csv()),
+        write_text(out / "events.json", events.to_json()),
+        write_figure(out / "positions.png", positions_figure(result)),
+        write_figure(out / "computed.png", computed_figure(result)),
+        write_figure(out / "errors.png", errors_figure(result)),
+    ]
+
+
+def _print_summary(result: SimResult) -> None:
+    s = result.summary()
+    state = "completed" if result.completed else "did NOT complete"
+    print(
+        f"{s['task']}: {state} in {s['simulated_seconds']:.3f} s simulated "
+        f"({s['wall_seconds']:.1f} s wall), seed {s['seed']}"
+    )
+    for hand, e in s["hands"].items():  # type: ignore[union-attr]
+        print(
+            f"  e_a,{hand:<5} mean {e['mean_error_mm']:7.2f} mm   max {e['max_error_mm']:7.2f} mm"
+        )
+    rel = s["relative"]
+    print(f"  e_rel    mean {rel['mean_error_mm']:7.2f} mm   max {rel['max_error_mm']:7.2f} mm")  # type: ignore[index]
+    fired = [
+        e
+        for e in s["events"]
+        if e["transition"].split(".", 1)[-1].startswith(("pause", "resume", "switch"))
+    ]  # type: ignore[union-attr]
+    print(f"  {len(s['events'])} transitions fired, {len(fired)} of them pause/resume/switch")  # type: ignore[arg-type]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate FILE; exit code as in the module docstring."""
+    try:
+        perturbations: list[Perturbation] = [parse_perturbation(p) for p in args.perturb]
+    except Exception as exc:  # TaskError from the parser: a usage error
+        print(f"bimanual simulate: error: --perturb: {exc}", file=sys.stderr)
+        return 2
+    try:
+        validated = load_validated(args.file)
+    except InvalidTaskFile:
+        return 1
+    out = output_dir(args.out) if args.out else None
+    total = validated.task.duration
+    with progress_bar(total, validated.task.name) as update:
+        result = simulate(validated, perturbations, seed=args.seed, progress=update)
+    if args.json:
+        json.dump(result.summary(), sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        _print_summary(result)
+    if out is not None:
+        paths = write_outputs(result, out)
+        if not args.json:
+            print(f"  wrote {len(paths)} files to {out}/")
+    return 0 if result.completed else 1
