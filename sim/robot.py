@@ -145,6 +145,12 @@ def build_spec(torque_limits: Sequence[float] | None = None) -> mujoco.MjSpec:
             raise RobotModelError(f"URDF lacks joint {name!r}")
         joint.frictionloss = 0.0
     for name, limit in zip(ARM_JOINT_NAMES, limits, strict=True):
+        # the URDF effort arrives as the joint's actuator force range, which MuJoCo applies to
+        # the sum of the joint's actuator forces on top of the motor's ctrlrange: keep the two
+        # equal so the motors deliver exactly what the controller clips to
+        joint = spec.joint(name)
+        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.actfrcrange = [-float(limit), float(limit)]
         spec.add_actuator(
             name=f"motor_{name}",
             target=name,
