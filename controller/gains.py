@@ -1,36 +1,43 @@
 """Validated, frozen gains of the task-space impedance law (:mod:`controller.impedance`).
 
-Why the defaults are what they are (measured with ``sim.robot_loop`` on the nominal
-posture, see ``tests/test_impedance.py`` and the module docstring of ``sim.robot_loop``):
+Why the defaults are what they are (measured with ``sim.robot_loop`` holding the nominal
+posture, 100 N in -z on a wrist body for 2 s; ``tests/test_impedance.py`` checks it):
 
-* **Translational stiffness 2000 N/m.** The reference experiment pushes the left wrist with
-  100 N for 4 s; the paper's ARMAR-6 hand yields 38-50 mm; 100 N / 2000 N/m = 50 mm at the
-  TCP in the linear regime. Measured: a 20 N push displaces the TCP by 10.0 mm (= F/K).
-  **Open:** a 100 N push (even 50 N) on the wrist is not held at the nominal posture: the
-  shoulder abduction (arm_*_2, range [0, 2.88] rad) is driven into its stop and the wrist
-  pitch (arm_*_7, +-0.70 rad) into its limit, and the TCP then settles 150-350 mm away
-  (also with 200 Nm limits, so it is not torque saturation alone). Unperturbed, hold
-  error is about 0.03 mm (the measurement noise).
-* **Rotational stiffness 60 Nm/rad**, soft enough that the 7 Nm wrist can follow it, stiff
-  enough to keep the hand orientation within a few degrees under the push.
-* **Damping** close to critical for the hand's effective mass (about 3 kg) and the wrist's
-  rotational inertia; both are integrated explicitly at 1 kHz, well inside the stability
-  bound ``D dt / m < 2``.
+* **Translational stiffness 2500 N/m.** The reference experiment pushes the left wrist with
+  100 N for 4 s; the paper's ARMAR-6 hand yields 38-50 mm. Measured at the nominal posture
+  (0.40, +-0.22, 0.10): 40.0 mm on either hand (= F/K), no torque saturated, no contact,
+  back to within 0.02 mm 0.7 s after release; 20 N give 8.0 mm. Elsewhere in the bundled
+  workspace: (0.50, +-0.25, 0.20) 40.0 mm; with the hands low, (0.45, +-0.22, 0.0) and
+  (0.35, +-0.20, 0.0), 38.4-39.6 mm, and there the wrist pitch (arm_*_7, which the identity
+  hand orientation already puts at -0.33 rad) reaches -0.64 rad, where the coarse FT-sensor
+  mesh touches the forearm just inside the joint's +-0.70 rad range: the real wrist's range
+  end, so that contact is kept. Unperturbed hold error is about 0.03 mm (measurement noise).
+* **Rotational stiffness 200 Nm/rad.** The push acts at the wrist body's centre of mass,
+  0.17 m behind the TCP: a 17 Nm moment about the TCP. At 60 Nm/rad the hand pitched by 16
+  degrees and the wrist pitch came within 0.10 rad of its stop; at 200 Nm/rad it pitches
+  4.8 degrees and keeps 0.48 rad (the closest joint is then the elbow, 0.40 rad).
+* **Damping** close to critical: 170 Ns/m for the hand's effective mass (about 3 kg),
+  5 Nms/rad for the hand's rotational inertia (about 0.03 kg m^2); both are integrated
+  explicitly at 1 kHz, well inside the stability bound ``D dt / m < 2``.
 * **Null-space posture** 10 Nm/rad, 1 Nms/rad towards the nominal posture, projected into
-  each arm's one-dimensional null space (elbow swivel).
+  each arm's one-dimensional null space (elbow swivel); 40 or 100 Nm/rad change none of the
+  numbers above (the push has no null-space component: the wrist body is rigid with the TCP).
 * **Torque limits** (:data:`TORQUE_LIMITS`). TALOS's URDF efforts (44.6, 22.3, 17.9, 17.9,
   3.0, 6.6, 6.6 Nm for joints 1..7, :data:`URDF_EFFORT_LIMITS`) cannot resist 100 N at the
-  wrist: the elbow needs about 26 Nm for the push alone with the forearm horizontal, and a
-  prototype with these limits saturated several joints and yielded about 0.2 m. ARMAR-6, the
-  paper's robot, has far stronger arms. We therefore simulate a stronger TALOS: shoulder and
-  elbow 120/120/60/60 Nm, wrist 20 Nm (see the open point above: they do not yet make the
-  100 N case work). The simulation's motors use the same limits (``sim.robot``).
+  wrist: holding the push at the nominal posture takes about 38 Nm at the elbow (joint 4),
+  4 Nm at joint 5 and 7 Nm at joint 7. ARMAR-6, the paper's robot, has far stronger arms. We
+  therefore simulate a stronger TALOS: shoulder and elbow 120/120/60/60 Nm, wrist 20 Nm;
+  under the push the largest use is 63 % (elbow) and 36 % (joint 7). The simulation's motors
+  *and* the joints' actuator force ranges use the same limits (``sim.robot``): the URDF
+  efforts used to arrive in MuJoCo as joint ``actfrcrange`` and capped the elbow at 17.9 Nm
+  whatever the motors allowed, which is why a 100 N push once collapsed the arm into the
+  shoulder stop (150-350 mm) even with "200 Nm" limits.
 
 Examples
 --------
 >>> g = ImpedanceGains()
 >>> g.translational_stiffness
-2000.0
+2500.0
 >>> ImpedanceGains(translational_stiffness=-1.0)
 Traceback (most recent call last):
 ...
@@ -83,10 +90,10 @@ class ImpedanceGains:
     * ``torque_limits`` [Nm], 14 values > 0 in arm-joint order; torques are clipped to them
     """
 
-    translational_stiffness: float = 2000.0
-    rotational_stiffness: float = 60.0
-    translational_damping: float = 150.0
-    rotational_damping: float = 2.0
+    translational_stiffness: float = 2500.0
+    rotational_stiffness: float = 200.0
+    translational_damping: float = 170.0
+    rotational_damping: float = 5.0
     nullspace_stiffness: float = 10.0
     nullspace_damping: float = 1.0
     torque_limits: tuple[float, ...] = field(default=TORQUE_LIMITS)

@@ -143,3 +143,26 @@ def test_stable_under_pushes(hand: Hand, push) -> None:  # type: ignore[no-untyp
     _, torque_ratio = _run(loop, 0.8)
     assert loop.warnings() == {}
     assert torque_ratio <= 1.0 + 1e-12
+
+
+def test_100n_wrist_push_yields_centimetres_and_returns_without_reaching_a_limit() -> None:
+    """The reference experiment's push (100 N in -z on the left wrist body) on the held
+    nominal posture: displaced by a few centimetres (ARMAR-6: 38-50 mm), back within 2 mm
+    0.5 s after release, and no arm joint at its limit, no contact, no torque clipped."""
+    loop = ArmLoop(seed=0, perturbations=[Perturbation(Hand.LEFT, 0.1, 0.6, (0.0, 0.0, -100.0))])
+    left, right = loop.initial_targets()
+    lower, upper = loop.model.jnt_range[:, 0], loop.model.jnt_range[:, 1]
+    margin = np.inf
+    pushed = released = 0.0
+    for _ in range(1100):
+        state = loop.step(left, right)
+        margin = min(margin, float(np.min(np.minimum(state.q - lower, upper - state.q))))
+        assert loop.data.ncon == 0
+        assert not state.control.saturated
+        if abs(state.time - 0.599) < 5e-4:
+            pushed = float(np.linalg.norm(state.tcp_position[0] - left[:3, 3]))
+    released = float(np.linalg.norm(state.tcp_position[0] - left[:3, 3]))
+    assert 0.020 < pushed < 0.080
+    assert released < 0.002
+    assert margin > 0.05
+    assert loop.warnings() == {}

@@ -21,6 +21,10 @@ def test_model_compiles_with_arm_joints_only() -> None:
     assert robot.dof_order_is_arm_order
     assert np.all(m.dof_frictionloss == 0.0)
     assert np.allclose(m.actuator_ctrlrange[:, 1], robot.torque_limits)
+    # the URDF efforts must not survive as joint actuator force ranges (they would cap the
+    # motors below the controller's limits)
+    assert np.allclose(m.jnt_actfrcrange[:, 1], robot.torque_limits)
+    assert np.allclose(m.jnt_actfrcrange[:, 0], -robot.torque_limits)
 
 
 def test_load_robot_is_cached() -> None:
