@@ -1,0 +1,199 @@
+"""``bimanual demo [--out DIR]``: the whole chain on the bundled rolling-dough task.
+
+1. validates every bundled task (schema, spatial, temporal) and draws the rolling-dough
+   spatial graph (paper Fig. 6);
+2. verifies the rolling-dough task net (every soundness check, with the method used) and
+   draws it;
+3. simulates the task on TALOS with one push on the left wrist while both hands hold the
+   rolling pin (``sym``), so both phases stop and the right hand follows the left;
+4. writes ``report.md`` with the numbers, the event log and the plots into DIR (default
+   ``bimanual-demo``) and prints where it is.
+
+Exit code 0 when everything validated, verified and the run completed, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from petrinet_bim.compose import task_net
+from petrinet_bim.draw import draw_png
+from petrinet_bim.soundness import SoundnessReport, check_soundness
+from sim.commands._common import output_dir, progress_bar
+from sim.commands.simulate import write_outputs
+from sim.commands.validate import FileResult, check_file
+from sim.outputs import write_text
+from sim.perturbation import Perturbation
+from sim.runner import SimResult, simulate
+from spatial_graph.bundled import bundled_task_names, bundled_task_path
+from spatial_graph.draw import draw_spatial_graph
+from spatial_graph.vocabulary import Hand
+
+__all__ = ["register", "run", "DEMO_TASK", "DEMO_PUSH"]
+
+DEMO_TASK = "roll-dough"
+#: The demo's push: 60 N down on the left wrist during the rolling (sym) segment.
+DEMO_PUSH = Perturbation(Hand.LEFT, 8.0, 9.5, (0.0, 0.0, -60.0))
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``demo`` sub-command."""
+    parser = subparsers.add_parser(
+        "demo",
+        help="validate, verify and simulate the bundled rolling-dough task; write a report",
+        description=__doc__.splitlines()[0] if __doc__ else None,
+    )
+    parser.add_argument("--out", metavar="DIR", default="bimanual-demo", help="report folder")
+    parser.set_defaults(func=run)
+
+
+def _validation_section(results: list[FileResult]) -> list[str]:
+    lines = [
+        "## 1. Validation of the bundled tasks",
+        "",
+        "| task | segments | verdict |",
+        "|---|---|---|",
+    ]
+    for r in results:
+        n = len(r.task.segments) if r.task is not None else 0
+        verdict = "valid" if r.valid else "; ".join(p.describe() for p in r.problems)
+        lines.append(f"| `{Path(r.file).stem}` | {n} | {verdict} |")
+    return [
+        *lines,
+        "",
+        "Spatial graph of the rolling-dough task (paper Fig. 6):",
+        "",
+        "![spatial graph](spatial_graph.png)",
+        "",
+    ]
+
+
+def _net_section(report: SoundnessReport) -> list[str]:
+    states = (
+        "not enumerated"
+        if report.states is None
+        else f"{report.states} states, {report.edges} edges"
+    )
+    lines = [
+        "## 2. Verification of the composed Petri net",
+        "",
+        f"Method: {report.method}; {states}; {report.seconds * 1e3:.1f} ms.",
+        "",
+        "| check | holds |",
+        "|---|---|",
+    ]
+    lines += [f"| {c.name} | {c.holds} |" for c in report.checks]
+    return [*lines, "", "![task net](petri_net.png)", ""]
+
+
+def _fmt_time(t: float | None) -> str:
+    return "never" if t is None else f"{t:.3f} s"
+
+
+def _simulation_section(result: SimResult, nominal_s: float) -> list[str]:
+    s = result.summary()
+    hands = s["hands"]
+    rel = s["relative"]
+    p = DEMO_PUSH
+    lines = [
+        "## 3. Simulation on TALOS",
+        "",
+        f"Push: {abs(p.force[2]):g} N in -z on the {p.hand.value} wrist for "
+        f"t in [{p.t0:g}, {p.t1:g}) s, during the `sym` segment (rolling).",
+        "",
+        f"Completed: {result.completed} at t = {_fmt_time(result.completion_time_s)} "
+        f"(nominal duration {nominal_s:.2f} s); simulated "
+        f"{s['simulated_seconds']:.2f} s in {s['wall_seconds']:.1f} s wall; MuJoCo warnings: "
+        f"{result.warnings}.",
+        "",
+        "| error [mm] | mean | max |",
+        "|---|---|---|",
+        f"| e_a,L | {hands['left']['mean_error_mm']:.2f} | {hands['left']['max_error_mm']:.2f} |",
+        f"| e_a,R | {hands['right']['mean_error_mm']:.2f} | {hands['right']['max_error_mm']:.2f} |",
+        f"| e_rel (whole run) | {rel['mean_error_mm']:.2f} | {rel['max_error_mm']:.2f} |",
+    ]
+    coupled = result.coupled_mask
+    if coupled.any():
+        e = 1e3 * result.e_rel[coupled]
+        lines.append(f"| e_rel (sym segment) | {e.mean():.2f} | {e.max():.2f} |")
+    lines += [
+        "",
+        "Event log (pause, resume and leader-switch transitions; every transition is in "
+        "`events.csv`):",
+        "",
+        "| t [s] | transition | e_L [mm] | e_R [mm] |",
+        "|---|---|---|---|",
+    ]
+    for e in result.events.events:
+        if e.kind.startswith(("pause", "resume", "switch")):
+            lines.append(
+                f"| {e.t:.3f} | `{e.transition}` | {1e3 * e.e_left:.1f} | {1e3 * e.e_right:.1f} |"
+            )
+    lines += [
+        "",
+        "Actual vs desired positions (Fig. 8 style; red: push, grey: paused):",
+        "",
+        "![positions](positions.png)",
+        "",
+        "Actual vs computed targets (Fig. 10 style):",
+        "",
+        "![computed](computed.png)",
+        "",
+        "![errors](errors.png)",
+        "",
+    ]
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the demo; see the module docstring."""
+    out = output_dir(args.out)
+    print("1/3 validating the bundled tasks")
+    results = [check_file(str(bundled_task_path(name))) for name in bundled_task_names()]
+    for r in results:
+        print(f"    {Path(r.file).stem:<24} {'valid' if r.valid else 'INVALID'}")
+        for problem in r.problems:
+            print(problem.describe(r.file), file=sys.stderr)
+    demo = next(r for r in results if Path(r.file).stem == DEMO_TASK)
+    if demo.task is None or not demo.valid:
+        print(f"bimanual demo: the bundled task {DEMO_TASK} is invalid", file=sys.stderr)
+        return 1
+    draw_spatial_graph(demo.task, out / "spatial_graph.png")
+
+    print(f"2/3 verifying the Petri net of {DEMO_TASK}")
+    net = task_net(demo.task)
+    report = check_soundness(net)
+    for c in report.checks:
+        print(f"    {c.name:<22} {c.holds}")
+    draw_png(net, out / "petri_net.png")
+
+    print(f"3/3 simulating {DEMO_TASK} on TALOS with a push on the left wrist")
+    from sim.commands._common import load_validated
+
+    validated = load_validated(demo.file)
+    with progress_bar(validated.task.duration, DEMO_TASK) as update:
+        result = simulate(validated, [DEMO_PUSH], seed=0, progress=update)
+    write_outputs(result, out)
+    s = result.summary()
+    print(
+        f"    completed: {result.completed} at t = {result.completion_time_s} s; "
+        f"e_a,L max {s['hands']['left']['max_error_mm']:.1f} mm, "  # type: ignore[index]
+        f"e_a,R max {s['hands']['right']['max_error_mm']:.1f} mm"
+    )  # type: ignore[index]
+
+    lines = [
+        f"# bimanual demo: {DEMO_TASK}",
+        "",
+        "The rolling-dough sequence of the paper (Sec. III-C): `uni_l`, `uncoord_bi`, `sym`, "
+        "`uncoord_bi`. Regenerate with `bimanual demo`.",
+        "",
+        *_validation_section(results),
+        *_net_section(report),
+        *_simulation_section(result, validated.task.duration),
+    ]
+    report_path = write_text(out / "report.md", "\n".join(lines))
+    print(f"report written to {report_path.resolve()}")
+    ok = all(r.valid for r in results) and report.sound and result.completed
+    return 0 if ok else 1
