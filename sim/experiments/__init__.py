@@ -1,0 +1,12 @@
+"""The paper's evaluation, reproduced in simulation (paper Sec. V, VI; DESIGN section 8).
+
+* :mod:`sim.experiments.parallel`: independent simulations in a process pool, one progress
+  bar, results sorted by job key (identical whatever the number of workers).
+* :mod:`sim.experiments.table5`: the Sec. V-B reference experiment (Table V, Fig. 10).
+* :mod:`sim.experiments.scenarios`: the four real-robot scenarios of Sec. V-A (Fig. 8).
+* :mod:`sim.experiments.baselines`: the rolling-dough task against the two fixed strategies
+  of Sec. VI (every segment ``uncoord_bi`` / every segment ``sym``).
+
+The command line is ``bimanual experiment {table5,scenarios,baselines}``
+(:mod:`sim.commands.experiment`).
+"""
