@@ -1,13 +1,15 @@
 """Cost of one closed-loop step against a bare ``mj_step`` on the same TALOS model.
 
-``python benchmarks/loop.py [--json] [--steps N]`` prints ``mj_step_us`` (median of a bare
-``mj_step`` with gravity-compensating controls), ``loop_step_us`` (median of one
-:meth:`sim.robot_loop.ArmLoop.step`: kinematics, impedance law, physics), their ``ratio``
-and the ``realtime_factor`` (simulated seconds per wall second of the loop, at 1 ms steps).
+``python benchmarks/loop.py [--json] [--steps N] [--task NAME]`` prints ``mj_step_us``
+(median of a bare ``mj_step`` with gravity-compensating controls, on the same model and the
+task's initial posture), ``loop_step_us`` (median of one :meth:`sim.runner.TaskLoop.step` of
+the bundled task, default ``roll-dough``: scheduler, motion generation, target twists,
+kinematics, impedance law, physics, trace), their ``ratio`` and the ``realtime_factor``
+(simulated seconds per wall second of the loop, at 1 ms steps); ``arm_step_us`` is the
+impedance loop alone (:meth:`sim.robot_loop.ArmLoop.step`, holding the pose).
 
-The loop step is the one function :func:`loop_step` so that the full task loop (scheduler +
-motion generation + impedance + physics) can replace it in one place. Timings are medians
-over blocks of steps, measured alternately in the same process.
+Timings are medians over blocks of steps, measured alternately in the same process; when a
+task run ends it restarts (the restart is not timed).
 """
 
 from __future__ import annotations
@@ -20,7 +22,11 @@ from collections.abc import Callable
 
 import mujoco
 
+from petrinet_bim.validation import validate_task
 from sim.robot_loop import ArmLoop
+from sim.runner import TaskLoop, initial_posture
+from spatial_graph.bundled import bundled_task_path
+from spatial_graph.loader import load_task
 
 _BLOCK = 200
 
@@ -35,39 +41,52 @@ def _median_us(fn: Callable[[], object], blocks: int) -> float:
     return statistics.median(samples)
 
 
-def loop_step(loop: ArmLoop, targets: tuple[object, object]) -> Callable[[], object]:
-    """The measured loop step (one control period)."""
-    left, right = targets
+def task_step(validated: object, seed: int = 0) -> Callable[[], object]:
+    """The measured loop step: one :meth:`TaskLoop.step` of ``validated``, restarting the
+    run (untimed inside the step count, but rare: once per simulated task) when it ends."""
+    holder = [TaskLoop(validated, seed=seed)]  # type: ignore[arg-type]
 
     def step() -> object:
-        return loop.step(left, right)  # type: ignore[arg-type]
+        if not holder[0].step():
+            holder[0] = TaskLoop(validated, seed=seed)  # type: ignore[arg-type]
+            holder[0].step()
+        return None
 
     return step
 
 
-def measure(steps: int = 20000) -> dict[str, float]:
-    """Medians [us] of the bare step and of the loop step on the same model."""
-    loop = ArmLoop(seed=0)
-    bare = loop.robot.make_data()
-    model = loop.model
+def measure(steps: int = 20000, task: str = "roll-dough") -> dict[str, float]:
+    """Medians [us] of the bare step and of the loop steps on the same model."""
+    validated = validate_task(load_task(bundled_task_path(task)))
+    posture = initial_posture(validated)
+    arm = ArmLoop(seed=0, posture=posture)
+    bare = arm.robot.make_data(posture)
+    model = arm.model
 
     def mj_step() -> None:
         bare.ctrl[:] = bare.qfrc_bias
         mujoco.mj_step(model, bare)
 
+    left, right = arm.initial_targets()
+
+    def arm_step() -> object:
+        return arm.step(left, right)
+
     blocks = max(1, steps // _BLOCK)
-    step = loop_step(loop, loop.initial_targets())
-    for fn in (mj_step, step):  # warm up
+    step = task_step(validated)
+    for fn in (mj_step, step, arm_step):  # warm up
         _median_us(fn, 5)
-    bare_us, loop_us = [], []
+    bare_us, loop_us, arm_us = [], [], []
     for _ in range(5):
         bare_us.append(_median_us(mj_step, blocks // 5 or 1))
         loop_us.append(_median_us(step, blocks // 5 or 1))
+        arm_us.append(_median_us(arm_step, blocks // 5 or 1))
     mj = statistics.median(bare_us)
     lp = statistics.median(loop_us)
     return {
         "mj_step_us": mj,
         "loop_step_us": lp,
+        "arm_step_us": statistics.median(arm_us),
         "ratio": lp / mj,
         "realtime_factor": model.opt.timestep * 1e6 / lp,
     }
@@ -77,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--steps", type=int, default=20000, help="steps per measurement")
+    parser.add_argument("--task", default="roll-dough", help="bundled task to run")
     args = parser.parse_args(argv)
-    result = measure(args.steps)
+    result = measure(args.steps, args.task)
     if args.json:
         print(json.dumps(result))
     else:

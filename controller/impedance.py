@@ -1,6 +1,6 @@
 """Task-space impedance law for both hands at once (paper Sec. IV), numpy only.
 
-    tau = clip( J^T (K e - D J qdot) + bias + N^T (K_n (q_n - q) - D_n qdot), +-tau_max )
+    tau = clip( J^T (K e + D (v_d - J qdot)) + bias + N^T (K_n (q_n - q) - D_n qdot), +-tau_max )
 
 * ``J`` (2, 6, 14): per hand the world-aligned TCP Jacobian, rows (v [m/s], omega [rad/s]),
   columns in arm-joint order (:data:`controller.robot_model.ARM_JOINT_NAMES`). Each hand's
@@ -10,6 +10,10 @@
   error is ``vee(R_d R^T - R R_d^T) / 2 = sin(theta) * axis`` of the rotation that turns the
   measured into the desired orientation: exact to first order, cheap (no trigonometry) and
   restoring up to 180 degrees.
+* ``v_d`` (2, 6): the target twist per hand (v [m/s], omega [rad/s], world axes), optional
+  (zero when not given). Without it a target moving at ``v_d`` lags by about ``D v_d / K``
+  (0.07 m/s gives 5 mm at D/K = 0.068 s); with it the damping acts on the velocity error
+  only. A compliant hand (stiffness scale 0) gets no feed-forward: it must not be dragged.
 * ``bias`` (14) [Nm]: the joint torques that hold the arms against gravity (and, optionally,
   Coriolis/centrifugal forces). The law takes it as an input so its source is the caller's
   choice: the simulation passes MuJoCo's ``qfrc_bias`` (gravity + Coriolis, computed anyway
@@ -120,6 +124,7 @@ class ImpedanceController:
         self._d = np.tile(
             [gains.translational_damping] * 3 + [gains.rotational_damping] * 3, 2
         ).astype(float)
+        self._dff = self._d.copy()  # feed-forward damping, zero for a compliant hand
         self._kn = gains.nullspace_stiffness
         self._dn = gains.nullspace_damping
         self._minor_index, self._minor_signs = _minor_index()
@@ -132,6 +137,7 @@ class ImpedanceController:
         self._vee = np.zeros((2, 6))
         self._wrench = np.zeros(12)
         self._tmp12 = np.zeros(12)
+        self._ff = np.zeros(12)
         self._tau_raw = np.zeros(_N_DOF)
         self._tau = np.zeros(_N_DOF)
         self._tau0 = np.zeros(_N_DOF)
@@ -164,6 +170,8 @@ class ImpedanceController:
                 raise RobotModelError(f"stiffness scale must be finite and >= 0, got {value}")
         self._k[:6] = self._k_hand * left
         self._k[6:] = self._k_hand * right
+        self._dff[:6] = self._d[:6] if left > 0 else 0.0
+        self._dff[6:] = self._d[6:] if right > 0 else 0.0
 
     def compute(
         self,
@@ -175,12 +183,14 @@ class ImpedanceController:
         q: np.ndarray,
         qvel: np.ndarray,
         bias: np.ndarray,
+        target_velocity: np.ndarray | None = None,
     ) -> ControlOutput:
         """Torques for one step.
 
         ``jacobian`` (2, 6, 14) C-contiguous; ``position`` / ``target_position`` (2, 3) [m];
         ``rotation`` / ``target_rotation`` (2, 3, 3); ``q`` [rad], ``qvel`` [rad/s] and
-        ``bias`` [Nm] (14,), all in world (base_link) axes and arm-joint order.
+        ``bias`` [Nm] (14,); ``target_velocity`` (2, 6) C-contiguous target twists (v [m/s],
+        omega [rad/s]) or ``None`` (at rest); all in world (base_link) axes and arm-joint order.
         """
         jac = jacobian.reshape(12, _N_DOF)
         e = self._e
@@ -195,6 +205,9 @@ class ImpedanceController:
         np.multiply(self._k, self._e_flat, out=wrench)
         np.multiply(self._d, self._v, out=self._tmp12)
         np.subtract(wrench, self._tmp12, out=wrench)
+        if target_velocity is not None:
+            np.multiply(self._dff, target_velocity.reshape(12), out=self._ff)
+            np.add(wrench, self._ff, out=wrench)
         tau = self._tau_raw
         np.matmul(wrench, jac, out=tau)
         np.add(tau, bias, out=tau)
@@ -231,6 +244,7 @@ def impedance_torques(
     q: np.ndarray,
     qvel: np.ndarray,
     bias: np.ndarray,
+    target_velocity: np.ndarray | None = None,
 ) -> ControlOutput:
     """Pure form of :meth:`ImpedanceController.compute`: fresh arrays, nothing kept."""
     ctrl = ImpedanceController(gains, posture)
@@ -243,6 +257,9 @@ def impedance_torques(
         np.asarray(q, dtype=float),
         np.asarray(qvel, dtype=float),
         np.asarray(bias, dtype=float),
+        None
+        if target_velocity is None
+        else np.ascontiguousarray(target_velocity, dtype=float).reshape(2, 6),
     )
     return ControlOutput(
         tau=out.tau.copy(),

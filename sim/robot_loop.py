@@ -157,6 +157,7 @@ class ArmLoop:
         self._targets = np.zeros((2, 4, 4))
         self._target_pos = self._targets[:, :3, 3]
         self._target_rot = self._targets[:, :3, :3]
+        self._target_vel = np.zeros((2, 6))
         self._pos = np.zeros((2, 3))
         self._qvel_meas = np.zeros(m.nv)
         self._noise_k = _NOISE_BLOCK
@@ -199,14 +200,32 @@ class ArmLoop:
         self._vel_noise *= self.noise.velocity_noise_rad_s
         self._noise_k = 0
 
-    def step(self, target_left: np.ndarray, target_right: np.ndarray) -> LoopState:
-        """Advance one control period towards the 4x4 TCP targets (base_link) of each hand."""
+    def step(
+        self,
+        target_left: np.ndarray,
+        target_right: np.ndarray,
+        velocity_left: np.ndarray | None = None,
+        velocity_right: np.ndarray | None = None,
+    ) -> LoopState:
+        """Advance one control period towards the 4x4 TCP targets (base_link) of each hand.
+
+        ``velocity_left`` / ``velocity_right``: optional target twists (6,) of the TCPs, world
+        axes (v [m/s], omega [rad/s]), fed forward through the damping (a missing one is
+        zero: the target is taken to be at rest)."""
         np.copyto(self._targets[0], target_left)
         np.copyto(self._targets[1], target_right)
-        return self.step_stacked(self._targets)
+        if velocity_left is None and velocity_right is None:
+            return self.step_stacked(self._targets)
+        vel = self._target_vel
+        vel[0] = 0.0 if velocity_left is None else velocity_left
+        vel[1] = 0.0 if velocity_right is None else velocity_right
+        return self.step_stacked(self._targets, vel)
 
-    def step_stacked(self, targets: np.ndarray) -> LoopState:
-        """:meth:`step` with the targets stacked as one (2, 4, 4) array (left, right)."""
+    def step_stacked(
+        self, targets: np.ndarray, velocities: np.ndarray | None = None
+    ) -> LoopState:
+        """:meth:`step` with the targets stacked as one (2, 4, 4) array (left, right) and the
+        optional target twists as one C-contiguous (2, 6) array."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
         if self._noise_k == _NOISE_BLOCK:
@@ -226,6 +245,7 @@ class ArmLoop:
             self._qpos,
             self._qvel_meas,
             self._bias,
+            velocities,
         )
         np.copyto(self._ctrl, out.tau)
         t = d.time

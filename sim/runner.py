@@ -32,6 +32,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -55,7 +56,15 @@ from sim.perturbation import Impulse, Perturbation
 from sim.robot_loop import ArmLoop, LoopNoise
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
 
-__all__ = ["SimConfig", "SimResult", "simulate", "initial_posture", "MODE_CODES"]
+__all__ = [
+    "MODE_CODES",
+    "TWIST_FILTER_TIME_CONSTANT_S",
+    "SimConfig",
+    "SimResult",
+    "TaskLoop",
+    "initial_posture",
+    "simulate",
+]
 
 DT_S = 0.001
 #: Integer code of each mode in the trace arrays (and the CSV).
@@ -207,6 +216,222 @@ def _default_max_time(validated: ValidatedTask, perturbations: Sequence[object])
     return 3.0 * validated.task.duration + windows + 2.0
 
 
+TWIST_FILTER_TIME_CONSTANT_S = 0.01
+"""Time constant [s] of the first-order low-pass on the finite-difference target twists.
+
+Why filter: a follower's target contains the leader's *measured* pose, whose position noise
+(2e-5 m per sample) becomes 0.03 m/s of noise in a 1 ms finite difference; the filter brings
+it to about ``sigma / tau`` = 2e-3 m/s (0.3 N through the damping, 0.1 mm of equivalent
+error) and delays the twist by ``tau`` (0.2 mm of lag at 0.3 m/s^2). The targets of global
+hands are smooth and pass the same filter."""
+
+TWIST_JUMP_LIMITS = (2.0, 6.0)
+"""Finite-difference speeds [m/s], [rad/s] above which a target is taken to have jumped (a
+leader switch, a hand's segment change): that hand's feed-forward twist restarts at zero
+instead of kicking the hand."""
+
+_VEE_A = np.array([7, 2, 3])  # flat indices of E21, E02, E10 in a row-major 3x3
+_VEE_B = np.array([5, 6, 1])  # E12, E20, E01
+
+
+class TaskLoop:
+    """The task loop of one run, one :meth:`step` per 1 kHz control period (module docs).
+
+    :func:`simulate` is ``TaskLoop`` stepped to the end plus :meth:`result`;
+    ``benchmarks/loop.py`` times :meth:`step`. After :meth:`step` returns ``False`` the run
+    is over (final marking plus ``settle_s``, or ``max_time_s``).
+
+    Target twists: the feed-forward twist of each hand (:meth:`sim.robot_loop.ArmLoop.step`)
+    is the finite difference of its computed targets between consecutive control steps,
+    low-passed with :data:`TWIST_FILTER_TIME_CONSTANT_S`, reset on jumps
+    (:data:`TWIST_JUMP_LIMITS`); the controller drops it for a compliant hand.
+    """
+
+    def __init__(
+        self,
+        validated: ValidatedTask,
+        perturbations: Sequence[Perturbation | Impulse] = (),
+        *,
+        seed: int = 0,
+        config: SimConfig | None = None,
+    ) -> None:
+        if not isinstance(validated, ValidatedTask):
+            raise TypeError(
+                "simulate needs a ValidatedTask (petrinet_bim.validation.validate_task)"
+            )
+        cfg = config if config is not None else SimConfig()
+        self.config = cfg
+        self.validated = validated
+        self.seed = seed
+        self.perturbations = tuple(perturbations)
+        self.arm = ArmLoop(
+            seed=seed,
+            gains=cfg.gains,
+            perturbations=self.perturbations,
+            noise=cfg.noise,
+            posture=initial_posture(validated),
+        )
+        self.scheduler = Scheduler(validated)
+        self.generator = MotionGenerator(validated.task, cfg.params)
+        max_time = (
+            cfg.max_time_s
+            if cfg.max_time_s is not None
+            else _default_max_time(validated, self.perturbations)
+        )
+        self.max_time_s = max_time
+        n_max = int(round(max_time / DT_S))
+        self._n_max = n_max
+        self._t = np.zeros(n_max)
+        self._desired = np.zeros((n_max, 2, 3))
+        self._computed = np.zeros((n_max, 2, 3))
+        self._measured = np.zeros((n_max, 2, 3))
+        self._rot_left = np.zeros((n_max, 3, 3))
+        self._rel_target = np.zeros((n_max, 3))
+        self._e_sched = np.zeros((n_max, 2))
+        self._phase = np.zeros((n_max, 2))
+        self._segment = np.zeros((n_max, 2), dtype=np.int32)
+        self._mode = np.zeros((n_max, 2), dtype=np.int8)
+        self._leader = np.full(n_max, -1, dtype=np.int8)
+        self._xi_c = np.tile(np.eye(4), (2, 1, 1))
+        self._targets = np.tile(np.eye(4), (2, 1, 1))
+        self._prev_targets = self._targets.copy()
+        self._rot_delta = np.zeros((2, 3, 3))
+        self._rot_delta_flat = self._rot_delta.reshape(2, 9)
+        self._raw = np.zeros((2, 6))
+        self._twist = np.zeros((2, 6))
+        self._alpha = DT_S / (TWIST_FILTER_TIME_CONSTANT_S + DT_S)
+        self._has_prev = False
+        left, right = self.arm.initial_targets()
+        self.state = self.arm.step(left, right)
+        self._previous: MotionTargets | None = None
+        self._phases = Phases()
+        self._scale = (1.0, 1.0)
+        self.completion_time_s: float | None = None
+        self._stop_at = max_time
+        self.n = 0
+        self.last_time = 0.0
+
+    def _update_twist(self, compliant: tuple[bool, bool]) -> None:
+        """Filtered finite-difference twists of ``self._targets`` (see class docs)."""
+        tg, prev, raw = self._targets, self._prev_targets, self._raw
+        if not self._has_prev:
+            self._has_prev = True
+            return
+        np.subtract(tg[:, :3, 3], prev[:, :3, 3], out=raw[:, :3])
+        np.matmul(tg[:, :3, :3], prev[:, :3, :3].transpose(0, 2, 1), out=self._rot_delta)
+        flat = self._rot_delta_flat
+        np.subtract(flat[:, _VEE_A], flat[:, _VEE_B], out=raw[:, 3:])
+        raw[:, 3:] *= 0.5
+        raw *= 1.0 / DT_S
+        twist = self._twist
+        for k in (0, 1):
+            r = raw[k]
+            if compliant[k] or (
+                r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > TWIST_JUMP_LIMITS[0] ** 2
+                or r[3] * r[3] + r[4] * r[4] + r[5] * r[5] > TWIST_JUMP_LIMITS[1] ** 2
+            ):
+                twist[k] = 0.0
+                raw[k] = 0.0
+        # first-order low-pass: twist += alpha (raw - twist)
+        np.subtract(raw, twist, out=raw)
+        raw *= self._alpha
+        twist += raw
+
+    def step(self) -> bool:
+        """One control period; ``False`` (and nothing done) once the run is over."""
+        state = self.state
+        t = state.time
+        n = self.n
+        if n >= self._n_max or t >= self._stop_at:
+            return False
+        xi_c = self._xi_c
+        xi_c[:, :3, :3] = state.tcp_rotation
+        xi_c[:, :3, 3] = state.tcp_position
+        if self._previous is None:
+            e_l = e_r = 0.0
+        else:
+            err = state.control.position_error.tolist()
+            e_l = math.hypot(*err[0])
+            e_r = math.hypot(*err[1])
+        result = self.scheduler.step(t, e_l, e_r, self._phases.left, self._phases.right)
+        phases = self.generator.advance(self._phases, result, DT_S)
+        self._phases = phases
+        previous = self.generator.targets(
+            result, phases.left, phases.right, xi_c[0], xi_c[1], self._previous
+        )
+        self._previous = previous
+        compliant = (previous.compliant_left, previous.compliant_right)
+        scale = (0.0 if compliant[0] else 1.0, 0.0 if compliant[1] else 1.0)
+        if scale != self._scale:
+            self.arm.set_hand_stiffness_scale(*scale)
+            self._scale = scale
+        # targets into the stacked buffer (the previous one is kept for the twist)
+        self._prev_targets, self._targets = self._targets, self._prev_targets
+        tg = self._targets
+        np.copyto(tg[0], previous.left)
+        np.copyto(tg[1], previous.right)
+        self._update_twist(compliant)
+
+        self._t[n] = t
+        self._desired[n, 0] = previous.left_desired[:3, 3]
+        self._desired[n, 1] = previous.right_desired[:3, 3]
+        self._computed[n] = tg[:, :3, 3]
+        self._measured[n] = state.tcp_position
+        self._rot_left[n] = state.tcp_rotation[0]
+        self._rel_target[n] = previous.xi_rel[:3, 3]
+        self._e_sched[n] = (e_l, e_r)
+        self._phase[n] = (phases.left, phases.right)
+        sl, sr = result.left, result.right
+        self._segment[n] = (sl.segment, sr.segment)
+        self._mode[n] = (MODE_CODES[sl.mode], MODE_CODES[sr.mode])
+        if result.leader is not None:
+            self._leader[n] = 0 if result.leader is Hand.LEFT else 1
+        self.n = n + 1
+        self.last_time = t
+
+        if result.done and self.completion_time_s is None:
+            self.completion_time_s = t
+            self._stop_at = min(self._stop_at, t + self.config.settle_s)
+        self.state = self.arm.step_stacked(tg, self._twist)
+        if not np.isfinite(self.state.tcp_position).all():
+            raise RobotModelError(f"simulation diverged at t = {t:.3f} s")
+        return True
+
+    def result(self, wall_seconds: float = 0.0) -> SimResult:
+        """The trace so far as a :class:`SimResult` (copies)."""
+        n = self.n
+        task = self.validated.task
+        measured = self._measured[:n].copy()
+        e_abs = np.linalg.norm(self._desired[:n] - measured, axis=2)
+        # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
+        rel_world = measured[:, 1] - measured[:, 0]
+        rel_p = np.einsum("nji,nj->ni", self._rot_left[:n], rel_world)
+        e_rel = np.linalg.norm(rel_p - self._rel_target[:n], axis=1)
+        warnings = int(sum(w.number for w in self.arm.data.warning))
+        return SimResult(
+            task_name=task.name,
+            seed=self.seed,
+            perturbations=self.perturbations,
+            t=self._t[:n].copy(),
+            desired=self._desired[:n].copy(),
+            computed=self._computed[:n].copy(),
+            measured=measured,
+            e_abs=e_abs,
+            e_rel=e_rel,
+            e_sched=self._e_sched[:n].copy(),
+            phase=self._phase[:n].copy(),
+            segment=self._segment[:n].copy(),
+            mode=self._mode[:n].copy(),
+            leader=self._leader[:n].copy(),
+            coupled_segments=tuple(is_tightly_coupled(s.category) for s in task.segments),
+            events=self.scheduler.event_log(),
+            completed=self.completion_time_s is not None,
+            completion_time_s=self.completion_time_s,
+            wall_seconds=wall_seconds,
+            warnings=warnings,
+        )
+
+
 def simulate(
     validated: ValidatedTask,
     perturbations: Sequence[Perturbation | Impulse] = (),
@@ -220,113 +445,16 @@ def simulate(
     ``progress``, when given, is called about every 100 ms of simulated time with the
     simulated time [s] (for a progress bar).
     """
-    if not isinstance(validated, ValidatedTask):
-        raise TypeError("simulate needs a ValidatedTask (petrinet_bim.validation.validate_task)")
-    cfg = config if config is not None else SimConfig()
-    task = validated.task
-    perturbations = tuple(perturbations)
-    posture = initial_posture(validated)
-    loop = ArmLoop(
-        seed=seed, gains=cfg.gains, perturbations=perturbations, noise=cfg.noise, posture=posture
-    )
-    scheduler = Scheduler(validated)
-    generator = MotionGenerator(task, cfg.params)
-    max_time = cfg.max_time_s if cfg.max_time_s is not None else _default_max_time(
-        validated, perturbations
-    )
-    n_max = int(round(max_time / DT_S))
-
-    t_arr = np.zeros(n_max)
-    desired = np.zeros((n_max, 2, 3))
-    computed = np.zeros((n_max, 2, 3))
-    measured = np.zeros((n_max, 2, 3))
-    e_abs = np.zeros((n_max, 2))
-    e_rel = np.zeros(n_max)
-    e_sched = np.zeros((n_max, 2))
-    phase = np.zeros((n_max, 2))
-    segment = np.zeros((n_max, 2), dtype=np.int32)
-    mode = np.zeros((n_max, 2), dtype=np.int8)
-    leader = np.full(n_max, -1, dtype=np.int8)
-
-    xi_c = np.tile(np.eye(4), (2, 1, 1))
-    targets_left, targets_right = loop.initial_targets()
-    state = loop.step(targets_left, targets_right)
-    previous: MotionTargets | None = None
-    phases = Phases()
-    stiffness_scale = (1.0, 1.0)
-    completion: float | None = None
-    stop_at = max_time
+    loop = TaskLoop(validated, perturbations, seed=seed, config=config)
     wall0 = _time.perf_counter()
-    n = 0
     next_progress = 0.0
-    while n < n_max:
-        t = state.time
-        if t >= stop_at:
-            break
-        xi_c[:, :3, :3] = state.tcp_rotation
-        xi_c[:, :3, 3] = state.tcp_position
-        pos_err = state.control.position_error
-        if previous is None:
-            e_l = e_r = 0.0
-        else:
-            e_l = float(np.sqrt(pos_err[0] @ pos_err[0]))
-            e_r = float(np.sqrt(pos_err[1] @ pos_err[1]))
-        result = scheduler.step(t, e_l, e_r, phases.left, phases.right)
-        phases = generator.advance(phases, result, DT_S)
-        previous = generator.targets(result, phases.left, phases.right, xi_c[0], xi_c[1], previous)
-        scale = (0.0 if previous.compliant_left else 1.0, 0.0 if previous.compliant_right else 1.0)
-        if scale != stiffness_scale:
-            loop.set_hand_stiffness_scale(*scale)
-            stiffness_scale = scale
-
-        t_arr[n] = t
-        desired[n, 0] = previous.left_desired[:3, 3]
-        desired[n, 1] = previous.right_desired[:3, 3]
-        computed[n, 0] = previous.left[:3, 3]
-        computed[n, 1] = previous.right[:3, 3]
-        measured[n] = xi_c[:, :3, 3]
-        e_sched[n] = (e_l, e_r)
-        phase[n] = (phases.left, phases.right)
-        segment[n] = (result.left.segment, result.right.segment)
-        mode[n] = (MODE_CODES[result.left.mode], MODE_CODES[result.right.mode])
-        if result.leader is not None:
-            leader[n] = 0 if result.leader is Hand.LEFT else 1
-        # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
-        rel_p = xi_c[0, :3, :3].T @ (xi_c[1, :3, 3] - xi_c[0, :3, 3])
-        e_rel[n] = float(np.linalg.norm(rel_p - previous.xi_rel[:3, 3]))
-        n += 1
-
-        if result.done and completion is None:
-            completion = t
-            stop_at = min(stop_at, t + cfg.settle_s)
-        if progress is not None and t >= next_progress:
-            progress(t)
-            next_progress = t + 0.1
-        state = loop.step(previous.left, previous.right)
-        if not np.isfinite(state.tcp_position).all():
-            raise RobotModelError(f"simulation diverged at t = {t:.3f} s")
-
-    e_abs[:n] = np.linalg.norm(desired[:n] - measured[:n], axis=2)
-    warnings = int(sum(w.number for w in loop.data.warning))
-    return SimResult(
-        task_name=task.name,
-        seed=seed,
-        perturbations=perturbations,
-        t=t_arr[:n],
-        desired=desired[:n],
-        computed=computed[:n],
-        measured=measured[:n],
-        e_abs=e_abs[:n],
-        e_rel=e_rel[:n],
-        e_sched=e_sched[:n],
-        phase=phase[:n],
-        segment=segment[:n],
-        mode=mode[:n],
-        leader=leader[:n],
-        coupled_segments=tuple(is_tightly_coupled(s.category) for s in task.segments),
-        events=scheduler.event_log(),
-        completed=completion is not None,
-        completion_time_s=completion,
-        wall_seconds=_time.perf_counter() - wall0,
-        warnings=warnings,
-    )
+    if progress is None:
+        while loop.step():
+            pass
+    else:
+        while loop.step():
+            t = loop.last_time
+            if t >= next_progress:
+                progress(t)
+                next_progress = t + 0.1
+    return loop.result(wall_seconds=_time.perf_counter() - wall0)
