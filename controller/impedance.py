@@ -55,13 +55,27 @@ import numpy as np
 from controller.gains import ImpedanceGains
 from controller.robot_model import RobotModelError
 
-__all__ = ["ControlOutput", "ImpedanceController", "impedance_torques"]
+__all__ = [
+    "NULL_VECTOR_UPDATE_STEPS",
+    "ControlOutput",
+    "ImpedanceController",
+    "impedance_torques",
+]
 
 _ARM_DOF = 7
 _N_DOF = 2 * _ARM_DOF
 # flat indices into R_d R^T (3x3, row-major) for vee(E - E^T): (E21-E12, E02-E20, E10-E01)
 _VEE_INDEX = np.array([7, 2, 3, 5, 6, 1])
+# the same as one matrix: vee(E - E^T) = E_flat @ _VEE_MATRIX
+_VEE_MATRIX = np.zeros((9, 3))
+_VEE_MATRIX[_VEE_INDEX[:3], [0, 1, 2]] = 1.0
+_VEE_MATRIX[_VEE_INDEX[3:], [0, 1, 2]] = -1.0
 _NULL_EPS = 1e-12
+NULL_VECTOR_UPDATE_STEPS = 4
+"""The arms' null vectors (the batched 6x6 determinants, 7 of the ~9 us of the law) are
+recomputed every this many :meth:`ImpedanceController.compute` calls (and at the first).
+Between updates the Jacobian turns by about ``|qdot| * 3 ms`` (0.3 % at 1 rad/s), so the
+posture torque (about 1 Nm) leaks a few mNm into the task: far below the noise."""
 
 
 def _minor_index() -> tuple[np.ndarray, np.ndarray]:
@@ -125,13 +139,20 @@ class ImpedanceController:
             [gains.translational_damping] * 3 + [gains.rotational_damping] * 3, 2
         ).astype(float)
         self._dff = self._d.copy()  # feed-forward damping, zero for a compliant hand
+        # wrench = G z with z = (e, v, v_d) (36,) and G = [diag(K), -diag(D), diag(D_ff)]
+        self._gain_matrix = np.zeros((12, 36))
+        self._z_has_velocity = False
         self._kn = gains.nullspace_stiffness
         self._dn = gains.nullspace_damping
         self._minor_index, self._minor_signs = _minor_index()
         # buffers
-        self._v = np.zeros(12)
-        self._e = np.zeros((2, 2, 3))
-        self._e_flat = self._e.reshape(12)
+        self._z = np.zeros(36)
+        self._e_flat = self._z[:12]
+        self._e = self._e_flat.reshape(2, 2, 3)
+        self._v = self._z[12:24]
+        self._vd = self._z[24:36]
+        self._neg_kn = -gains.nullspace_stiffness
+        self._kn_posture = gains.nullspace_stiffness * posture_arr
         self._rot = np.zeros((2, 3, 3))
         self._rot_flat = self._rot.reshape(2, 9)
         self._vee = np.zeros((2, 6))
@@ -154,6 +175,9 @@ class ImpedanceController:
         self._ones = np.ones(_N_DOF)
         self._dot = np.zeros(2)
         self._norm = np.zeros(2)
+        self._inv_norm = np.zeros(2)
+        self._null_age = 0
+        self._update_gain_matrix()
         self._output = ControlOutput(
             tau=self._tau,
             tau_unclipped=self._tau_raw,
@@ -172,6 +196,14 @@ class ImpedanceController:
         self._k[6:] = self._k_hand * right
         self._dff[:6] = self._d[:6] if left > 0 else 0.0
         self._dff[6:] = self._d[6:] if right > 0 else 0.0
+        self._update_gain_matrix()
+
+    def _update_gain_matrix(self) -> None:
+        g = self._gain_matrix
+        diag = np.arange(12)
+        g[diag, diag] = self._k
+        g[diag, 12 + diag] = -self._d
+        g[diag, 24 + diag] = self._dff
 
     def compute(
         self,
@@ -194,39 +226,42 @@ class ImpedanceController:
         """
         jac = jacobian.reshape(12, _N_DOF)
         e = self._e
-        # task velocity and errors
+        # task velocity, errors and target twist in z = (e, v, v_d)
         np.matmul(jac, qvel, out=self._v)
         np.subtract(target_position, position, out=e[:, 0, :])
         np.matmul(target_rotation, rotation.transpose(0, 2, 1), out=self._rot)
-        np.take(self._rot_flat, _VEE_INDEX, axis=1, out=self._vee)
-        np.subtract(self._vee[:, :3], self._vee[:, 3:], out=e[:, 1, :])
-        # task wrench and its joint torques
-        wrench = self._wrench
-        np.multiply(self._k, self._e_flat, out=wrench)
-        np.multiply(self._d, self._v, out=self._tmp12)
-        np.subtract(wrench, self._tmp12, out=wrench)
+        np.matmul(self._rot_flat, _VEE_MATRIX, out=e[:, 1, :])
         if target_velocity is not None:
-            np.multiply(self._dff, target_velocity.reshape(12), out=self._ff)
-            np.add(wrench, self._ff, out=wrench)
+            np.copyto(self._vd, target_velocity.reshape(12))
+            self._z_has_velocity = True
+        elif self._z_has_velocity:
+            self._vd[:] = 0.0
+            self._z_has_velocity = False
+        # task wrench K e + D (v_d - v) (D_ff = 0 for a compliant hand) and its joint torques
+        wrench = self._wrench
+        np.matmul(self._gain_matrix, self._z, out=wrench)
         tau = self._tau_raw
         np.matmul(wrench, jac, out=tau)
         np.add(tau, bias, out=tau)
-        # null-space posture torque, projected on each arm's null vector
+        # null-space posture torque K_n (q_n - q) - D_n qdot, projected on each arm's null vector
         tau0 = self._tau0
-        np.subtract(self._posture, q, out=tau0)
-        np.multiply(tau0, self._kn, out=tau0)
+        np.multiply(q, self._neg_kn, out=tau0)
+        np.add(tau0, self._kn_posture, out=tau0)
         np.multiply(qvel, self._dn, out=self._tmp14)
         np.subtract(tau0, self._tmp14, out=tau0)
-        np.take(jacobian, self._minor_index, out=self._minors)
-        # null vectors written into the diagonal blocks of the (2, 14) matrix self._null_rows
-        np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
         rows = self._null_rows
-        np.dot(rows, tau0, out=self._dot)
-        np.multiply(rows, rows, out=self._rows_sq)
-        np.dot(self._rows_sq, self._ones, out=self._norm)
-        self._norm += _NULL_EPS
-        np.divide(self._dot, self._norm, out=self._dot)
-        np.dot(self._dot, rows, out=self._tmp14)
+        if self._null_age == 0:
+            np.take(jacobian, self._minor_index, out=self._minors)
+            # null vectors written into the diagonal blocks of the (2, 14) matrix rows
+            np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
+            np.multiply(rows, rows, out=self._rows_sq)
+            np.matmul(self._rows_sq, self._ones, out=self._norm)
+            self._norm += _NULL_EPS
+            np.divide(1.0, self._norm, out=self._inv_norm)
+        self._null_age = (self._null_age + 1) % NULL_VECTOR_UPDATE_STEPS
+        np.matmul(rows, tau0, out=self._dot)
+        np.multiply(self._dot, self._inv_norm, out=self._dot)
+        np.matmul(self._dot, rows, out=self._tmp14)
         np.add(tau, self._tmp14, out=tau)
         np.minimum(tau, self._limits, out=self._tau)
         np.maximum(self._tau, self._neg_limits, out=self._tau)

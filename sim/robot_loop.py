@@ -221,9 +221,7 @@ class ArmLoop:
         vel[1] = 0.0 if velocity_right is None else velocity_right
         return self.step_stacked(self._targets, vel)
 
-    def step_stacked(
-        self, targets: np.ndarray, velocities: np.ndarray | None = None
-    ) -> LoopState:
+    def step_stacked(self, targets: np.ndarray, velocities: np.ndarray | None = None) -> LoopState:
         """:meth:`step` with the targets stacked as one (2, 4, 4) array (left, right) and the
         optional target twists as one C-contiguous (2, 6) array."""
         m, d = self.model, self.data
