@@ -230,6 +230,8 @@ TWIST_JUMP_LIMITS = (2.0, 6.0)
 leader switch, a hand's segment change): that hand's feed-forward twist restarts at zero
 instead of kicking the hand."""
 
+_SPEED_SELECT = np.repeat(np.eye(2), 3, axis=0)  # (6, 2): sums of squares of v and omega
+_JUMP_SQ = np.square(TWIST_JUMP_LIMITS)
 _VEE_A = np.array([7, 2, 3])  # flat indices of E21, E02, E10 in a row-major 3x3
 _VEE_B = np.array([5, 6, 1])  # E12, E20, E01
 
@@ -299,6 +301,8 @@ class TaskLoop:
         self._rot_delta_flat = self._rot_delta.reshape(2, 9)
         self._raw = np.zeros((2, 6))
         self._twist = np.zeros((2, 6))
+        self._raw_sq = np.zeros((2, 6))
+        self._speed_sq = np.zeros((2, 2))
         self._alpha = DT_S / (TWIST_FILTER_TIME_CONSTANT_S + DT_S)
         self._has_prev = False
         left, right = self.arm.initial_targets()
@@ -324,14 +328,14 @@ class TaskLoop:
         raw[:, 3:] *= 0.5
         raw *= 1.0 / DT_S
         twist = self._twist
-        for k in (0, 1):
-            r = raw[k]
-            if compliant[k] or (
-                r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > TWIST_JUMP_LIMITS[0] ** 2
-                or r[3] * r[3] + r[4] * r[4] + r[5] * r[5] > TWIST_JUMP_LIMITS[1] ** 2
-            ):
-                twist[k] = 0.0
-                raw[k] = 0.0
+        # squared speeds (linear, angular) per hand, against the jump limits
+        np.multiply(raw, raw, out=self._raw_sq)
+        np.matmul(self._raw_sq, _SPEED_SELECT, out=self._speed_sq)
+        if compliant[0] or compliant[1] or (self._speed_sq > _JUMP_SQ).any():
+            for k in (0, 1):
+                if compliant[k] or (self._speed_sq[k] > _JUMP_SQ).any():
+                    twist[k] = 0.0
+                    raw[k] = 0.0
         # first-order low-pass: twist += alpha (raw - twist)
         np.subtract(raw, twist, out=raw)
         raw *= self._alpha
