@@ -1,0 +1,84 @@
+"""``bimanual experiment`` as a subprocess: small settings, outputs, JSON shape, usage errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+_ENV = {**os.environ, "PYTHONWARNINGS": "ignore"}
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sim.cli", "experiment", *args],
+        capture_output=True,
+        text=True,
+        env=_ENV,
+        timeout=300,
+    )
+
+
+def test_table5_json_shape_and_files(tmp_path: Path) -> None:
+    out = tmp_path / "t5"
+    proc = _run("table5", "--seeds", "1", "--jobs", "2", "--out", str(out), "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert set(data) == {"seeds", "rows", "paper"} and data["seeds"] == 1
+    assert len(data["rows"]) == 8
+    cells = {(r["category"], r["perturbed"]) for r in data["rows"]}
+    assert cells == {
+        (c, p) for c in ("uncoord_bi", "asym_l_dom", "asym_r_dom", "sym") for p in (False, True)
+    }
+    sym = next(r for r in data["paper"] if r["category"] == "sym" and r["perturbed"])
+    assert sym["e_rel"] == 3.40
+    assert str(out) in proc.stderr
+    for name in ("table5.md", "table5.csv", "table5.json", "fig10-uncoord_bi.png"):
+        assert (out / name).stat().st_size > 0
+    assert json.loads((out / "table5.json").read_text()) == data
+
+
+def test_scenarios_text_and_plots(tmp_path: Path) -> None:
+    proc = _run("scenarios", "--jobs", "2", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert "symmetric (scenario-symmetric)" in proc.stdout
+    assert f"files to {tmp_path}" in proc.stdout
+    for name in ("unimanual", "uncoordinated", "asymmetric", "symmetric"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 0
+
+
+def test_baselines_json(tmp_path: Path) -> None:
+    proc = _run("baselines", "--seeds", "1", "--out", str(tmp_path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(proc.stdout)["rows"]
+    assert [r["strategy"] for r in rows] == ["categories", "A", "B"]
+    assert all(r["seed"] == 0 and r["seconds"] > 0 for r in rows)
+    assert (tmp_path / "baselines.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("table6",), "invalid choice"),
+        (("table5", "--seeds", "0"), "positive integer"),
+        (("table5", "--jobs", "two"), "positive integer"),
+        ((), "required"),
+    ],
+)
+def test_bad_arguments_exit_2_without_traceback(args: tuple[str, ...], message: str) -> None:
+    proc = _run(*args)
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_output_path_that_is_a_file(tmp_path: Path) -> None:
+    target = tmp_path / "file"
+    target.write_text("x")
+    proc = _run("scenarios", "--out", str(target))
+    assert proc.returncode == 2
+    assert "not a directory" in proc.stderr and "Traceback" not in proc.stderr
