@@ -33,7 +33,9 @@ Rules, per hand and its current segment (decided once per task, see :class:`Role
   only); its target is its measured pose (zero error), its desired pose is the plan's held
   pose.
 * ``READY`` (waiting for a joint start) and ``COMPLETED`` (waiting for the other hand) hold
-  the hand's target of the previous step (``previous``); on the first step, with no
+  the hand's target of the previous step (``previous``), except a ``COMPLETED`` follower: its
+  goal is relative to the leader, so it keeps following (Eq. 2 at its final phase) while it
+  waits for the leader to finish the segment; on the first step, with no
   previous targets, they hold ``xi_h,d`` at the given phase. ``PAUSED`` computes its target
   like ``ACTIVE``: its phase is frozen by the caller (``advances=False``), so a global hand
   holds ``xi_h,d`` of the frozen phase and a follower keeps following.
@@ -333,8 +335,10 @@ class MotionGenerator:
             xi_rel = inverse(xi_ld) @ xi_rd
 
         mode_l, mode_r = sl.mode, sr.mode
-        hold_l = mode_l is Mode.READY or mode_l is Mode.COMPLETED
-        hold_r = mode_r is Mode.READY or mode_r is Mode.COMPLETED
+        # A follower whose phase is done keeps following until the segment completes
+        # jointly (its goal is relative to the leader); other waiting hands hold.
+        hold_l = mode_l is Mode.READY or (mode_l is Mode.COMPLETED and role_l is not Role.FOLLOWER)
+        hold_r = mode_r is Mode.READY or (mode_r is Mode.COMPLETED and role_r is not Role.FOLLOWER)
 
         delta = None
         if role_l is Role.SHARED and role_r is Role.SHARED and kl == kr:

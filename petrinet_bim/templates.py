@@ -20,6 +20,12 @@ Decisions where the paper's figure is lost:
   ``s{k}.follow_ok`` (marked from the joint start until the leader finishes, except while
   the follower is paused): reading the follower's active place instead deadlocks when the
   follower finishes while the leader is paused (found by the deadlock check).
+  Each hand's phase ends on its own, but the follower's goal is relative to the leader, so
+  a follower whose phase is done waits (``s{k}.F5``, still following the leader's measured
+  pose) and the segment completes jointly when the leader's phase is done. Without this a
+  follower that ran ahead while its leader was paused (a paused leader does not stop the
+  follower) would drop the relative constraint for the rest of the segment, or start the
+  next segment while the leader is still carrying the object.
 - ``loosely``: ``none`` is ``uncoord_bi``; ``start`` adds the joint start; ``end`` lets each
   hand reach a waiting place when its phase is done and completes both jointly.
 
@@ -216,8 +222,9 @@ def _asym(b: _Builder, th: Thresholds, leader: Hand) -> None:
     b.t(f"pause_{fx}", [la, fa, ok], [lp, fp], error_above(f, th.pause))
     b.t(f"pause_{fx}_leader_paused", [lp, fa, ok], [lp, fp], error_above(f, th.pause))
     b.t(f"resume_{fx}", [lp, fp], [lp, fa, ok], error_below(f, th.resume))
-    b.t(f"finish_{lx}", [la, ok], [lc], phase_complete(leader))
-    b.t(f"finish_{fx}", [fa], [fc], phase_complete(f))
+    fw = b.p(f, Role.WAITING)
+    b.t(f"done_{fx}", [fa], [fw], phase_complete(f))
+    b.t("finish", [la, ok, fw], [lc, fc], phase_complete(leader))
 
 
 def _loosely(b: _Builder, th: Thresholds, sync: Sync) -> None:

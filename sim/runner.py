@@ -401,6 +401,27 @@ class TaskLoop:
             raise RobotModelError(f"simulation diverged at t = {t:.3f} s")
         return True
 
+    def _demonstrated_relative(self, n: int) -> np.ndarray:
+        """Per row the position of the demonstrated ``xi_rel`` [m] the run is measured
+        against: where both hands are in the same segment, the segment's relative
+        trajectory ``inv(xi_L,d(phi)) xi_R,d(phi)`` at the common phase ``phi`` of the hand
+        further ahead (the relative pose the demonstration shows at that point; in coupled
+        segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
+        generator's ``xi_rel`` of that step."""
+        rel = self._rel_target[:n].copy()
+        seg = self._segment[:n]
+        same = np.flatnonzero(seg[:, 0] == seg[:, 1])
+        if len(same):
+            phi = self._phase[same].max(axis=1)
+            plan = self.generator.plan
+            keys = np.stack([seg[same, 0], np.round(phi * 1e6)], axis=1)
+            _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+            values = np.array(
+                [plan.relative(int(seg[same[i], 0])).at(float(phi[i]))[:3, 3] for i in first]
+            )
+            rel[same] = values[inverse.ravel()]
+        return rel
+
     def result(self, wall_seconds: float = 0.0) -> SimResult:
         """The trace so far as a :class:`SimResult` (copies)."""
         n = self.n
@@ -410,7 +431,7 @@ class TaskLoop:
         # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
         rel_world = measured[:, 1] - measured[:, 0]
         rel_p = np.einsum("nji,nj->ni", self._rot_left[:n], rel_world)
-        e_rel = np.linalg.norm(rel_p - self._rel_target[:n], axis=1)
+        e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n), axis=1)
         warnings = int(sum(w.number for w in self.arm.data.warning))
         return SimResult(
             task_name=task.name,

@@ -139,13 +139,9 @@ def test_asym_r_dom_right_follows_the_left_while_both_act() -> None:
     assert 1e3 * r.e_rel[both_act & pushed].mean() < 0.3 * 1e3 * r.e_abs[pushed, 0].mean()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: the asym_r_dom follower's phase is not stopped while the leader is paused, "
-    "so it completes first and then holds its last target instead of following (e_rel grows "
-    "while the leader catches up); see the issue 6 report",
-)
 def test_asym_r_dom_keeps_e_rel_small_over_the_run(short_table: table5.Table5Result) -> None:
+    # the follower runs ahead while its leader is paused, then waits following it until
+    # the segment completes jointly, so the relative constraint holds for the whole run
     pushed = short_table.row("asym_r_dom", True)
     assert pushed.e_rel < 0.3 * pushed.e_a_L
 

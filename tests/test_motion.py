@@ -287,14 +287,25 @@ def test_waiting_hand_holds_its_previous_target(mode: Mode) -> None:
     gen = _two_segment_generator()
     xi_c = Pose((0.0, 0.0, 0.5)).matrix()
     previous = gen.targets(_step(), 0.7, 0.7, xi_c, xi_c)
+    # segment 1 is asym_r_dom: the left leads, so the waiting left hand holds its target
     out = gen.targets(
-        _step(1, mode, 1, mode), 0.0 if mode is Mode.READY else 1.0, 0.3, xi_c, xi_c, previous
+        _step(1, mode, 1, Mode.READY), 0.0 if mode is Mode.READY else 1.0, 0.0, xi_c, xi_c, previous
     )
     assert out.left is previous.left and out.right is previous.right
     # Without a previous step the waiting hand holds its desired pose.
-    first = gen.targets(_step(1, mode, 1, mode), 0.0, 0.0, xi_c, xi_c)
+    first = gen.targets(_step(1, mode, 1, Mode.READY), 0.0, 0.0, xi_c, xi_c)
     np.testing.assert_array_equal(first.left, gen.plan.desired(1, Hand.LEFT, 0.0))
     np.testing.assert_array_equal(first.right, gen.plan.desired(1, Hand.RIGHT, 0.0))
+
+
+def test_completed_follower_keeps_following_the_leader() -> None:
+    gen = _two_segment_generator()
+    xi_c = Pose((0.0, 0.0, 0.5)).matrix()
+    previous = gen.targets(_step(), 0.7, 0.7, xi_c, xi_c)
+    xi_L_c = Pose((0.45, 0.2, -0.1)).matrix()  # the (paused) leader was pushed
+    out = gen.targets(_step(1, Mode.PAUSED, 1, Mode.COMPLETED), 0.6, 1.0, xi_L_c, xi_c, previous)
+    xi_rel = inverse(gen.plan.desired(1, Hand.LEFT, 1.0)) @ gen.plan.desired(1, Hand.RIGHT, 1.0)
+    np.testing.assert_allclose(out.right, xi_L_c @ xi_rel, atol=1e-12)
 
 
 def test_paused_hand_tracks_desired_at_frozen_phase_and_follower_follows() -> None:
