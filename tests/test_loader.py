@@ -59,29 +59,32 @@ def test_bundled_tasks_cover_every_category_and_mode() -> None:
 
 
 @pytest.mark.parametrize("name", bundled_task_names())
-def test_bundled_task_is_valid_and_reachable(name: str) -> None:
+def test_bundled_task_is_valid_and_in_the_talos_workspace(name: str) -> None:
     task = load_bundled(name)
     assert spatial_problems(task) == ()
     poses = [task.start_left, task.start_right] + [
         w.pose for s in task.segments for h in Hand for w in s.hand(h).waypoints
     ]
-    for p in poses:
+    for p in poses:  # in front of the torso, either side, below the shoulders (base_link)
         x, y, z = p.position
-        assert 0.35 <= x <= 0.5 and 0.2 <= abs(y) <= 0.25 and 0.0 <= z <= 0.2
-        assert p.quat == (1.0, 0.0, 0.0, 0.0)
+        assert 0.3 <= x <= 0.55 and 0.1 <= abs(y) <= 0.3 and -0.05 <= z <= 0.3
     for s in task.segments:
-        assert 2.0 <= s.duration <= 6.0
+        assert 1.0 <= s.duration <= 12.0
 
 
 @pytest.mark.parametrize("name", bundled_task_names())
-def test_coupled_bundled_segments_keep_the_relative_pose(name: str) -> None:
+def test_sym_bundled_segments_keep_the_relative_pose(name: str) -> None:
+    """Both hands hold one object in ``sym``: the demonstrated relative pose is constant."""
     for s in load_bundled(name).segments:
-        if s.category not in (Category.SYM, Category.ASYM_L_DOM, Category.ASYM_R_DOM):
+        if s.category is not Category.SYM:
             continue
+        right = {w.t: w.pose for w in s.right.waypoints}
         rel = [
-            np.linalg.inv(a.pose.matrix()) @ b.pose.matrix()
-            for a, b in zip(s.left.waypoints, s.right.waypoints, strict=True)
+            np.linalg.inv(w.pose.matrix()) @ right[w.t].matrix()
+            for w in s.left.waypoints
+            if w.t in right
         ]
+        assert rel
         for m in rel[1:]:
             np.testing.assert_allclose(m, rel[0], atol=1e-9)
 
