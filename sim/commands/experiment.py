@@ -1,4 +1,4 @@
-"""``bimanual experiment {table5,scenarios,baselines} [--seeds N] [--jobs N] [--out DIR] [--json]``.
+"""``bimanual experiment {table5,scenarios,baselines,robustness} [--seeds N] [--jobs N] [--out DIR] [--json]``.
 
 * ``table5``: paper Sec. V-B / Table V with the paper's values beside ours, relevant cells
   marked (:mod:`sim.experiments.table5`); ``--seeds`` default 5.
@@ -6,6 +6,9 @@
   (:mod:`sim.experiments.scenarios`); ``--seeds`` is not used (one run each, seed 0).
 * ``baselines``: the rolling-dough task against every-segment ``uncoord_bi`` (A) and
   every-segment ``sym`` (B) (:mod:`sim.experiments.baselines`); ``--seeds`` default 5.
+* ``robustness``: pushes up to 300 N and impulses on either wrist in every category; the
+  state stays finite, MuJoCo raises no warning, the scheduler's invariants hold
+  (:mod:`sim.experiments.robustness`); ``--seeds`` is not used (seed 0).
 
 Independent simulations run in ``--jobs`` processes (default: the machine's cores); the
 numbers do not depend on it. Files go to ``--out`` (default ``out/experiment-<name>``),
@@ -26,7 +29,7 @@ from sim.commands._common import output_dir
 
 __all__ = ["register", "run"]
 
-EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines")
+EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness")
 
 
 def _positive(text: str) -> int:
@@ -92,19 +95,35 @@ def _scenarios(args: argparse.Namespace, out: Path) -> tuple[object, list[Path],
     return data, scenarios.write_outputs(runs, out), text
 
 
+def _robustness(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], str]:
+    from sim.experiments import robustness
+
+    results = robustness.run_sweep(workers=args.jobs)
+    return (
+        robustness.to_json(results),
+        robustness.write_outputs(results, out),
+        robustness.format_table(results),
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the named experiment; exit code as in the module docstring."""
     from sim.experiments.parallel import JobError
 
     prog = f"bimanual experiment {args.name}"
-    if args.name == "scenarios" and args.seeds is not None:
+    if args.name in ("scenarios", "robustness") and args.seeds is not None:
         print(f"{prog}: note: --seeds is not used by scenarios (seed 0)", file=sys.stderr)
     try:
         out = output_dir(args.out or f"out/experiment-{args.name}")
     except OSError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
-    runner = {"table5": _table5, "scenarios": _scenarios, "baselines": _baselines}[args.name]
+    runner = {
+        "table5": _table5,
+        "scenarios": _scenarios,
+        "baselines": _baselines,
+        "robustness": _robustness,
+    }[args.name]
     wall0 = time.perf_counter()
     try:
         data, paths, text = runner(args, out)
