@@ -34,8 +34,8 @@ from spatial_graph.vocabulary import Hand
 __all__ = ["register", "run", "DEMO_TASK", "DEMO_PUSH"]
 
 DEMO_TASK = "roll-dough"
-#: The demo's push: 60 N down on the left wrist during the rolling (sym) segment.
-DEMO_PUSH = Perturbation(Hand.LEFT, 8.0, 9.5, (0.0, 0.0, -60.0))
+#: The demo's push: 100 N down on the left wrist during the rolling (sym) segment.
+DEMO_PUSH = Perturbation(Hand.LEFT, 8.0, 9.5, (0.0, 0.0, -100.0))
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -178,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
     write_outputs(result, out)
     s = result.summary()
     print(
-        f"    completed: {result.completed} at t = {result.completion_time_s} s; "
+        f"    completed: {result.completed} at t = {_fmt_time(result.completion_time_s)}; "
         f"e_a,L max {s['hands']['left']['max_error_mm']:.1f} mm, "  # type: ignore[index]
         f"e_a,R max {s['hands']['right']['max_error_mm']:.1f} mm"
     )  # type: ignore[index]

@@ -1,0 +1,86 @@
+"""``bimanual simulate`` and ``bimanual demo`` as a new user runs them (subprocesses)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from spatial_graph.bundled import bundled_task_path
+
+
+def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sim.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=cwd,
+        env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin", "PYTHONPATH": str(Path.cwd())},
+    )
+
+
+def test_simulate_json_and_outputs(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    proc = _run(
+        "simulate",
+        str(bundled_task_path("uncoord-bi")),
+        "--perturb",
+        "left,1,2,0,0,-100",
+        "--seed",
+        "1",
+        "--out",
+        str(out),
+        "--json",
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert summary["completed"] is True and summary["seed"] == 1
+    assert summary["hands"]["left"]["max_error_mm"] > 20  # the push displaces the left hand
+    kinds = {e["transition"].split(".", 1)[1] for e in summary["events"]}
+    assert {"pause_L", "resume_L"} <= kinds
+    for name in (
+        "summary.json",
+        "trace.csv",
+        "events.csv",
+        "events.json",
+        "positions.png",
+        "computed.png",
+        "errors.png",
+    ):
+        assert (out / name).stat().st_size > 0
+    with open(out / "trace.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header[:4] == ["t", "desired_L_x", "desired_L_y", "desired_L_z"]
+    assert not list(out.glob(".*.tmp"))  # no leftovers of the atomic writes
+
+
+def test_simulate_bad_input_exits_cleanly(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("version: 1\nname: x\nsegments: []\n")
+    proc = _run("simulate", str(bad))
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert "[schema]" in proc.stderr
+    proc = _run("simulate", str(bundled_task_path("uni-l")), "--perturb", "left,1,nope")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--perturb" in proc.stderr
+    proc = _run("simulate", str(tmp_path / "missing.yaml"))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_unknown_command_is_a_usage_error() -> None:
+    proc = _run("fly")
+    assert proc.returncode == 2 and "invalid choice" in proc.stderr
+
+
+def test_demo_writes_its_report(tmp_path: Path) -> None:
+    proc = _run("demo", "--out", str(tmp_path / "demo"))
+    assert proc.returncode == 0, proc.stderr
+    report = tmp_path / "demo" / "report.md"
+    assert str(report.resolve()) in proc.stdout
+    text = report.read_text()
+    assert "| roll-dough | 4 | valid |" in text.replace("`", "")
+    assert "s2.pause_L" in text  # the push during the sym segment pauses both hands
+    for png in ("spatial_graph.png", "petri_net.png", "positions.png", "computed.png"):
+        assert (tmp_path / "demo" / png).stat().st_size > 0
