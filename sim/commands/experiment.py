@@ -1,4 +1,6 @@
-"""``bimanual experiment {table5,scenarios,baselines,robustness} [--seeds N] [--jobs N] [--out DIR] [--json]``.
+"""``bimanual experiment NAME [--seeds N] [--jobs N] [--out DIR] [--json]``.
+
+NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 
 * ``table5``: paper Sec. V-B / Table V with the paper's values beside ours, relevant cells
   marked (:mod:`sim.experiments.table5`); ``--seeds`` default 5.
