@@ -48,7 +48,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     """Add the ``experiment`` sub-command."""
     parser = subparsers.add_parser(
         "experiment",
-        help="reproduce the paper's evaluation (Table V, Sec. V-A scenarios, Sec. VI baselines)",
+        help="reproduce the paper's evaluation (Table V, Sec. V-A scenarios, Sec. VI baselines) "
+        "and the robustness sweep",
         description="Run one of the paper's experiments on the simulated TALOS.",
     )
     parser.add_argument("name", choices=EXPERIMENTS, help="which experiment")
