@@ -1,8 +1,8 @@
 """The ``bimanual`` command line: one sub-command module per command under ``sim.commands``.
 
 Every command returns an exit code; bad input never produces a traceback: errors of the
-toolkit (``TaskError``) are printed as one line and mapped to exit code 2 unless the command
-handled them itself.
+toolkit (``TaskError``) and operating-system errors (an output path that is a file, a full
+disk) are printed as one line and mapped to exit code 2 unless the command handled them.
 """
 
 from __future__ import annotations
@@ -58,6 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except TaskError as exc:
         print(f"bimanual: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an output path that cannot be written, a full disk...
+        print(f"bimanual: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("bimanual: interrupted", file=sys.stderr)

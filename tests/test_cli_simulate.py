@@ -84,3 +84,11 @@ def test_demo_writes_its_report(tmp_path: Path) -> None:
     assert "s2.pause_L" in text  # the push during the sym segment pauses both hands
     for png in ("spatial_graph.png", "petri_net.png", "positions.png", "computed.png"):
         assert (tmp_path / "demo" / png).stat().st_size > 0
+
+
+def test_output_path_that_is_a_file_is_a_clean_error(tmp_path: Path) -> None:
+    target = tmp_path / "taken"
+    target.write_text("")
+    proc = _run("simulate", str(bundled_task_path("uni-l")), "--out", str(target))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "not a directory" in proc.stderr
