@@ -31,7 +31,7 @@ simulated loop MuJoCo already has the kinematics of the current state after ``mj
 (``mj_jacSite`` costs about a microsecond per hand); recomputing them with Pinocchio would
 double the work. A real robot would fill the same arrays from :mod:`controller.robot_model`.
 
-:class:`ImpedanceController` is the fast in-place form (preallocated buffers, about 25 small
+:class:`ImpedanceController` is the fast in-place form (preallocated buffers, about 15 small
 numpy calls per step, no allocation); :func:`impedance_torques` is the pure form.
 
 Examples
@@ -64,15 +64,19 @@ __all__ = [
 
 _ARM_DOF = 7
 _N_DOF = 2 * _ARM_DOF
-# flat indices into R_d R^T (3x3, row-major) for vee(E - E^T): (E21-E12, E02-E20, E10-E01)
-_VEE_INDEX = np.array([7, 2, 3, 5, 6, 1])
-# the same as one matrix: vee(E - E^T) = E_flat @ _VEE_MATRIX
-_VEE_MATRIX = np.zeros((9, 3))
-_VEE_MATRIX[_VEE_INDEX[:3], [0, 1, 2]] = 1.0
-_VEE_MATRIX[_VEE_INDEX[3:], [0, 1, 2]] = -1.0
+# vee(R_d R^T - R R_d^T) = sum_k R_d[:, k] x R[:, k] as a bilinear form in the products
+# R_d[i, k] R[j, l] (flat index 27 i + 9 k + 3 j + l)
+_VEE_BILINEAR = np.zeros((81, 3))
+for _a, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
+    for _k in range(3):
+        _VEE_BILINEAR[27 * _i + 9 * _k + 3 * _j + _k, _a] += 1.0
+        _VEE_BILINEAR[27 * _j + 9 * _k + 3 * _i + _k, _a] -= 1.0
+# columns of the errors in z for the wrench rows (hand h, component c): position errors
+# at 3 h + c, orientation errors at 6 + 3 h + c - 3
+_ERROR_COLUMNS = np.array([3 * h + c if c < 3 else 3 + 3 * h + c for h in (0, 1) for c in range(6)])
 _NULL_EPS = 1e-12
 NULL_VECTOR_UPDATE_STEPS = 4
-"""The arms' null vectors (the batched 6x6 determinants, 7 of the ~9 us of the law) are
+"""The arms' null vectors (the batched 6x6 determinants, about 15 us per update) are
 recomputed every this many :meth:`ImpedanceController.compute` calls (and at the first).
 Between updates the Jacobian turns by about ``|qdot| * 3 ms`` (0.3 % at 1 rad/s), so the
 posture torque (about 1 Nm) leaks a few mNm into the task: far below the noise."""
@@ -145,24 +149,35 @@ class ImpedanceController:
         self._kn = gains.nullspace_stiffness
         self._dn = gains.nullspace_damping
         self._minor_index, self._minor_signs = _minor_index()
-        # buffers
+        # buffers. z = (position errors (2, 3), orientation errors (2, 3), v, v_d)
         self._z = np.zeros(36)
-        self._e_flat = self._z[:12]
-        self._e = self._e_flat.reshape(2, 2, 3)
+        self._e_pos = self._z[:6].reshape(2, 3)
+        self._e_rot = self._z[6:12].reshape(2, 3)
         self._v = self._z[12:24]
         self._vd = self._z[24:36]
         self._neg_kn = -gains.nullspace_stiffness
         self._kn_posture = gains.nullspace_stiffness * posture_arr
-        self._rot = np.zeros((2, 3, 3))
-        self._rot_flat = self._rot.reshape(2, 9)
-        self._vee = np.zeros((2, 6))
-        self._wrench = np.zeros(12)
-        self._tmp12 = np.zeros(12)
-        self._ff = np.zeros(12)
+        # rotation error as one bilinear form: products R_d[i, k] R[j, l] (2, 3, 3, 3, 3)
+        self._rot_products = np.zeros((2, 3, 3, 3, 3))
+        self._rot_products_flat = self._rot_products.reshape(2, 81)
+        # y = (wrench (12), q (14), qdot (14), 1), stack = [J; null map^T; null offset]:
+        # tau before bias = y @ stack
+        self._y = np.zeros(12 + 2 * _N_DOF + 1)
+        self._y[-1] = 1.0
+        self._wrench = self._y[:12]
+        self._y_q = self._y[12 : 12 + _N_DOF]
+        self._y_qvel = self._y[12 + _N_DOF : 12 + 2 * _N_DOF]
+        self._stack = np.zeros((12 + 2 * _N_DOF + 1, _N_DOF))
+        self._stack_jac = self._stack[:12]
+        #: (2, 6, 14) view of the controller's Jacobian rows: a caller that writes the
+        #: Jacobian here (and passes this array to :meth:`compute`) saves a copy.
+        self.jacobian_buffer = self._stack_jac.reshape(2, 6, _N_DOF)
+        #: (14,) view where a caller may write the measured ``qdot`` (and pass it).
+        self.qvel_buffer = self._y_qvel
+        self._null_map_t = self._stack[12 : 12 + 2 * _N_DOF]
+        self._null_offset = self._stack[-1]
         self._tau_raw = np.zeros(_N_DOF)
         self._tau = np.zeros(_N_DOF)
-        self._tau0 = np.zeros(_N_DOF)
-        self._tmp14 = np.zeros(_N_DOF)
         self._minors = np.zeros((2, _ARM_DOF, 6, 6))
         self._null_rows = np.zeros((2, _N_DOF))
         # view of the diagonal blocks: row h, columns 7h..7h+6
@@ -172,17 +187,18 @@ class ImpedanceController:
             strides=(self._null_rows.strides[0] + _ARM_DOF * 8, 8),
         )
         self._rows_sq = np.zeros((2, _N_DOF))
-        self._ones = np.ones(_N_DOF)
-        self._dot = np.zeros(2)
-        self._norm = np.zeros(2)
-        self._inv_norm = np.zeros(2)
+        self._ones = np.ones((_N_DOF, 1))
+        self._norm = np.zeros((2, 1))
+        self._scaled_rows = np.zeros((2, _N_DOF))
+        self._proj = np.zeros((_N_DOF, _N_DOF))
+        self._neg_dn = -gains.nullspace_damping
         self._null_age = 0
         self._update_gain_matrix()
         self._output = ControlOutput(
             tau=self._tau,
             tau_unclipped=self._tau_raw,
             wrench=self._wrench.reshape(2, 6),
-            position_error=self._e[:, 0, :],
+            position_error=self._e_pos,
             velocity=self._v.reshape(2, 6),
             torque_limits=self._limits,
         )
@@ -201,9 +217,28 @@ class ImpedanceController:
     def _update_gain_matrix(self) -> None:
         g = self._gain_matrix
         diag = np.arange(12)
-        g[diag, diag] = self._k
+        g[diag, _ERROR_COLUMNS] = self._k
         g[diag, 12 + diag] = -self._d
         g[diag, 24 + diag] = self._dff
+
+    def _update_null_map(self, jacobian: np.ndarray) -> None:
+        """Null vectors of both arms (signed 6x6 minors, written into the diagonal blocks of
+        the (2, 14) rows) and the posture map ``[-K_n P, -D_n P]``, offset ``K_n P q_n``."""
+        rows = self._null_rows
+        np.take(jacobian, self._minor_index, out=self._minors)
+        np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
+        np.multiply(rows, rows, out=self._rows_sq)
+        norm = self._norm
+        np.dot(self._rows_sq, self._ones, out=norm)
+        norm += _NULL_EPS
+        np.divide(rows, norm, out=self._scaled_rows)
+        # P = sum_h n_h n_h^T / |n_h|^2 (14, 14), symmetric: the map's transposed rows are
+        # -K_n P and -D_n P
+        proj = self._proj
+        np.dot(rows.T, self._scaled_rows, out=proj)
+        np.multiply(proj, self._neg_kn, out=self._null_map_t[:_N_DOF])
+        np.multiply(proj, self._neg_dn, out=self._null_map_t[_N_DOF:])
+        np.dot(proj, self._kn_posture, out=self._null_offset)
 
     def compute(
         self,
@@ -224,45 +259,35 @@ class ImpedanceController:
         ``bias`` [Nm] (14,); ``target_velocity`` (2, 6) C-contiguous target twists (v [m/s],
         omega [rad/s]) or ``None`` (at rest); all in world (base_link) axes and arm-joint order.
         """
-        jac = jacobian.reshape(12, _N_DOF)
-        e = self._e
-        # task velocity, errors and target twist in z = (e, v, v_d)
-        np.matmul(jac, qvel, out=self._v)
-        np.subtract(target_position, position, out=e[:, 0, :])
-        np.matmul(target_rotation, rotation.transpose(0, 2, 1), out=self._rot)
-        np.matmul(self._rot_flat, _VEE_MATRIX, out=e[:, 1, :])
+        jac = self._stack_jac
+        if jacobian is not self.jacobian_buffer:
+            np.copyto(jac, jacobian.reshape(12, _N_DOF))
+        if qvel is not self._y_qvel:
+            np.copyto(self._y_qvel, qvel)
+        np.copyto(self._y_q, q)
+        # task velocity, errors and target twist in z = (e_pos, e_rot, v, v_d)
+        np.dot(jac, self._y_qvel, out=self._v)
+        np.subtract(target_position, position, out=self._e_pos)
+        prod = self._rot_products
+        np.multiply(target_rotation[:, :, :, None, None], rotation[:, None, None], out=prod)
+        np.dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
         if target_velocity is not None:
             np.copyto(self._vd, target_velocity.reshape(12))
             self._z_has_velocity = True
         elif self._z_has_velocity:
             self._vd[:] = 0.0
             self._z_has_velocity = False
-        # task wrench K e + D (v_d - v) (D_ff = 0 for a compliant hand) and its joint torques
-        wrench = self._wrench
-        np.matmul(self._gain_matrix, self._z, out=wrench)
-        tau = self._tau_raw
-        np.matmul(wrench, jac, out=tau)
-        np.add(tau, bias, out=tau)
-        # null-space posture torque K_n (q_n - q) - D_n qdot, projected on each arm's null vector
-        tau0 = self._tau0
-        np.multiply(q, self._neg_kn, out=tau0)
-        np.add(tau0, self._kn_posture, out=tau0)
-        np.multiply(qvel, self._dn, out=self._tmp14)
-        np.subtract(tau0, self._tmp14, out=tau0)
-        rows = self._null_rows
+        # task wrench K e + D (v_d - v) (D_ff = 0 for a compliant hand), written into y
+        np.dot(self._gain_matrix, self._z, out=self._wrench)
+        # null-space posture torque P (K_n (q_n - q) - D_n qdot), P = sum_h n_h n_h^T / |n_h|^2,
+        # kept between null-vector updates as the map [-K_n P, -D_n P] and K_n P q_n; one
+        # product gives J^T wrench plus the posture torque
         if self._null_age == 0:
-            np.take(jacobian, self._minor_index, out=self._minors)
-            # null vectors written into the diagonal blocks of the (2, 14) matrix rows
-            np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
-            np.multiply(rows, rows, out=self._rows_sq)
-            np.matmul(self._rows_sq, self._ones, out=self._norm)
-            self._norm += _NULL_EPS
-            np.divide(1.0, self._norm, out=self._inv_norm)
+            self._update_null_map(jac)
         self._null_age = (self._null_age + 1) % NULL_VECTOR_UPDATE_STEPS
-        np.matmul(rows, tau0, out=self._dot)
-        np.multiply(self._dot, self._inv_norm, out=self._dot)
-        np.matmul(self._dot, rows, out=self._tmp14)
-        np.add(tau, self._tmp14, out=tau)
+        tau = self._tau_raw
+        np.dot(self._y, self._stack, out=tau)
+        np.add(tau, bias, out=tau)
         np.minimum(tau, self._limits, out=self._tau)
         np.maximum(self._tau, self._neg_limits, out=self._tau)
         return self._output

@@ -151,7 +151,8 @@ class ArmLoop:
         self._ctrl = d.ctrl
         self._xfrc = d.xfrc_applied
         # buffers
-        self._jac = np.zeros((2, 6, m.nv))
+        # the controller's own buffers: mj_jacSite and the noise write there (no copies)
+        self._jac = self.controller.jacobian_buffer
         self._jacp = (self._jac[0, :3], self._jac[1, :3])
         self._jacr = (self._jac[0, 3:], self._jac[1, 3:])
         self._targets = np.zeros((2, 4, 4))
@@ -159,7 +160,7 @@ class ArmLoop:
         self._target_rot = self._targets[:, :3, :3]
         self._target_vel = np.zeros((2, 6))
         self._pos = np.zeros((2, 3))
-        self._qvel_meas = np.zeros(m.nv)
+        self._qvel_meas = self.controller.qvel_buffer
         self._noise_k = _NOISE_BLOCK
         self._pos_noise = np.zeros((_NOISE_BLOCK, 2, 3))
         self._vel_noise = np.zeros((_NOISE_BLOCK, m.nv))
