@@ -230,10 +230,19 @@ TWIST_JUMP_LIMITS = (2.0, 6.0)
 leader switch, a hand's segment change): that hand's feed-forward twist restarts at zero
 instead of kicking the hand."""
 
-_SPEED_SELECT = np.repeat(np.eye(2), 3, axis=0)  # (6, 2): sums of squares of v and omega
-_JUMP_SQ = np.square(TWIST_JUMP_LIMITS)
-_VEE_A = np.array([7, 2, 3])  # flat indices of E21, E02, E10 in a row-major 3x3
-_VEE_B = np.array([5, 6, 1])  # E12, E20, E01
+_ALPHA = DT_S / (TWIST_FILTER_TIME_CONSTANT_S + DT_S)
+# Finite-difference twist, already times the filter gain alpha, as one product: the row
+# (dp (3), products R_t[i, k] R_p[j, l] (81, flat 27 i + 9 k + 3 j + l)) times _TWIST_MAP
+# gives alpha (dp / dt, vee(E - E^T) / (2 dt)) with E = R_t R_p^T.
+_TWIST_MAP = np.zeros((84, 6))
+_TWIST_MAP[[0, 1, 2], [0, 1, 2]] = _ALPHA / DT_S
+for _a, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
+    for _k in range(3):
+        _TWIST_MAP[3 + 27 * _i + 9 * _k + 3 * _j + _k, 3 + _a] += 0.5 * _ALPHA / DT_S
+        _TWIST_MAP[3 + 27 * _j + 9 * _k + 3 * _i + _k, 3 + _a] -= 0.5 * _ALPHA / DT_S
+# the jump limits on alpha times the speeds, squared
+_JUMP_V_SQ = (_ALPHA * TWIST_JUMP_LIMITS[0]) ** 2
+_JUMP_W_SQ = (_ALPHA * TWIST_JUMP_LIMITS[1]) ** 2
 
 
 class TaskLoop:
@@ -297,13 +306,11 @@ class TaskLoop:
         self._xi_c = np.tile(np.eye(4), (2, 1, 1))
         self._targets = np.tile(np.eye(4), (2, 1, 1))
         self._prev_targets = self._targets.copy()
-        self._rot_delta = np.zeros((2, 3, 3))
-        self._rot_delta_flat = self._rot_delta.reshape(2, 9)
+        self._fd = np.zeros((2, 84))  # per hand (dp, rotation products), see _TWIST_MAP
+        self._fd_dp = self._fd[:, :3]
+        self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
         self._raw = np.zeros((2, 6))
         self._twist = np.zeros((2, 6))
-        self._raw_sq = np.zeros((2, 6))
-        self._speed_sq = np.zeros((2, 2))
-        self._alpha = DT_S / (TWIST_FILTER_TIME_CONSTANT_S + DT_S)
         self._has_prev = False
         left, right = self.arm.initial_targets()
         self.state = self.arm.step(left, right)
@@ -321,25 +328,25 @@ class TaskLoop:
         if not self._has_prev:
             self._has_prev = True
             return
-        np.subtract(tg[:, :3, 3], prev[:, :3, 3], out=raw[:, :3])
-        np.matmul(tg[:, :3, :3], prev[:, :3, :3].transpose(0, 2, 1), out=self._rot_delta)
-        flat = self._rot_delta_flat
-        np.subtract(flat[:, _VEE_A], flat[:, _VEE_B], out=raw[:, 3:])
-        raw[:, 3:] *= 0.5
-        raw *= 1.0 / DT_S
+        np.subtract(tg[:, :3, 3], prev[:, :3, 3], out=self._fd_dp)
+        np.multiply(tg[:, :3, :3, None, None], prev[:, None, None, :3, :3], out=self._fd_products)
+        np.dot(self._fd, _TWIST_MAP, out=raw)  # alpha times the raw twist
         twist = self._twist
-        # squared speeds (linear, angular) per hand, against the jump limits
-        np.multiply(raw, raw, out=self._raw_sq)
-        np.matmul(self._raw_sq, _SPEED_SELECT, out=self._speed_sq)
-        if compliant[0] or compliant[1] or (self._speed_sq > _JUMP_SQ).any():
-            for k in (0, 1):
-                if compliant[k] or (self._speed_sq[k] > _JUMP_SQ).any():
-                    twist[k] = 0.0
-                    raw[k] = 0.0
-        # first-order low-pass: twist += alpha (raw - twist)
-        np.subtract(raw, twist, out=raw)
-        raw *= self._alpha
+        (a, b, c, d, e, f), (g, h, i, j, k, m) = raw.tolist()
+        jump_l = (
+            compliant[0] or a * a + b * b + c * c > _JUMP_V_SQ or d * d + e * e + f * f > _JUMP_W_SQ
+        )
+        jump_r = (
+            compliant[1] or g * g + h * h + i * i > _JUMP_V_SQ or j * j + k * k + m * m > _JUMP_W_SQ
+        )
+        # first-order low-pass: twist = (1 - alpha) twist + alpha raw; a jumped or
+        # compliant hand restarts at zero
+        twist *= 1.0 - _ALPHA
         twist += raw
+        if jump_l:
+            twist[0] = 0.0
+        if jump_r:
+            twist[1] = 0.0
 
     def step(self) -> bool:
         """One control period; ``False`` (and nothing done) once the run is over."""
