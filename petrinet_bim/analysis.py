@@ -40,6 +40,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from petrinet_bim.formulas import (
     AG,
     EF,
@@ -162,19 +164,16 @@ def check_safe(space: StateSpace) -> CheckResult:
     return CheckResult("safe", True)
 
 
-def _final_state(space: StateSpace) -> int | None:
-    final = space.net.final
-    return None if final is None else space.state_of(final)
-
-
-def check_deadlock_free(space: StateSpace) -> CheckResult:
+def check_deadlock_free(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """No reachable marking without enabled transitions other than the final marking."""
     if not space.bounded:
         return _unchecked("deadlock_free")
-    fin = _final_state(space)
+    fin = (_ctx or _Ctx(space)).final_state()
     off = space.offsets
-    for s in range(len(space)):
-        if off[s] == off[s + 1] and s != fin:
+    # dead states: no edges, so equal consecutive offsets (found in C)
+    dead = np.flatnonzero(np.diff(np.array(off, dtype=np.int64)) == 0).tolist()
+    for s in dead:
+        if s != fin:
             return _fail(space, "deadlock_free", s, "dead marking")
     return CheckResult("deadlock_free", True)
 
@@ -185,42 +184,47 @@ def check_completes(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResu
         return CheckResult("completes", None, "no final marking")
     if not space.bounded:
         return _unchecked("completes")
-    fin = _final_state(space)
+    ctx = _ctx or _Ctx(space)
+    fin = ctx.final_state()
     if fin is None:
         return _fail(space, "completes", 0, "final marking unreachable from")
-    ctx = _ctx or _Ctx(space)
-    preds = ctx.preds()
-    seen = bytearray(len(space))
-    seen[fin] = 1
-    stack = [fin]
-    while stack:
-        s = stack.pop()
-        for p in preds[s]:
-            if not seen[p]:
-                seen[p] = 1
-                stack.append(p)
-    bad = seen.find(0)
+    bad = ctx.backward([fin]).find(0)
     if bad >= 0:
         return _fail(space, "completes", bad, "final marking unreachable from")
     return CheckResult("completes", True)
 
 
-def check_proper_completion(space: StateSpace) -> CheckResult:
+def check_proper_completion(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """A reachable marking covering the final marking equals it (no tokens left over)."""
     final = space.net.final
     if final is None:
         return CheckResult("proper_completion", None, "no final marking")
     vec = space.net.marking_vector(final)
+    s: int | None
     if space.encoding == "bits":
         fm = sum(1 << i for i, n in enumerate(vec) if n)
-        hits = (s for s, m in enumerate(space.markings) if m & fm == fm and m != fm)
+        ctx = _ctx or _Ctx(space)
+        atoms = ctx.atoms()
+        names = [p.name for p in space.net.places]
+        covers = ctx.all
+        for i, n in enumerate(vec):
+            if n:
+                covers &= atoms.get(names[i], 0)
+        s = None
+        while covers:
+            low = covers & -covers
+            t = low.bit_length() - 1
+            if space.markings[t] != fm:
+                s = t
+                break
+            covers ^= low
     else:
         hits = (
             s
             for s, m in enumerate(space.markings)
             if m != vec and all(a >= b for a, b in zip(m, vec, strict=True))
         )
-    s = next(hits, None)
+        s = next(hits, None)
     if s is not None:
         return _fail(
             space, "proper_completion", s, "marking covers the final one with extra tokens:"
@@ -292,7 +296,22 @@ def leader_invariants(net: PetriNet) -> list[tuple[int, tuple[str, str], tuple[s
     return out
 
 
-def check_invariants(space: StateSpace) -> CheckResult:
+def _counts(atoms: dict[str, int], places: list[str], all_: int) -> tuple[int, int]:
+    """``(once, twice)``: bit sets of the states with at least one, at least two tokens
+    on ``places`` (a place listed twice counts twice), for a 1-safe state space."""
+    once = twice = 0
+    for p in places:
+        a = atoms.get(p, 0)
+        twice |= once & a
+        once |= a
+    return once & all_, twice & all_
+
+
+def _lowest(bits: int) -> int:
+    return (bits & -bits).bit_length() - 1
+
+
+def check_invariants(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """One token per hand and one leader token in every reachable marking."""
     net = space.net
     if not space.bounded:
@@ -304,32 +323,47 @@ def check_invariants(space: StateSpace) -> CheckResult:
         return CheckResult("invariants", None, "no hand or leader places")
     idx = net.place_index
     if space.encoding == "bits":
-        masks = [(h, sum(1 << idx(p) for p in ps)) for h, ps in hands]
-        for s, m in enumerate(space.markings):
-            for h, mask in masks:
-                if (m & mask).bit_count() != 1:
-                    return _fail(
-                        space, "invariants", s, f"{h.value} hand does not hold one token in"
-                    )
-    else:
-        vecs = [(h, [idx(p) for p in ps]) for h, ps in hands]
-        for s, m in enumerate(space.markings):
-            for h, ids in vecs:
-                if sum(m[i] for i in ids) != 1:
-                    return _fail(
-                        space, "invariants", s, f"{h.value} hand does not hold one token in"
-                    )
+        # on bit sets over the states: a marking breaks a hand invariant when no place of
+        # the hand, or two of them, are marked; the lowest such state is the first one
+        ctx = _ctx or _Ctx(space)
+        atoms = ctx.atoms()
+        all_ = ctx.all
+        first: tuple[int, int] | None = None
+        for order, (_, ps) in enumerate(hands):
+            once, twice = _counts(atoms, list(ps), all_)
+            bad = (all_ ^ once) | twice
+            if bad and (first is None or _lowest(bad) < first[0]):
+                first = (_lowest(bad), order)
+        if first is not None:
+            s, order = first
+            h = hands[order][0]
+            return _fail(space, "invariants", s, f"{h.value} hand does not hold one token in")
+        for k, (ll, lr), run in leaders:
+            l_once, l_twice = _counts(atoms, [ll, lr], all_)
+            r_once, r_twice = _counts(atoms, list(run), all_)
+            # lead = 2; lead = 0 and running >= 1; lead = 1 and running != 1
+            bad = (
+                l_twice
+                | ((all_ ^ l_once) & r_once)
+                | ((l_once ^ l_twice) & ((all_ ^ r_once) | r_twice))
+            )
+            if bad:
+                return _fail(
+                    space, "invariants", _lowest(bad), f"segment {k + 1}: not one leader token in"
+                )
+        return CheckResult("invariants", True)
+    vecs = [(h, [idx(p) for p in ps]) for h, ps in hands]
+    for s, m in enumerate(space.markings):
+        for h, ids in vecs:
+            if sum(m[i] for i in ids) != 1:
+                return _fail(space, "invariants", s, f"{h.value} hand does not hold one token in")
     for k, (ll, lr), run in leaders:
         a, b = idx(ll), idx(lr)
         rs = [idx(p) for p in run]
         for s in range(len(space)):
             m = space.markings[s]
-            if space.encoding == "bits":
-                lead = ((m >> a) & 1) + ((m >> b) & 1)
-                running = sum((m >> i) & 1 for i in rs)
-            else:
-                lead = m[a] + m[b]
-                running = sum(m[i] for i in rs)
+            lead = m[a] + m[b]
+            running = sum(m[i] for i in rs)
             if lead > 1 or lead != running:
                 return _fail(space, "invariants", s, f"segment {k + 1}: not one leader token in")
     return CheckResult("invariants", True)
@@ -470,10 +504,10 @@ def check_all(space: StateSpace) -> list[CheckResult]:
     return [
         check_bounded(space),
         check_safe(space),
-        check_deadlock_free(space),
+        check_deadlock_free(space, _ctx=ctx),
         check_completes(space, _ctx=ctx),
-        check_proper_completion(space),
+        check_proper_completion(space, _ctx=ctx),
         check_no_dead_transitions(space),
-        check_invariants(space),
+        check_invariants(space, _ctx=ctx),
         check_category_properties(space, _ctx=ctx),
     ]

@@ -26,7 +26,10 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import repeat
 from typing import Union
+
+import numpy as np
 
 from petrinet_bim.net import Marking
 from petrinet_bim.reachability import StateSpace
@@ -145,7 +148,8 @@ class FormulaResult:
 
 
 class _Ctx:
-    """Per-state-space caches: one bit set per place, predecessor lists."""
+    """Per-state-space caches shared by the checks: one bit set per place, the
+    predecessor lists and the final state."""
 
     def __init__(self, space: StateSpace) -> None:
         self.space = space
@@ -153,23 +157,60 @@ class _Ctx:
         self.all = (1 << self.n) - 1
         self._atoms: dict[str, int] | None = None
         self._preds: list[list[int]] | None = None
+        self._final: int | None | bool = False  # False: not computed yet
 
-    def atom(self, place: str) -> int:
+    def atoms(self) -> dict[str, int]:
+        """Place name -> bit set of the states where it is marked (marked places only)."""
         if self._atoms is None:
             self._atoms = _atom_sets(self.space)
-        return self._atoms.get(place, 0)
+        return self._atoms
+
+    def atom(self, place: str) -> int:
+        return self.atoms().get(place, 0)
+
+    def final_state(self) -> int | None:
+        """The state number of the net's final marking (``None``: none, or unreachable)."""
+        if self._final is False:
+            final = self.space.net.final
+            self._final = None if final is None else self.space.state_of(final)
+        return self._final  # type: ignore[return-value]
 
     def preds(self) -> list[list[int]]:
+        """``preds[s]``: the source states of the edges into ``s``, in ascending order."""
         if self._preds is None:
             sp = self.space
-            preds: list[list[int]] = [[] for _ in range(self.n)]
-            off = sp.offsets
-            targets = sp.edge_target
-            for i in range(self.n):
-                for d in targets[off[i] : off[i + 1]]:
-                    preds[d].append(i)
-            self._preds = preds
+            n = self.n
+            if not sp.edge_target:
+                self._preds = [[] for _ in range(n)]
+                return self._preds
+            # counting sort of the edges by target, in C: a stable argsort of the targets
+            # lists the sources of each target in ascending order
+            dst = np.array(sp.edge_target, dtype=np.int64)
+            off = np.array(sp.offsets, dtype=np.int64)
+            src = np.repeat(np.arange(n, dtype=np.int64), np.diff(off))
+            flat = src[np.argsort(dst, kind="stable")].tolist()
+            bounds = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(dst, minlength=n), out=bounds[1:])
+            b = bounds.tolist()
+            self._preds = [flat[i:j] for i, j in zip(b, b[1:])]  # noqa: B905 (n and n)
         return self._preds
+
+    def backward(self, targets: list[int]) -> bytearray:
+        """Flags (1 = yes) of the states from which some state of ``targets`` is
+        reachable."""
+        preds = self.preds()
+        seen = bytearray(self.n)
+        stack = list(targets)
+        for s in stack:
+            seen[s] = 1
+        pop = stack.pop
+        push = stack.append
+        while stack:
+            for p in preds[pop()]:
+                if not seen[p]:
+                    seen[p] = 1
+                    push(p)
+        return seen
 
 
 def _bits_of(states: list[int], n: int) -> int:
@@ -177,6 +218,14 @@ def _bits_of(states: list[int], n: int) -> int:
     for s in states:
         buf[s >> 3] |= 1 << (s & 7)
     return int.from_bytes(buf, "little")
+
+
+def _flags_to_bits(flags: bytearray) -> int:
+    """The bit set of the states whose flag is 1."""
+    if not flags:
+        return 0
+    packed = np.packbits(np.frombuffer(flags, dtype=np.uint8), bitorder="little")
+    return int.from_bytes(packed.tobytes(), "little")
 
 
 def _members(bits: int) -> list[int]:
@@ -192,19 +241,42 @@ def _members(bits: int) -> list[int]:
 
 def _atom_sets(space: StateSpace) -> dict[str, int]:
     names = [p.name for p in space.net.places]
-    per_place: list[list[int]] = [[] for _ in names]
-    if space.encoding == "bits":
-        for s, m in enumerate(space.markings):
-            while m:
-                low = m & -m
-                per_place[low.bit_length() - 1].append(s)
-                m ^= low
-    else:
-        for s, m in enumerate(space.markings):
-            for p, c in enumerate(m):
-                if c:
-                    per_place[p].append(s)
     n = len(space)
+    if space.encoding == "bits":
+        # in C: each marking as little-endian bytes, the nonzero bytes give the
+        # (state, place) pairs of the tokens, which are ORed into one packed bit row per
+        # place (the cost follows the token count, not states x places)
+        width = (len(names) + 7) // 8
+        if n == 0 or width == 0:
+            return {}
+        raw = np.frombuffer(
+            b"".join(map(int.to_bytes, space.markings, repeat(width), repeat("little"))),
+            dtype=np.uint8,
+        )
+        nz = np.flatnonzero(raw)
+        vals = raw[nz]
+        rows = nz // width
+        cols = nz - rows * width
+        nbytes = (n + 7) // 8
+        acc = np.zeros(width * 8 * nbytes, dtype=np.uint8)
+        base = cols * (8 * nbytes) + (rows >> 3)
+        bit = np.left_shift(1, rows & 7).astype(np.uint8)
+        for k in range(8):
+            sel = np.flatnonzero((vals >> k) & 1)
+            if sel.size:
+                np.bitwise_or.at(acc, base[sel] + k * nbytes, bit[sel])
+        flat = acc.tobytes()
+        out = {}
+        for p, name in enumerate(names):
+            v = int.from_bytes(flat[p * nbytes : (p + 1) * nbytes], "little")
+            if v:
+                out[name] = v
+        return out
+    per_place: list[list[int]] = [[] for _ in names]
+    for s, m in enumerate(space.markings):
+        for p, c in enumerate(m):
+            if c:
+                per_place[p].append(s)
     return {names[p]: _bits_of(states, n) for p, states in enumerate(per_place) if states}
 
 
@@ -236,18 +308,7 @@ def _backward(ctx: _Ctx, target: int) -> int:
     """States from which some state of ``target`` is reachable."""
     if target == 0 or target == ctx.all:
         return target
-    preds = ctx.preds()
-    seen = bytearray(ctx.n)
-    stack = _members(target)
-    for s in stack:
-        seen[s] = 1
-    while stack:
-        s = stack.pop()
-        for p in preds[s]:
-            if not seen[p]:
-                seen[p] = 1
-                stack.append(p)
-    return _bits_of([i for i in range(ctx.n) if seen[i]], ctx.n)
+    return _flags_to_bits(ctx.backward(_members(target)))
 
 
 def sat(space: StateSpace, f: Formula) -> int:

@@ -38,6 +38,7 @@ Examples
 from __future__ import annotations
 
 import gc
+import random
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -115,17 +116,15 @@ class StateSpace:
     def marking(self, state: int) -> Marking:
         """State ``state`` as a :data:`~petrinet_bim.net.Marking`."""
         m = self.markings[state]
-        names = [p.name for p in self.net.places]
+        places = self.net.places
         if self.encoding == "bits":
             out = []
-            i = 0
             while m:
-                if m & 1:
-                    out.append((names[i], 1))
-                m >>= 1
-                i += 1
+                low = m & -m
+                out.append((places[low.bit_length() - 1].name, 1))
+                m ^= low
             return tuple(sorted(out))
-        return tuple(sorted((names[i], n) for i, n in enumerate(m) if n))
+        return tuple(sorted((places[i].name, n) for i, n in enumerate(m) if n))
 
     def sequence(self, state: int) -> tuple[str, ...]:
         """A shortest firing sequence (transition names) from the initial marking to
@@ -163,71 +162,153 @@ def _unit_safe(net: PetriNet) -> bool:
     return all(w == 1 for t in net.transitions for _, w in (*t.pre, *t.post))
 
 
+def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) -> int:
+    """Bit mask of places proved 1-safe by a one-token S-invariant: a set ``S`` of places
+    (the places of one hand, grouped by :attr:`Place.hand`) that every transition takes
+    as many tokens from as it puts into, with one token initially. Such places can never
+    get a second token, so firings into them need no safety test."""
+    groups: dict[object, int] = {}
+    for i, p in enumerate(net.places):
+        if p.hand is not None:
+            groups[p.hand] = groups.get(p.hand, 0) | (1 << i)
+    safe = 0
+    for s in groups.values():
+        if (m0 & s).bit_count() == 1 and all(
+            (pm & s).bit_count() == (po & s).bit_count()
+            for pm, po in zip(pre_m, post_m, strict=True)
+        ):
+            safe |= s
+    return safe
+
+
 def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
-    """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe)."""
+    """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe).
+
+    The BFS works on *keys*: the marking in the low ``len(places)`` bits and above them a
+    Zobrist hash of it (the XOR of one random 61-bit word per marked place). A firing
+    toggles the bits ``pre ^ post`` of the marking and the words of those places, so a
+    key is updated by one XOR with a word precomputed per transition. The hash bits are
+    there for the dictionary: ``hash(int)`` is the value modulo ``2**61 - 1``, which maps
+    bit ``i`` and bit ``i + 61`` to the same residue, so plain bit-mask markings of a net
+    with more than 61 places collide in bulk (9,409 markings of a 194-place net share
+    1,791 hash values) and every lookup walks a chain of equality tests.
+    """
     idx = net.place_index
+    np_ = len(net.places)
     pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
     post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
-    by_first: list[list[int]] = [[] for _ in net.places]
-    always: list[int] = []
-    for ti, pm in enumerate(pre_m):
-        if pm:
-            by_first[(pm & -pm).bit_length() - 1].append(ti)
-        else:
-            always.append(ti)
-    pairs_by_first = [[(t, pre_m[t], post_m[t]) for t in ts] for ts in by_first]
-    always_pairs = [(t, 0, post_m[t]) for t in always]
     m0 = sum(1 << idx(p) for p, _ in net.initial)
-    markings = [m0]
-    index = {m0: 0}
+    unsafe = ~_safe_places(net, pre_m, post_m, m0)
+    rnd = random.Random(0x5EED)
+    words = [rnd.getrandbits(61) << np_ for _ in range(np_)]
+
+    def key(mask: int) -> int:
+        k = mask
+        while mask:
+            low = mask & -mask
+            k ^= words[low.bit_length() - 1]
+            mask ^= low
+        return k
+
+    # Each transition is filed under its lowest input place: (other inputs, places to
+    # test for a second token, key toggle, index). A group whose transitions all have one
+    # input and need no test takes the fast path (no test at all).
+    by_first: list[list[tuple[int, int, int, int]]] = [[] for _ in net.places]
+    always: list[tuple[int, int, int, int]] = []
+    for ti, (pm, po) in enumerate(zip(pre_m, post_m, strict=True)):
+        entry = (pm & (pm - 1), po & ~pm & unsafe, key(pm ^ po), ti)
+        if pm:
+            by_first[(pm & -pm).bit_length() - 1].append(entry)
+        else:
+            always.append(entry)
+    groups: list[tuple[bool, tuple[int, ...], tuple]] = []
+    live = 0
+    for p, es in enumerate(by_first):
+        if es:
+            live |= 1 << p
+        fast = all(need == 0 and q == 0 for need, q, _, _ in es)
+        ts = tuple(t for *_, t in es)
+        groups.append((fast, ts, tuple((d, t) for _, _, d, t in es) if fast else tuple(es)))
+    k0 = key(m0)
+    keys = [k0]
+    index = {k0: 0}
     offsets = [0]
     et: list[int] = []
     ed: list[int] = []
     parent = [-1]
     ptrans = [-1]
-    get = index.get
-    add_marking = markings.append
+    setdefault = index.setdefault
+    add_key = keys.append
     add_t = et.append
+    ext_t = et.extend
     add_d = ed.append
     add_off = offsets.append
     add_parent = parent.append
     add_ptrans = ptrans.append
-    i = 0
-    while i < len(markings):
-        m = markings[i]
-        bits = m
-        groups = [always_pairs] if always_pairs else []
+    low_mask = (1 << np_) - 1
+    n = 1
+
+    def too_large(i: int) -> StateSpaceTooLarge:
+        markings = [k & low_mask for k in keys]
+        space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
+        return StateSpaceTooLarge(
+            f"more than {max_states} reachable markings", space.marking(i), space.sequence(i)
+        )
+
+    has_always = bool(always)
+    for i, m in enumerate(keys):  # keys grows while it is iterated: that is the BFS queue
+        for need, q, d, t in always if has_always else ():
+            if m & need != need:
+                continue
+            if m & q:
+                return None
+            j = setdefault(m ^ d, n)
+            if j == n:
+                if n >= max_states:
+                    raise too_large(i)
+                add_key(m ^ d)
+                add_parent(i)
+                add_ptrans(t)
+                n += 1
+            add_t(t)
+            add_d(j)
+        bits = m & live
         while bits:
             low = bits & -bits
             bits ^= low
-            groups.append(pairs_by_first[low.bit_length() - 1])
-        for group in groups:
-            for t, pm, po in group:
-                if m & pm == pm:
-                    rest = m ^ pm
-                    if rest & po:
-                        return None
-                    m2 = rest | po
-                    j = get(m2)
-                    if j is None:
-                        j = len(markings)
-                        if j >= max_states:
-                            space = StateSpace(
-                                net, "bits", markings, offsets, et, ed, parent, ptrans
-                            )
-                            raise StateSpaceTooLarge(
-                                f"more than {max_states} reachable markings",
-                                space.marking(i),
-                                space.sequence(i),
-                            )
-                        index[m2] = j
-                        add_marking(m2)
+            fast, ts, entries = groups[low.bit_length() - 1]
+            if fast:
+                ext_t(ts)
+                for d, t in entries:
+                    m2 = m ^ d
+                    j = setdefault(m2, n)
+                    if j == n:
+                        if n >= max_states:
+                            raise too_large(i)
+                        add_key(m2)
                         add_parent(i)
                         add_ptrans(t)
+                        n += 1
+                    add_d(j)
+            else:
+                for need, q, d, t in entries:
+                    if m & need != need:
+                        continue
+                    if m & q:
+                        return None
+                    m2 = m ^ d
+                    j = setdefault(m2, n)
+                    if j == n:
+                        if n >= max_states:
+                            raise too_large(i)
+                        add_key(m2)
+                        add_parent(i)
+                        add_ptrans(t)
+                        n += 1
                     add_t(t)
                     add_d(j)
-        add_off(len(et))
-        i += 1
+        add_off(len(ed))
+    markings = [k & low_mask for k in keys]
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
 
