@@ -38,6 +38,7 @@ Examples
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass
 
 import numpy as np
@@ -500,6 +501,16 @@ def check_category_properties(space: StateSpace, *, _ctx: _Ctx | None = None) ->
 
 def check_all(space: StateSpace) -> list[CheckResult]:
     """All checks of :data:`CHECKS`, in that order, sharing one formula context."""
+    enabled_gc = gc.isenabled()
+    gc.disable()  # the checks build many small acyclic lists: the cyclic collector only costs
+    try:
+        return _check_all(space)
+    finally:
+        if enabled_gc:
+            gc.enable()
+
+
+def _check_all(space: StateSpace) -> list[CheckResult]:
     ctx = _Ctx(space)
     return [
         check_bounded(space),
