@@ -2,6 +2,14 @@
 
 These small value types are the interface between the token game (``petrinet_bim``) and the
 motion generator (``controller``): the controller never looks at places or transitions.
+
+Examples
+--------
+>>> left = HandStatus(segment=2, mode=Mode.PAUSED, advances=False)
+>>> right = HandStatus(segment=2, mode=Mode.PAUSED, advances=False)
+>>> step = StepResult(left, right, leader=Hand.LEFT, fired=("s2.pause_L",), done=False)
+>>> step.hand(Hand.RIGHT).mode.value
+'paused'
 """
 
 from __future__ import annotations

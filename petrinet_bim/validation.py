@@ -2,6 +2,19 @@
 
 The scheduler accepts only a :class:`ValidatedTask`, and only :func:`validate_task` makes
 one: so a task that reached the robot passed every check of DESIGN section 7.
+
+Examples
+--------
+>>> from spatial_graph.bundled import load_bundled
+>>> vt = validate_task(load_bundled("roll-dough"))
+>>> len(vt.task.segments), vt.net.final
+(4, (('s3.L4', 1), ('s3.R4', 1)))
+>>> temporal_problems(vt.task)
+()
+>>> ValidatedTask(vt.task, vt.net)
+Traceback (most recent call last):
+...
+TypeError: a ValidatedTask is made by petrinet_bim.validation.validate_task
 """
 
 from __future__ import annotations

@@ -3,6 +3,12 @@
 Every command returns an exit code; bad input never produces a traceback: errors of the
 toolkit (``TaskError``) and operating-system errors (an output path that is a file, a full
 disk) are printed as one line and mapped to exit code 2 unless the command handled them.
+
+Examples
+--------
+>>> args = build_parser().parse_args(["simulate", "task.yaml", "--seed", "3"])
+>>> args.command, args.file, args.seed, args.perturb
+('simulate', 'task.yaml', 3, [])
 """
 
 from __future__ import annotations

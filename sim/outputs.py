@@ -2,6 +2,16 @@
 
 Every file goes through :func:`petrinet_bim.pnml.write_atomic` (temporary file and rename),
 so an interrupted run never leaves a half-written output behind.
+
+Examples
+--------
+>>> import tempfile
+>>> out = Path(tempfile.mkdtemp())
+>>> path = write_csv(out / "t.csv", ["t", "x"], np.array([[0.0, 1.5], [0.001, 2.0]]))
+>>> path.read_text().splitlines()
+['t,x', '0,1.5', '0.001,2']
+>>> sorted(p.name for p in out.iterdir())  # no temporary files left behind
+['t.csv']
 """
 
 from __future__ import annotations

@@ -2,6 +2,16 @@
 
 ``TaskError`` is the root of everything the toolkit raises on bad input; a caller that
 catches it never sees a traceback from a task file.
+
+Examples
+--------
+>>> p = Problem(ErrorCode.CONTRADICTION, "trajectory global, goal unspecified", 3, "roll",
+...             Hand.LEFT)
+>>> p.describe("task.yaml")
+"task.yaml: segment 3 'roll': hand left: [contradiction] trajectory global, goal unspecified"
+>>> err = TaskInvalid([p])
+>>> isinstance(err, TaskError), err.code.value, err.segment
+(True, 'contradiction', 3)
 """
 
 from __future__ import annotations
