@@ -47,9 +47,13 @@ class ValidatedTask:
 
 def temporal_problems(task: Task) -> tuple[Problem, ...]:
     """Problems (code ``temporal``) of the composed net of ``task``; empty when sound."""
+    return _net_problems(task_net(task))
+
+
+def _net_problems(net: PetriNet) -> tuple[Problem, ...]:
     from petrinet_bim.soundness import check_soundness
 
-    report = check_soundness(task_net(task))
+    report = check_soundness(net)
     return tuple(
         Problem(ErrorCode.TEMPORAL, f"composed Petri net fails {check}: {detail}")
         for check, detail in report.failures()
@@ -61,8 +65,10 @@ def validate_task(task: Task) -> ValidatedTask:
     from spatial_graph.validate import spatial_problems
 
     problems = spatial_problems(task)
-    if not problems:
-        problems = temporal_problems(task)
     if problems:
         raise TaskInvalid(problems)
-    return ValidatedTask(task, task_net(task), _TOKEN)
+    net = task_net(task)
+    problems = _net_problems(net)
+    if problems:
+        raise TaskInvalid(problems)
+    return ValidatedTask(task, net, _TOKEN)
