@@ -44,6 +44,12 @@ Rules, per hand and its current segment (decided once per task, see :class:`Role
 (``inv(xi_L,d(phi_f)) xi_R,d(phi_f)``), elsewhere from the two desired poses
 ``inv(xi_L,d(phi_L)) xi_R,d(phi_R)``.
 
+Two forms of one step: :meth:`MotionGenerator.targets` returns a frozen
+:class:`MotionTargets` of read-only arrays (the reference form); the control loop's form,
+:meth:`MotionGenerator.targets_into`, computes the same values into the preallocated
+:class:`MotionBuffers` (no allocation, rigid-transform inverses, a hand's desired pose not
+re-evaluated while its segment and phase stay the same).
+
 Examples
 --------
 >>> import numpy as np
@@ -85,6 +91,7 @@ __all__ = [
     "Role",
     "MotionParams",
     "MotionTargets",
+    "MotionBuffers",
     "Phases",
     "advance_phase",
     "MotionGenerator",
@@ -193,6 +200,61 @@ class Phases:
         return {Hand.LEFT: self.left, Hand.RIGHT: self.right}
 
 
+class MotionBuffers:
+    """Preallocated poses of :meth:`MotionGenerator.targets_into`, all in one (11, 4, 4)
+    block ``poses`` (4x4 views, world frame):
+
+    * ``measured`` (rows 0, 1): input, the measured ``xi_L,c``, ``xi_R,c`` (the caller
+      writes their rotation and position blocks; the last row stays ``(0, 0, 0, 1)``);
+    * ``targets`` (rows 2, 3): the computed targets ``xi_L``, ``xi_R``;
+    * ``desired`` (rows 4, 5): the desired poses ``xi_L,d``, ``xi_R,d``;
+    * ``xi_rel`` (row 6): the desired relative pose, right in left;
+    * ``previous`` (rows 7, 8): the targets of the call before (what a waiting hand holds);
+    * rows 9, 10: scratch.
+
+    Rows 0-6 are contiguous so that a caller can record one step with one slice
+    (``poses[:7]``). ``flat`` is the same block as (11, 16). Use one buffer per control loop
+    and write nothing into it but ``measured``: the generator keeps track of what
+    ``desired`` holds. ``has_targets`` is ``False`` until the first call.
+
+    >>> b = MotionBuffers()
+    >>> b.poses.shape, b.targets.shape, b.xi_rel.shape, b.has_targets
+    ((11, 4, 4), (2, 4, 4), (4, 4), False)
+    """
+
+    __slots__ = (
+        "poses",
+        "flat",
+        "measured",
+        "targets",
+        "desired",
+        "xi_rel",
+        "previous",
+        "has_targets",
+        "_keys",
+    )
+
+    def __init__(self) -> None:
+        self.poses = np.tile(np.eye(4), (11, 1, 1))
+        self.flat = self.poses.reshape(11, 16)
+        self.measured = self.poses[0:2]
+        self.targets = self.poses[2:4]
+        self.desired = self.poses[4:6]
+        self.xi_rel = self.poses[6]
+        self.previous = self.poses[7:9]
+        self.has_targets = False
+        # (segment, phase) of each hand's pose in ``desired`` (None: not evaluated yet)
+        self._keys: list[tuple[int, float] | None] = [None, None]
+
+
+def _rigid_inverse_into(xi: np.ndarray, out: np.ndarray) -> None:
+    """:func:`controller.se3.inverse` of ``xi`` into ``out`` (whose last row is already
+    ``(0, 0, 0, 1)``): ``[R^T, -R^T p]``, the same values."""
+    rt = xi[:3, :3].T
+    out[:3, :3] = rt
+    out[:3, 3] = -(rt @ xi[:3, 3])
+
+
 def _roles(segment: Segment, index: int) -> tuple[Role, Role]:
     """(left, right) roles of one segment (``index`` is 1-based, for errors)."""
     cat = segment.category
@@ -228,7 +290,7 @@ def _roles(segment: Segment, index: int) -> tuple[Role, Role]:
 
 class MotionGenerator:
     """Category-based motion generation for one task; build once, call :meth:`targets`
-    every control step.
+    (or its in-place form :meth:`targets_into`) every control step.
 
     Precomputes the :class:`~controller.trajectory.TaskPlan` and each segment's
     :class:`Role` per hand. Raises :class:`~controller.trajectory.TrajectoryError` or
@@ -279,6 +341,48 @@ class MotionGenerator:
             sr.segment,
             advance_phase(phi_r, dt, self._durations[sr.segment], sr.advances),
         )
+
+    def advance_phases(
+        self,
+        step: StepResult,
+        segment_left: int,
+        phi_left: float,
+        segment_right: int,
+        phi_right: float,
+        dt: float,
+    ) -> tuple[float, float]:
+        """:meth:`advance` on plain values: the phases (left, right) after one step from
+        phases ``phi_*`` in segments ``segment_*`` (the new segments are the step's).
+
+        >>> from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
+        >>> from spatial_graph.vocabulary import Category, SpatialType as S
+        >>> from petrinet_bim.modes import HandStatus, Mode, StepResult
+        >>> g = HandSpec(S.GLOBAL, S.GLOBAL, (Waypoint(2.0, Pose((0.0, 0.0, 0.0))),))
+        >>> seg = Segment("s", Category.UNCOORD_BI, 2.0, g, g)
+        >>> gen = MotionGenerator(Task("t", Pose((0, 0, 0)), Pose((0, 0, 0)), (seg, seg)))
+        >>> step = StepResult(HandStatus(0, Mode.ACTIVE, True), HandStatus(1, Mode.ACTIVE, True),
+        ...                   None, (), False)
+        >>> gen.advance_phases(step, 0, 0.5, 0, 1.0, 0.01)
+        (0.505, 0.005)
+        """
+        sl, sr = step.left, step.right
+        kl, kr = sl.segment, sr.segment
+        n = self._n
+        if not 0 <= kl < n:
+            self._check(kl)
+        if not 0 <= kr < n:
+            self._check(kr)
+        phi_l = phi_left if kl == segment_left else 0.0
+        phi_r = phi_right if kr == segment_right else 0.0
+        if sl.advances:
+            phi_l += dt / self._durations[kl]
+            if phi_l > 1.0:
+                phi_l = 1.0
+        if sr.advances:
+            phi_r += dt / self._durations[kr]
+            if phi_r > 1.0:
+                phi_r = 1.0
+        return phi_l, phi_r
 
     def _check(self, k: int) -> None:
         if not 0 <= k < self._n:
@@ -386,3 +490,129 @@ class MotionGenerator:
             role_r is Role.COMPLIANT,
             leader,
         )
+
+    def targets_into(
+        self,
+        step: StepResult,
+        phi_left: float,
+        phi_right: float,
+        buffers: MotionBuffers,
+    ) -> tuple[bool, bool, Hand | None]:
+        """:meth:`targets` in place: the same values, written into ``buffers``.
+
+        ``buffers.measured`` holds this step's measured poses on entry; on return
+        ``buffers.targets``, ``buffers.desired`` and ``buffers.xi_rel`` hold the step's
+        ``left`` / ``right``, ``left_desired`` / ``right_desired`` and ``xi_rel`` and
+        ``buffers.previous`` the targets of the call before (a ``READY`` or ``COMPLETED``
+        hand holds them, as :meth:`targets` holds ``previous``; at the first call with
+        these buffers it holds ``xi_h,d``). Returns ``(compliant_left, compliant_right,
+        leader)`` as in :class:`MotionTargets`.
+
+        >>> from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
+        >>> from spatial_graph.vocabulary import Category, SpatialType as S
+        >>> from petrinet_bim.modes import HandStatus, Mode, StepResult
+        >>> down = lambda y: (Waypoint(2.0, Pose((0.35, y, -0.1))),)
+        >>> seg = Segment("carry", Category.ASYM_R_DOM, 2.0,
+        ...               HandSpec(S.GLOBAL, S.GLOBAL, down(0.2)),
+        ...               HandSpec(S.RELATIVE, S.RELATIVE, down(-0.2)))
+        >>> gen = MotionGenerator(Task("t", Pose((0.35, 0.2, 0.1)), Pose((0.35, -0.2, 0.1)),
+        ...                            (seg,)))
+        >>> active = HandStatus(0, Mode.ACTIVE, True)
+        >>> b = MotionBuffers()
+        >>> b.measured[0] = Pose((0.36, 0.2, 0.0)).matrix()
+        >>> b.measured[1] = Pose((0.35, -0.2, 0.0)).matrix()
+        >>> gen.targets_into(StepResult(active, active, None, (), False), 0.5, 0.5, b)
+        (False, False, <Hand.LEFT: 'left'>)
+        >>> b.targets[1, :3, 3].round(6).tolist()
+        [0.36, -0.2, 0.0]
+        """
+        sl, sr = step.left, step.right
+        kl, kr = sl.segment, sr.segment
+        if not (0 <= kl < self._n and 0 <= kr < self._n):
+            raise IndexError(f"segment index ({kl}, {kr}) outside 0..{self._n - 1}")
+        b = buffers
+        flat, tg, des, meas = b.flat, b.targets, b.desired, b.measured
+        had_targets = b.has_targets
+        if had_targets:
+            np.copyto(b.previous, tg)
+        keys = b._keys
+        key_l = (kl, phi_left)
+        key_r = (kr, phi_right)
+        if keys[0] != key_l:
+            self._pairs[kl][0].at_into(phi_left, flat[4])
+            keys[0] = key_l
+        if keys[1] != key_r:
+            self._pairs[kr][1].at_into(phi_right, flat[5])
+            keys[1] = key_r
+        role_l = self._roles[kl][0]
+        role_r = self._roles[kr][1]
+
+        leader: Hand | None = None
+        if role_l is Role.LEADER_SWITCH or role_r is Role.LEADER_SWITCH:
+            lead = step.leader if step.leader is not None else Hand.LEFT
+            if role_l is Role.LEADER_SWITCH:
+                role_l = Role.GLOBAL if lead is Hand.LEFT else Role.FOLLOWER
+            if role_r is Role.LEADER_SWITCH:
+                role_r = Role.GLOBAL if lead is Hand.RIGHT else Role.FOLLOWER
+
+        inv = b.poses[9]
+        scratch = b.poses[10]
+        same = kl == kr and phi_left == phi_right
+        if role_r is Role.FOLLOWER:
+            leader = Hand.LEFT
+            if same:
+                _rigid_inverse_into(des[0], inv)
+            else:
+                self._pairs[kr][0].at_into(phi_right, flat[10])
+                _rigid_inverse_into(scratch, inv)
+            np.matmul(inv, des[1], out=b.xi_rel)
+        elif role_l is Role.FOLLOWER:
+            leader = Hand.RIGHT
+            _rigid_inverse_into(des[0], inv)
+            if same:
+                np.matmul(inv, des[1], out=b.xi_rel)
+            else:
+                self._pairs[kl][1].at_into(phi_left, flat[10])
+                np.matmul(inv, scratch, out=b.xi_rel)
+        else:
+            _rigid_inverse_into(des[0], inv)
+            np.matmul(inv, des[1], out=b.xi_rel)
+
+        mode_l, mode_r = sl.mode, sr.mode
+        hold_l = mode_l is Mode.READY or (mode_l is Mode.COMPLETED and role_l is not Role.FOLLOWER)
+        hold_r = mode_r is Mode.READY or (mode_r is Mode.COMPLETED and role_r is not Role.FOLLOWER)
+
+        delta = None
+        if role_l is Role.SHARED and role_r is Role.SHARED and kl == kr:
+            a = self.params.shared_correction
+            delta = (0.5 * a) * (
+                (meas[0, :3, 3] + meas[1, :3, 3]) - (des[0, :3, 3] + des[1, :3, 3])
+            )
+
+        if role_l is Role.COMPLIANT:
+            np.copyto(tg[0], meas[0])
+        elif hold_l:
+            if not had_targets:
+                np.copyto(tg[0], des[0])
+            # else: tg[0] still holds the previous target
+        elif role_l is Role.FOLLOWER:
+            _rigid_inverse_into(b.xi_rel, inv)
+            np.matmul(meas[1], inv, out=tg[0])
+        else:
+            np.copyto(tg[0], des[0])
+            if delta is not None:
+                tg[0, :3, 3] += delta
+
+        if role_r is Role.COMPLIANT:
+            np.copyto(tg[1], meas[1])
+        elif hold_r:
+            if not had_targets:
+                np.copyto(tg[1], des[1])
+        elif role_r is Role.FOLLOWER:
+            np.matmul(meas[0], b.xi_rel, out=tg[1])
+        else:
+            np.copyto(tg[1], des[1])
+            if delta is not None:
+                tg[1, :3, 3] += delta
+        b.has_targets = True
+        return role_l is Role.COMPLIANT, role_r is Role.COMPLIANT, leader

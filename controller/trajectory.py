@@ -9,7 +9,9 @@ acceleration are zero at every knot, so the hand comes to rest at each waypoint 
 ends of the segment (piecewise minimum-jerk; it hits each waypoint exactly at its time).
 
 Everything is precomputed: one evaluation is a bisection over the knots, a few float
-operations and one (4,) x (4, 16) product, writing a fresh 4x4 array.
+operations and one (4,) x (4, 16) product, writing a fresh 4x4 array
+(:meth:`HandTrajectory.at`) or into a caller's buffer (:meth:`HandTrajectory.at_into`, the
+control loop's form: no allocation).
 
 Examples
 --------
@@ -96,7 +98,17 @@ class HandTrajectory:
     True
     """
 
-    __slots__ = ("duration", "knots", "_coeffs", "_poses", "_start", "_end")
+    __slots__ = (
+        "duration",
+        "knots",
+        "_coeffs",
+        "_poses",
+        "_start",
+        "_end",
+        "_start_flat",
+        "_end_flat",
+        "_c",
+    )
 
     def __init__(
         self,
@@ -150,6 +162,9 @@ class HandTrajectory:
         self._coeffs = _interval_coefficients(stack)
         self._start = stack[0]
         self._end = stack[-1]
+        self._start_flat = self._start.reshape(16)
+        self._end_flat = self._end.reshape(16)
+        self._c = np.ones(4)  # scratch of at_into: (1, sin, 1 - cos, s)
 
     @property
     def start(self) -> np.ndarray:
@@ -189,6 +204,37 @@ class HandTrajectory:
         theta_s = s * coeffs[4, 0]
         c = np.array((1.0, math.sin(theta_s), 1.0 - math.cos(theta_s), s))
         return (c @ coeffs[:4]).reshape(4, 4)
+
+    def at_into(self, phi: float, out: np.ndarray) -> None:
+        """:meth:`at` written into ``out``, a C-contiguous float (16,) array (the flattened
+        4x4 pose): the same values, no allocation. Exact at the knots (the start and end
+        poses are copied). Raises ``ValueError`` for a NaN phase.
+
+        >>> out = np.zeros(16)
+        >>> HandTrajectory(np.eye(4), [], 1.0).at_into(0.4, out)
+        >>> np.array_equal(out.reshape(4, 4), np.eye(4))
+        True
+        """
+        if phi >= 1.0:
+            np.copyto(out, self._end_flat)
+            return
+        if phi <= 0.0:
+            np.copyto(out, self._start_flat)
+            return
+        if phi != phi:
+            raise ValueError("phase is NaN")
+        knots = self.knots
+        i = bisect_right(knots, phi) - 1
+        k0 = knots[i]
+        u = (phi - k0) / (knots[i + 1] - k0)
+        coeffs = self._coeffs[i]
+        s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+        theta_s = s * coeffs[4, 0]
+        c = self._c
+        c[1] = math.sin(theta_s)
+        c[2] = 1.0 - math.cos(theta_s)
+        c[3] = s
+        np.dot(c, coeffs[:4], out=out)
 
 
 def _interval_coefficients(poses: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ from functools import lru_cache
 import numpy as np
 
 from controller.gains import ImpedanceGains
-from controller.motion import MotionGenerator, MotionParams, MotionTargets, Phases
+from controller.motion import MotionBuffers, MotionGenerator, MotionParams
 from controller.robot_model import (
     NOMINAL_ARM_Q,
     RobotModelError,
@@ -292,20 +292,18 @@ class TaskLoop:
         self.max_time_s = max_time
         n_max = int(round(max_time / DT_S))
         self._n_max = n_max
-        self._t = np.zeros(n_max)
-        self._desired = np.zeros((n_max, 2, 3))
-        self._computed = np.zeros((n_max, 2, 3))
-        self._measured = np.zeros((n_max, 2, 3))
-        self._rot_left = np.zeros((n_max, 3, 3))
-        self._rel_target = np.zeros((n_max, 3))
-        self._e_sched = np.zeros((n_max, 2))
-        self._phase = np.zeros((n_max, 2))
-        self._segment = np.zeros((n_max, 2), dtype=np.int32)
-        self._mode = np.zeros((n_max, 2), dtype=np.int8)
-        self._leader = np.full(n_max, -1, dtype=np.int8)
-        self._xi_c = np.tile(np.eye(4), (2, 1, 1))
-        self._targets = np.tile(np.eye(4), (2, 1, 1))
-        self._prev_targets = self._targets.copy()
+        # the trace, per row: one block of the step's poses (MotionBuffers rows 0-6, their
+        # 3x4 rotation and position parts: measured L, R, computed L, R, desired L, R,
+        # xi_rel), one of the floats (t, e_L, e_R, phi_L, phi_R) and one of the integers
+        # (segment L, R, mode L, R, leader): three slice assignments per step
+        self._poses = np.zeros((n_max, 7, 3, 4))
+        self._floats = np.zeros((n_max, 5))
+        self._ints = np.zeros((n_max, 5), dtype=np.int32)
+        self._buffers = MotionBuffers()
+        self._row = self._buffers.poses[:7, :3]
+        self._xi_c = self._buffers.measured
+        self._targets = self._buffers.targets
+        self._prev_targets = self._buffers.previous
         self._fd = np.zeros((2, 84))  # per hand (dp, rotation products), see _TWIST_MAP
         self._fd_dp = self._fd[:, :3]
         self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
@@ -314,8 +312,10 @@ class TaskLoop:
         self._has_prev = False
         left, right = self.arm.initial_targets()
         self.state = self.arm.step(left, right)
-        self._previous: MotionTargets | None = None
-        self._phases = Phases()
+        # the scheduler's errors e_h of the next step (zero at the first: no target yet)
+        self._e_l = self._e_r = 0.0
+        self._seg_l = self._seg_r = 0
+        self._phi_l = self._phi_r = 0.0
         self._scale = (1.0, 1.0)
         self.completion_time_s: float | None = None
         self._stop_at = max_time
@@ -358,54 +358,48 @@ class TaskLoop:
         xi_c = self._xi_c
         xi_c[:, :3, :3] = state.tcp_rotation
         xi_c[:, :3, 3] = state.tcp_position
-        if self._previous is None:
-            e_l = e_r = 0.0
-        else:
-            err = state.control.position_error.tolist()
-            e_l = math.hypot(*err[0])
-            e_r = math.hypot(*err[1])
-        result = self.scheduler.step(t, e_l, e_r, self._phases.left, self._phases.right)
-        phases = self.generator.advance(self._phases, result, DT_S)
-        self._phases = phases
-        previous = self.generator.targets(
-            result, phases.left, phases.right, xi_c[0], xi_c[1], self._previous
+        e_l, e_r = self._e_l, self._e_r
+        result = self.scheduler.step(t, e_l, e_r, self._phi_l, self._phi_r)
+        sl, sr = result.left, result.right
+        gen = self.generator
+        phi_l, phi_r = gen.advance_phases(
+            result, self._seg_l, self._phi_l, self._seg_r, self._phi_r, DT_S
         )
-        self._previous = previous
-        compliant = (previous.compliant_left, previous.compliant_right)
-        scale = (0.0 if compliant[0] else 1.0, 0.0 if compliant[1] else 1.0)
+        self._seg_l, self._seg_r = sl.segment, sr.segment
+        self._phi_l, self._phi_r = phi_l, phi_r
+        compliant_l, compliant_r, _ = gen.targets_into(result, phi_l, phi_r, self._buffers)
+        compliant = (compliant_l, compliant_r)
+        scale = (0.0 if compliant_l else 1.0, 0.0 if compliant_r else 1.0)
         if scale != self._scale:
             self.arm.set_hand_stiffness_scale(*scale)
             self._scale = scale
-        # targets into the stacked buffer (the previous one is kept for the twist)
-        self._prev_targets, self._targets = self._targets, self._prev_targets
-        tg = self._targets
-        np.copyto(tg[0], previous.left)
-        np.copyto(tg[1], previous.right)
         self._update_twist(compliant)
 
-        self._t[n] = t
-        self._desired[n, 0] = previous.left_desired[:3, 3]
-        self._desired[n, 1] = previous.right_desired[:3, 3]
-        self._computed[n] = tg[:, :3, 3]
-        self._measured[n] = state.tcp_position
-        self._rot_left[n] = state.tcp_rotation[0]
-        self._rel_target[n] = previous.xi_rel[:3, 3]
-        self._e_sched[n] = (e_l, e_r)
-        self._phase[n] = (phases.left, phases.right)
-        sl, sr = result.left, result.right
-        self._segment[n] = (sl.segment, sr.segment)
-        self._mode[n] = (MODE_CODES[sl.mode], MODE_CODES[sr.mode])
-        if result.leader is not None:
-            self._leader[n] = 0 if result.leader is Hand.LEFT else 1
+        self._poses[n] = self._row
+        self._floats[n] = (t, e_l, e_r, phi_l, phi_r)
+        lead = result.leader
+        self._ints[n] = (
+            sl.segment,
+            sr.segment,
+            MODE_CODES[sl.mode],
+            MODE_CODES[sr.mode],
+            -1 if lead is None else (0 if lead is Hand.LEFT else 1),
+        )
         self.n = n + 1
         self.last_time = t
 
         if result.done and self.completion_time_s is None:
             self.completion_time_s = t
             self._stop_at = min(self._stop_at, t + self.config.settle_s)
-        self.state = self.arm.step_stacked(tg, self._twist)
-        if not np.isfinite(self.state.tcp_position).all():
+        self.state = self.arm.step_stacked(self._targets, self._twist)
+        # the next step's errors; the position error is target minus measured position
+        # (targets are finite), so it is finite exactly when the measured state is
+        err = self.state.control.position_error.tolist()
+        e_l = math.hypot(*err[0])
+        e_r = math.hypot(*err[1])
+        if not math.isfinite(e_l + e_r):
             raise RobotModelError(f"simulation diverged at t = {t:.3f} s")
+        self._e_l, self._e_r = e_l, e_r
         return True
 
     def _demonstrated_relative(self, n: int) -> np.ndarray:
@@ -415,11 +409,11 @@ class TaskLoop:
         further ahead (the relative pose the demonstration shows at that point; in coupled
         segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
         generator's ``xi_rel`` of that step."""
-        rel = self._rel_target[:n].copy()
-        seg = self._segment[:n]
+        rel = self._poses[:n, 6, :, 3].copy()
+        seg = self._ints[:n, 0:2]
         same = np.flatnonzero(seg[:, 0] == seg[:, 1])
         if len(same):
-            phi = self._phase[same].max(axis=1)
+            phi = self._floats[same, 3:5].max(axis=1)
             plan = self.generator.plan
             keys = np.stack([seg[same, 0], np.round(phi * 1e6)], axis=1)
             _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
@@ -433,28 +427,31 @@ class TaskLoop:
         """The trace so far as a :class:`SimResult` (copies)."""
         n = self.n
         task = self.validated.task
-        measured = self._measured[:n].copy()
-        e_abs = np.linalg.norm(self._desired[:n] - measured, axis=2)
+        poses = self._poses[:n]
+        ints = self._ints[:n]
+        measured = poses[:, 0:2, :, 3].copy()
+        desired = poses[:, 4:6, :, 3].copy()
+        e_abs = np.linalg.norm(desired - measured, axis=2)
         # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
         rel_world = measured[:, 1] - measured[:, 0]
-        rel_p = np.einsum("nji,nj->ni", self._rot_left[:n], rel_world)
+        rel_p = np.einsum("nji,nj->ni", poses[:, 0, :, :3], rel_world)
         e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n), axis=1)
         warnings = int(sum(w.number for w in self.arm.data.warning))
         return SimResult(
             task_name=task.name,
             seed=self.seed,
             perturbations=self.perturbations,
-            t=self._t[:n].copy(),
-            desired=self._desired[:n].copy(),
-            computed=self._computed[:n].copy(),
+            t=self._floats[:n, 0].copy(),
+            desired=desired,
+            computed=poses[:, 2:4, :, 3].copy(),
             measured=measured,
             e_abs=e_abs,
             e_rel=e_rel,
-            e_sched=self._e_sched[:n].copy(),
-            phase=self._phase[:n].copy(),
-            segment=self._segment[:n].copy(),
-            mode=self._mode[:n].copy(),
-            leader=self._leader[:n].copy(),
+            e_sched=self._floats[:n, 1:3].copy(),
+            phase=self._floats[:n, 3:5].copy(),
+            segment=ints[:, 0:2].copy(),
+            mode=ints[:, 2:4].astype(np.int8),
+            leader=ints[:, 4].astype(np.int8),
             coupled_segments=tuple(is_tightly_coupled(s.category) for s in task.segments),
             events=self.scheduler.event_log(),
             completed=self.completion_time_s is not None,

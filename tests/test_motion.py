@@ -399,3 +399,66 @@ def test_phases_reset_on_a_new_segment() -> None:
 def test_motion_params_validated(alpha: object) -> None:
     with pytest.raises(ValueError, match="shared_correction"):
         MotionParams(shared_correction=alpha)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["asym-l-dom", "asym-r-dom", "loosely-both", "sym-leader-switch", "sym-shared", "uni-l"],
+)
+def test_targets_into_equals_targets(name: str) -> None:
+    """The in-place form gives the values of :meth:`MotionGenerator.targets` (same previous
+    targets held) over random sequences of modes, leaders, phases and measured poses."""
+    from controller.motion import MotionBuffers
+    from spatial_graph.bundled import load_bundled
+
+    gen = MotionGenerator(load_bundled(name))
+    rng = np.random.default_rng(1)
+    buffers = MotionBuffers()
+    previous = None
+    n_seg = len(gen.plan)
+    modes = list(Mode)
+    for i in range(300):
+        kl, kr = int(rng.integers(n_seg)), int(rng.integers(n_seg))
+        if i % 3:  # mostly both hands in one segment, often at one phase
+            kr = kl
+        phi_l = float(rng.choice([0.0, 1.0, rng.random()]))
+        phi_r = phi_l if i % 2 else float(rng.random())
+        ml, mr = modes[int(rng.integers(len(modes)))], modes[int(rng.integers(len(modes)))]
+        leader = [None, Hand.LEFT, Hand.RIGHT][int(rng.integers(3))]
+        step = StepResult(HandStatus(kl, ml, True), HandStatus(kr, mr, True), leader, (), False)
+        xi_l = Pose.from_rpy(tuple(rng.uniform(-1, 1, 3)), tuple(rng.uniform(-3, 3, 3))).matrix()
+        xi_r = Pose.from_rpy(tuple(rng.uniform(-1, 1, 3)), tuple(rng.uniform(-3, 3, 3))).matrix()
+        ref = gen.targets(step, phi_l, phi_r, xi_l, xi_r, previous)
+        buffers.measured[0] = xi_l
+        buffers.measured[1] = xi_r
+        got = gen.targets_into(step, phi_l, phi_r, buffers)
+        assert got == (ref.compliant_left, ref.compliant_right, ref.leader)
+        for a, b in (
+            (buffers.targets[0], ref.left),
+            (buffers.targets[1], ref.right),
+            (buffers.desired[0], ref.left_desired),
+            (buffers.desired[1], ref.right_desired),
+            (buffers.xi_rel, ref.xi_rel),
+        ):
+            np.testing.assert_array_equal(a, b)
+        if previous is not None:
+            np.testing.assert_array_equal(buffers.previous[0], previous.left)
+            np.testing.assert_array_equal(buffers.previous[1], previous.right)
+        previous = ref
+
+
+def test_advance_phases_equals_advance() -> None:
+    from spatial_graph.bundled import load_bundled
+
+    gen = MotionGenerator(load_bundled("roll-dough"))
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        old = Phases(int(rng.integers(4)), float(rng.random()), int(rng.integers(4)), 0.9999)
+        sl = HandStatus(int(rng.integers(4)), Mode.ACTIVE, bool(rng.integers(2)))
+        sr = HandStatus(int(rng.integers(4)), Mode.ACTIVE, bool(rng.integers(2)))
+        step = StepResult(sl, sr, None, (), False)
+        new = gen.advance(old, step, 0.001)
+        got = gen.advance_phases(
+            step, old.left_segment, old.left, old.right_segment, old.right, 0.001
+        )
+        assert got == (new.left, new.right)
