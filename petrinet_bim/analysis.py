@@ -169,10 +169,10 @@ def check_deadlock_free(space: StateSpace, *, _ctx: _Ctx | None = None) -> Check
     """No reachable marking without enabled transitions other than the final marking."""
     if not space.bounded:
         return _unchecked("deadlock_free")
-    fin = (_ctx or _Ctx(space)).final_state()
-    off = space.offsets
+    ctx = _ctx or _Ctx(space)
+    fin = ctx.final_state()
     # dead states: no edges, so equal consecutive offsets (found in C)
-    dead = np.flatnonzero(np.diff(np.array(off, dtype=np.int64)) == 0).tolist()
+    dead = np.flatnonzero(np.diff(ctx.offsets()) == 0).tolist()
     for s in dead:
         if s != fin:
             return _fail(space, "deadlock_free", s, "dead marking")

@@ -158,6 +158,8 @@ class _Ctx:
         self._atoms: dict[str, int] | None = None
         self._preds: list[list[int]] | None = None
         self._final: int | None | bool = False  # False: not computed yet
+        self._offsets: np.ndarray | None = None
+        self._jump: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def atoms(self) -> dict[str, int]:
         """Place name -> bit set of the states where it is marked (marked places only)."""
@@ -195,9 +197,69 @@ class _Ctx:
             self._preds = [flat[i:j] for i, j in zip(b, b[1:])]  # noqa: B905 (n and n)
         return self._preds
 
+    def offsets(self) -> np.ndarray:
+        """``space.offsets`` as an ``int64`` array."""
+        if self._offsets is None:
+            self._offsets = np.array(self.space.offsets, dtype=np.int64)
+        return self._offsets
+
+    def _chains(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(targets, states with edges, their first edges, roots)``: the edge targets as
+        an array and, per state, the end of the chain that follows the highest-numbered
+        successor while it is higher than the state (found by pointer jumping; a chain is
+        increasing, so it ends after at most ``n`` steps and the jumping after about
+        ``log2 n`` rounds)."""
+        if self._jump is None:
+            off = self.offsets()
+            ed = np.array(self.space.edge_target, dtype=np.int64)
+            has = np.flatnonzero(off[1:] != off[:-1])
+            starts = off[has]
+            ptr = np.arange(self.n, dtype=np.int64)
+            if has.size:
+                ptr[has] = np.maximum(np.maximum.reduceat(ed, starts), has)
+            while True:
+                nxt = ptr[ptr]
+                if np.array_equal(nxt, ptr):
+                    break
+                ptr = nxt
+            self._jump = (ed, has, starts, ptr)
+        return self._jump
+
+    #: Rounds of the vectorised backward fixpoint before it gives way to the search on
+    #: predecessor lists (a long chain of back edges needs one round per edge).
+    _ROUNDS = 12
+
     def backward(self, targets: list[int]) -> bytearray:
         """Flags (1 = yes) of the states from which some state of ``targets`` is
-        reachable."""
+        reachable.
+
+        In C first (numpy): the least fixpoint of "a target, or some successor is in
+        the set", each round adding the states whose increasing chain (see
+        :meth:`_chains`) ends in the set and the states with an edge into it. Most
+        states reach a target along increasing state numbers (BFS order follows
+        progress), so a few rounds reach the fixpoint; past :attr:`_ROUNDS` the exact
+        search on predecessor lists finishes instead. Both give the same set.
+        """
+        n = self.n
+        if n == 0:
+            return bytearray()
+        if self._preds is None:
+            ed, has, starts, root = self._chains()
+            good = np.zeros(n, dtype=bool)
+            good[np.array(targets, dtype=np.int64)] = True
+            count = int(np.count_nonzero(good))
+            for _ in range(self._ROUNDS):
+                good |= good[root]
+                if has.size:
+                    good[has] |= np.logical_or.reduceat(good[ed], starts)
+                c = int(np.count_nonzero(good))
+                if c == count:
+                    return bytearray(good.tobytes())
+                count = c
+        return self._backward_lists(targets)
+
+    def _backward_lists(self, targets: list[int]) -> bytearray:
+        """:meth:`backward` by a search on the predecessor lists."""
         preds = self.preds()
         seen = bytearray(self.n)
         stack = list(targets)
