@@ -11,12 +11,19 @@ the default run takes a few minutes; SNAKES' time grows about 4x per doubling fo
 ``uncoord``); beyond that it is skipped (``null``). ``long`` is the compositional verdict
 of a 1000-segment alternating task, checked against the full check where both ran
 (``agrees_with_explicit`` for the 128-segment nets).
+
+Timing: our time per net is the median of ``--repeats`` runs (default 5) of the full
+explicit check, while SNAKES' time is one run. Ours takes milliseconds, where a single run
+is at the mercy of the scheduler and the caches on a shared machine; SNAKES takes seconds
+per net at the larger sizes, where one run is not dominated by such noise (and repeating
+it would multiply the benchmark's minutes). Every run of ours must give the same report.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -45,18 +52,24 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--snakes-cap", type=float, default=20.0, metavar="SECONDS")
+    ap.add_argument("--repeats", type=int, default=5, metavar="N")
     args = ap.parse_args(argv)
+    repeats = max(1, args.repeats)
     rows = []
     for pattern in PATTERNS:
         snakes_on = True
         for n in SIZES:
             net = _net(pattern, n)
-            report = check_soundness(net, method="explicit")
+            runs = [check_soundness(net, method="explicit") for _ in range(repeats)]
+            report = runs[0]
+            assert all(r.checks == report.checks and r.states == report.states for r in runs)
             row = {
                 "pattern": pattern,
                 "segments": n,
                 "states": report.states,
-                "seconds": report.seconds,
+                "seconds": statistics.median(r.seconds for r in runs),
+                "seconds_min": min(r.seconds for r in runs),
+                "repeats": repeats,
                 "sound": report.sound,
                 "snakes_states": None,
                 "snakes_seconds": None,
@@ -66,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 row["snakes_states"] = snakes_state_count(net)
                 row["snakes_seconds"] = time.perf_counter() - t0
-                row["ratio"] = row["snakes_seconds"] / report.seconds
+                row["ratio"] = row["snakes_seconds"] / row["seconds"]
                 snakes_on = row["snakes_seconds"] < args.snakes_cap
             rows.append(row)
             if not args.json:
@@ -90,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     template_checks.cache_clear()  # the long verdict pays for verifying its templates
     long = check_soundness(long_net, method="compositional")
     out = {
+        "timing": f"ours: median of {repeats} runs; snakes: one run",
         "rows": rows,
         "long": {
             "segments": 1000,
@@ -102,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
     else:
+        print(f"timing: ours median of {repeats} runs, snakes one run")
         print(
             f"long: 1000 segments, {long.method}, {long.seconds:.4f} s, sound {long.sound}, "
             f"agrees with the full check at 128 segments: {agrees}"
