@@ -232,6 +232,10 @@ class MotionBuffers:
         "previous",
         "has_targets",
         "_keys",
+        "_rows",
+        "_flat_rows",
+        "_inverses",
+        "_neg",
     )
 
     def __init__(self) -> None:
@@ -245,14 +249,24 @@ class MotionBuffers:
         self.has_targets = False
         # (segment, phase) of each hand's pose in ``desired`` (None: not evaluated yet)
         self._keys: list[tuple[int, float] | None] = [None, None]
+        # views made once (indexing costs more than the small products it feeds)
+        self._rows = tuple(self.poses[i] for i in range(11))
+        self._flat_rows = tuple(self.flat[i] for i in range(11))
+        self._neg = np.zeros(3)  # scratch: R^T p
+        inv = self.poses[9]
+        # (R^T, p) views of desired left, scratch and xi_rel; (rotation, position) of row 9
+        self._inverses = tuple(
+            (self.poses[i, :3, :3].T, self.poses[i, :3, 3], inv[:3, :3], inv[:3, 3])
+            for i in (4, 10, 6)
+        )
 
-
-def _rigid_inverse_into(xi: np.ndarray, out: np.ndarray) -> None:
-    """:func:`controller.se3.inverse` of ``xi`` into ``out`` (whose last row is already
-    ``(0, 0, 0, 1)``): ``[R^T, -R^T p]``, the same values."""
-    rt = xi[:3, :3].T
-    out[:3, :3] = rt
-    out[:3, 3] = -(rt @ xi[:3, 3])
+    def _inverse_into_scratch(self, which: int) -> None:
+        """:func:`controller.se3.inverse` of desired left (0), row 10 (1) or ``xi_rel`` (2)
+        into row 9 (whose last row stays ``(0, 0, 0, 1)``): ``[R^T, -R^T p]``."""
+        rt, p, out_rot, out_pos = self._inverses[which]
+        out_rot[...] = rt
+        np.dot(rt, p, out=self._neg)
+        np.negative(self._neg, out=out_pos)
 
 
 def _roles(segment: Segment, index: int) -> tuple[Role, Role]:
@@ -531,18 +545,22 @@ class MotionGenerator:
         if not (0 <= kl < self._n and 0 <= kr < self._n):
             raise IndexError(f"segment index ({kl}, {kr}) outside 0..{self._n - 1}")
         b = buffers
-        flat, tg, des, meas = b.flat, b.targets, b.desired, b.measured
+        rows, flat = b._rows, b._flat_rows
+        meas_l, meas_r, tg_l, tg_r, des_l, des_r, rel, _, _, inv, scratch = rows
         had_targets = b.has_targets
         if had_targets:
-            np.copyto(b.previous, tg)
+            np.copyto(b.previous, b.targets)
         keys = b._keys
-        key_l = (kl, phi_left)
-        key_r = (kr, phi_right)
+        traj_l = self._pairs[kl][0]
+        traj_r = self._pairs[kr][1]
+        # a trajectory that holds one pose has the same value at every phase
+        key_l = (kl, -1.0 if traj_l.constant else phi_left)
+        key_r = (kr, -1.0 if traj_r.constant else phi_right)
         if keys[0] != key_l:
-            self._pairs[kl][0].at_into(phi_left, flat[4])
+            traj_l.at_into(phi_left, flat[4])
             keys[0] = key_l
         if keys[1] != key_r:
-            self._pairs[kr][1].at_into(phi_right, flat[5])
+            traj_r.at_into(phi_right, flat[5])
             keys[1] = key_r
         role_l = self._roles[kl][0]
         role_r = self._roles[kr][1]
@@ -555,28 +573,26 @@ class MotionGenerator:
             if role_r is Role.LEADER_SWITCH:
                 role_r = Role.GLOBAL if lead is Hand.RIGHT else Role.FOLLOWER
 
-        inv = b.poses[9]
-        scratch = b.poses[10]
         same = kl == kr and phi_left == phi_right
         if role_r is Role.FOLLOWER:
             leader = Hand.LEFT
             if same:
-                _rigid_inverse_into(des[0], inv)
+                b._inverse_into_scratch(0)
             else:
                 self._pairs[kr][0].at_into(phi_right, flat[10])
-                _rigid_inverse_into(scratch, inv)
-            np.matmul(inv, des[1], out=b.xi_rel)
+                b._inverse_into_scratch(1)
+            np.matmul(inv, des_r, out=rel)
         elif role_l is Role.FOLLOWER:
             leader = Hand.RIGHT
-            _rigid_inverse_into(des[0], inv)
+            b._inverse_into_scratch(0)
             if same:
-                np.matmul(inv, des[1], out=b.xi_rel)
+                np.matmul(inv, des_r, out=rel)
             else:
                 self._pairs[kl][1].at_into(phi_left, flat[10])
-                np.matmul(inv, scratch, out=b.xi_rel)
+                np.matmul(inv, scratch, out=rel)
         else:
-            _rigid_inverse_into(des[0], inv)
-            np.matmul(inv, des[1], out=b.xi_rel)
+            b._inverse_into_scratch(0)
+            np.matmul(inv, des_r, out=rel)
 
         mode_l, mode_r = sl.mode, sr.mode
         hold_l = mode_l is Mode.READY or (mode_l is Mode.COMPLETED and role_l is not Role.FOLLOWER)
@@ -585,34 +601,32 @@ class MotionGenerator:
         delta = None
         if role_l is Role.SHARED and role_r is Role.SHARED and kl == kr:
             a = self.params.shared_correction
-            delta = (0.5 * a) * (
-                (meas[0, :3, 3] + meas[1, :3, 3]) - (des[0, :3, 3] + des[1, :3, 3])
-            )
+            delta = (0.5 * a) * ((meas_l[:3, 3] + meas_r[:3, 3]) - (des_l[:3, 3] + des_r[:3, 3]))
 
         if role_l is Role.COMPLIANT:
-            np.copyto(tg[0], meas[0])
+            np.copyto(tg_l, meas_l)
         elif hold_l:
             if not had_targets:
-                np.copyto(tg[0], des[0])
-            # else: tg[0] still holds the previous target
+                np.copyto(tg_l, des_l)
+            # else: the target still holds the previous one
         elif role_l is Role.FOLLOWER:
-            _rigid_inverse_into(b.xi_rel, inv)
-            np.matmul(meas[1], inv, out=tg[0])
+            b._inverse_into_scratch(2)
+            np.matmul(meas_r, inv, out=tg_l)
         else:
-            np.copyto(tg[0], des[0])
+            np.copyto(tg_l, des_l)
             if delta is not None:
-                tg[0, :3, 3] += delta
+                tg_l[:3, 3] += delta
 
         if role_r is Role.COMPLIANT:
-            np.copyto(tg[1], meas[1])
+            np.copyto(tg_r, meas_r)
         elif hold_r:
             if not had_targets:
-                np.copyto(tg[1], des[1])
+                np.copyto(tg_r, des_r)
         elif role_r is Role.FOLLOWER:
-            np.matmul(meas[0], b.xi_rel, out=tg[1])
+            np.matmul(meas_l, rel, out=tg_r)
         else:
-            np.copyto(tg[1], des[1])
+            np.copyto(tg_r, des_r)
             if delta is not None:
-                tg[1, :3, 3] += delta
+                tg_r[:3, 3] += delta
         b.has_targets = True
         return role_l is Role.COMPLIANT, role_r is Role.COMPLIANT, leader

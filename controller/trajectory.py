@@ -108,6 +108,7 @@ class HandTrajectory:
         "_start_flat",
         "_end_flat",
         "_c",
+        "constant",
     )
 
     def __init__(
@@ -165,6 +166,9 @@ class HandTrajectory:
         self._start_flat = self._start.reshape(16)
         self._end_flat = self._end.reshape(16)
         self._c = np.ones(4)  # scratch of at_into: (1, sin, 1 - cos, s)
+        #: Whether every knot pose is the start pose (the trajectory holds one pose: the
+        #: same value, bitwise, at every phase).
+        self.constant: bool = bool(np.all(stack == stack[0]))
 
     @property
     def start(self) -> np.ndarray:

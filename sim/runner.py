@@ -69,6 +69,8 @@ __all__ = [
 DT_S = 0.001
 #: Integer code of each mode in the trace arrays (and the CSV).
 MODE_CODES: dict[Mode, int] = {m: i for i, m in enumerate(Mode)}
+# the same keyed by the enum's plain string value (hashing a str Enum member runs Python code)
+_CODE_OF_VALUE: dict[str, int] = {m._value_: i for m, i in MODE_CODES.items()}
 _MODES = tuple(Mode)
 
 
@@ -294,11 +296,12 @@ class TaskLoop:
         self._n_max = n_max
         # the trace, per row: one block of the step's poses (MotionBuffers rows 0-6, their
         # 3x4 rotation and position parts: measured L, R, computed L, R, desired L, R,
-        # xi_rel), one of the floats (t, e_L, e_R, phi_L, phi_R) and one of the integers
-        # (segment L, R, mode L, R, leader): three slice assignments per step
+        # xi_rel), one slice assignment per step; and one tuple of the floats (t, e_L, e_R,
+        # phi_L, phi_R) and one of the integers (segment L, R, mode L, R, leader) appended
+        # to lists (arrays in _columns)
         self._poses = np.zeros((n_max, 7, 3, 4))
-        self._floats = np.zeros((n_max, 5))
-        self._ints = np.zeros((n_max, 5), dtype=np.int32)
+        self._float_rows: list[tuple[float, float, float, float, float]] = []
+        self._int_rows: list[tuple[int, int, int, int, int]] = []
         self._buffers = MotionBuffers()
         self._row = self._buffers.poses[:7, :3]
         self._xi_c = self._buffers.measured
@@ -309,6 +312,15 @@ class TaskLoop:
         self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
         self._raw = np.zeros((2, 6))
         self._twist = np.zeros((2, 6))
+        self._twist_rows = (self._twist[0], self._twist[1])
+        tg, prev = self._targets, self._prev_targets
+        # views of the two target buffers (fixed: MotionBuffers rows) the twist reads
+        self._fd_views = (
+            tg[:, :3, 3],
+            prev[:, :3, 3],
+            tg[:, :3, :3, None, None],
+            prev[:, None, None, :3, :3],
+        )
         self._has_prev = False
         left, right = self.arm.initial_targets()
         self.state = self.arm.step(left, right)
@@ -324,12 +336,13 @@ class TaskLoop:
 
     def _update_twist(self, compliant: tuple[bool, bool]) -> None:
         """Filtered finite-difference twists of ``self._targets`` (see class docs)."""
-        tg, prev, raw = self._targets, self._prev_targets, self._raw
+        raw = self._raw
         if not self._has_prev:
             self._has_prev = True
             return
-        np.subtract(tg[:, :3, 3], prev[:, :3, 3], out=self._fd_dp)
-        np.multiply(tg[:, :3, :3, None, None], prev[:, None, None, :3, :3], out=self._fd_products)
+        tg_p, prev_p, tg_r, prev_r = self._fd_views
+        np.subtract(tg_p, prev_p, out=self._fd_dp)
+        np.multiply(tg_r, prev_r, out=self._fd_products)
         np.dot(self._fd, _TWIST_MAP, out=raw)  # alpha times the raw twist
         twist = self._twist
         (a, b, c, d, e, f), (g, h, i, j, k, m) = raw.tolist()
@@ -344,9 +357,9 @@ class TaskLoop:
         twist *= 1.0 - _ALPHA
         twist += raw
         if jump_l:
-            twist[0] = 0.0
+            self._twist_rows[0].fill(0.0)
         if jump_r:
-            twist[1] = 0.0
+            self._twist_rows[1].fill(0.0)
 
     def step(self) -> bool:
         """One control period; ``False`` (and nothing done) once the run is over."""
@@ -376,14 +389,16 @@ class TaskLoop:
         self._update_twist(compliant)
 
         self._poses[n] = self._row
-        self._floats[n] = (t, e_l, e_r, phi_l, phi_r)
+        self._float_rows.append((t, e_l, e_r, phi_l, phi_r))
         lead = result.leader
-        self._ints[n] = (
-            sl.segment,
-            sr.segment,
-            MODE_CODES[sl.mode],
-            MODE_CODES[sr.mode],
-            -1 if lead is None else (0 if lead is Hand.LEFT else 1),
+        self._int_rows.append(
+            (
+                sl.segment,
+                sr.segment,
+                _CODE_OF_VALUE[sl.mode._value_],
+                _CODE_OF_VALUE[sr.mode._value_],
+                -1 if lead is None else (0 if lead is Hand.LEFT else 1),
+            )
         )
         self.n = n + 1
         self.last_time = t
@@ -402,7 +417,13 @@ class TaskLoop:
         self._e_l, self._e_r = e_l, e_r
         return True
 
-    def _demonstrated_relative(self, n: int) -> np.ndarray:
+    def _columns(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The first ``n`` rows of the float and integer trace as (n, 5) arrays."""
+        floats = np.array(self._float_rows[:n], dtype=float).reshape(n, 5)
+        ints = np.array(self._int_rows[:n], dtype=np.int32).reshape(n, 5)
+        return floats, ints
+
+    def _demonstrated_relative(self, n: int, floats: np.ndarray, ints: np.ndarray) -> np.ndarray:
         """Per row the position of the demonstrated ``xi_rel`` [m] the run is measured
         against: where both hands are in the same segment, the segment's relative
         trajectory ``inv(xi_L,d(phi)) xi_R,d(phi)`` at the common phase ``phi`` of the hand
@@ -410,10 +431,10 @@ class TaskLoop:
         segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
         generator's ``xi_rel`` of that step."""
         rel = self._poses[:n, 6, :, 3].copy()
-        seg = self._ints[:n, 0:2]
+        seg = ints[:, 0:2]
         same = np.flatnonzero(seg[:, 0] == seg[:, 1])
         if len(same):
-            phi = self._floats[same, 3:5].max(axis=1)
+            phi = floats[same, 3:5].max(axis=1)
             plan = self.generator.plan
             keys = np.stack([seg[same, 0], np.round(phi * 1e6)], axis=1)
             _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
@@ -428,27 +449,27 @@ class TaskLoop:
         n = self.n
         task = self.validated.task
         poses = self._poses[:n]
-        ints = self._ints[:n]
+        floats, ints = self._columns(n)
         measured = poses[:, 0:2, :, 3].copy()
         desired = poses[:, 4:6, :, 3].copy()
         e_abs = np.linalg.norm(desired - measured, axis=2)
         # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
         rel_world = measured[:, 1] - measured[:, 0]
         rel_p = np.einsum("nji,nj->ni", poses[:, 0, :, :3], rel_world)
-        e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n), axis=1)
+        e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n, floats, ints), axis=1)
         warnings = int(sum(w.number for w in self.arm.data.warning))
         return SimResult(
             task_name=task.name,
             seed=self.seed,
             perturbations=self.perturbations,
-            t=self._floats[:n, 0].copy(),
+            t=floats[:, 0].copy(),
             desired=desired,
             computed=poses[:, 2:4, :, 3].copy(),
             measured=measured,
             e_abs=e_abs,
             e_rel=e_rel,
-            e_sched=self._floats[:n, 1:3].copy(),
-            phase=self._floats[:n, 3:5].copy(),
+            e_sched=floats[:, 1:3].copy(),
+            phase=floats[:, 3:5].copy(),
             segment=ints[:, 0:2].copy(),
             mode=ints[:, 2:4].astype(np.int8),
             leader=ints[:, 4].astype(np.int8),
