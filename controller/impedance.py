@@ -155,11 +155,13 @@ class ImpedanceController:
         self._e_rot = self._z[6:12].reshape(2, 3)
         self._v = self._z[12:24]
         self._vd = self._z[24:36]
+        self._vd_rows = self._vd.reshape(2, 6)
         self._neg_kn = -gains.nullspace_stiffness
         self._kn_posture = gains.nullspace_stiffness * posture_arr
         # rotation error as one bilinear form: products R_d[i, k] R[j, l] (2, 3, 3, 3, 3)
         self._rot_products = np.zeros((2, 3, 3, 3, 3))
         self._rot_products_flat = self._rot_products.reshape(2, 81)
+        self._rotation_views: tuple[np.ndarray, ...] | None = None
         # y = (wrench (12), q (14), qdot (14), 1), stack = [J; null map^T; null offset]:
         # tau before bias = y @ stack
         self._y = np.zeros(12 + 2 * _N_DOF + 1)
@@ -269,10 +271,20 @@ class ImpedanceController:
         np.dot(jac, self._y_qvel, out=self._v)
         np.subtract(target_position, position, out=self._e_pos)
         prod = self._rot_products
-        np.multiply(target_rotation[:, :, :, None, None], rotation[:, None, None], out=prod)
+        views = self._rotation_views
+        if views is None or views[0] is not target_rotation or views[1] is not rotation:
+            # broadcast views, made once for a caller that passes the same buffers
+            views = (
+                target_rotation,
+                rotation,
+                target_rotation[:, :, :, None, None],
+                rotation[:, None, None],
+            )
+            self._rotation_views = views
+        np.multiply(views[2], views[3], out=prod)
         np.dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
         if target_velocity is not None:
-            np.copyto(self._vd, target_velocity.reshape(12))
+            np.copyto(self._vd_rows, target_velocity)
             self._z_has_velocity = True
         elif self._z_has_velocity:
             self._vd[:] = 0.0

@@ -159,6 +159,9 @@ class ArmLoop:
         self._target_pos = self._targets[:, :3, 3]
         self._target_rot = self._targets[:, :3, :3]
         self._target_vel = np.zeros((2, 6))
+        # (targets, its position view, its rotation view) of the last step_stacked call:
+        # a caller that passes the same buffer every step makes the views once
+        self._target_views: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pos = np.zeros((2, 3))
         self._qvel_meas = self.controller.qvel_buffer
         self._noise_k = _NOISE_BLOCK
@@ -235,12 +238,16 @@ class ArmLoop:
         np.add(self._qvel, self._vel_noise[k], out=self._qvel_meas)
         mujoco.mj_jacSite(m, d, self._jacp[0], self._jacr[0], 0)
         mujoco.mj_jacSite(m, d, self._jacp[1], self._jacr[1], 1)
+        views = self._target_views
+        if views is None or views[0] is not targets:
+            views = (targets, targets[:, :3, 3], targets[:, :3, :3])
+            self._target_views = views
         out = self.controller.compute(
             self._jac,
             self._pos,
             self._xmat,
-            targets[:, :3, 3],
-            targets[:, :3, :3],
+            views[1],
+            views[2],
             self._qpos,
             self._qvel_meas,
             self._bias,

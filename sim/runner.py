@@ -304,7 +304,8 @@ class TaskLoop:
         self._int_rows: list[tuple[int, int, int, int, int]] = []
         self._buffers = MotionBuffers()
         self._row = self._buffers.poses[:7, :3]
-        self._xi_c = self._buffers.measured
+        self._xi_c_rot = self._buffers.measured[:, :3, :3]
+        self._xi_c_pos = self._buffers.measured[:, :3, 3]
         self._targets = self._buffers.targets
         self._prev_targets = self._buffers.previous
         self._fd = np.zeros((2, 84))  # per hand (dp, rotation products), see _TWIST_MAP
@@ -368,9 +369,8 @@ class TaskLoop:
         n = self.n
         if n >= self._n_max or t >= self._stop_at:
             return False
-        xi_c = self._xi_c
-        xi_c[:, :3, :3] = state.tcp_rotation
-        xi_c[:, :3, 3] = state.tcp_position
+        self._xi_c_rot[...] = state.tcp_rotation
+        self._xi_c_pos[...] = state.tcp_position
         e_l, e_r = self._e_l, self._e_r
         result = self.scheduler.step(t, e_l, e_r, self._phi_l, self._phi_r)
         sl, sr = result.left, result.right
