@@ -79,7 +79,6 @@ from enum import Enum
 
 import numpy as np
 
-from controller.se3 import inverse
 from controller.trajectory import TaskPlan
 from petrinet_bim.modes import Mode, StepResult
 from spatial_graph.errors import ErrorCode, TaskError
@@ -269,6 +268,13 @@ class MotionBuffers:
         np.negative(self._neg, out=out_pos)
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``a``."""
+    c = a.copy()
+    c.flags.writeable = False
+    return c
+
+
 def _roles(segment: Segment, index: int) -> tuple[Role, Role]:
     """(left, right) roles of one segment (``index`` is 1-based, for errors)."""
     cat = segment.category
@@ -344,17 +350,10 @@ class MotionGenerator:
         >>> gen.advance(Phases(0, 0.5, 0, 1.0), step, 0.01)
         Phases(left_segment=0, left=0.505, right_segment=1, right=0.005)
         """
-        sl, sr = step.left, step.right
-        phi_l = phases.left if sl.segment == phases.left_segment else 0.0
-        phi_r = phases.right if sr.segment == phases.right_segment else 0.0
-        self._check(sl.segment)
-        self._check(sr.segment)
-        return Phases(
-            sl.segment,
-            advance_phase(phi_l, dt, self._durations[sl.segment], sl.advances),
-            sr.segment,
-            advance_phase(phi_r, dt, self._durations[sr.segment], sr.advances),
+        phi_l, phi_r = self.advance_phases(
+            step, phases.left_segment, phases.left, phases.right_segment, phases.right, dt
         )
+        return Phases(step.left.segment, phi_l, step.right.segment, phi_r)
 
     def advance_phases(
         self,
@@ -365,20 +364,9 @@ class MotionGenerator:
         phi_right: float,
         dt: float,
     ) -> tuple[float, float]:
-        """:meth:`advance` on plain values: the phases (left, right) after one step from
-        phases ``phi_*`` in segments ``segment_*`` (the new segments are the step's).
-
-        >>> from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
-        >>> from spatial_graph.vocabulary import Category, SpatialType as S
-        >>> from petrinet_bim.modes import HandStatus, Mode, StepResult
-        >>> g = HandSpec(S.GLOBAL, S.GLOBAL, (Waypoint(2.0, Pose((0.0, 0.0, 0.0))),))
-        >>> seg = Segment("s", Category.UNCOORD_BI, 2.0, g, g)
-        >>> gen = MotionGenerator(Task("t", Pose((0, 0, 0)), Pose((0, 0, 0)), (seg, seg)))
-        >>> step = StepResult(HandStatus(0, Mode.ACTIVE, True), HandStatus(1, Mode.ACTIVE, True),
-        ...                   None, (), False)
-        >>> gen.advance_phases(step, 0, 0.5, 0, 1.0, 0.01)
-        (0.505, 0.005)
-        """
+        """:meth:`advance` on plain values (the control loop's form): the phases (left,
+        right) after one step from phases ``phi_*`` in segments ``segment_*`` (the new
+        segments are the step's)."""
         sl, sr = step.left, step.right
         kl, kr = sl.segment, sr.segment
         n = self._n
@@ -418,90 +406,39 @@ class MotionGenerator:
         ``xi_left_measured`` / ``xi_right_measured``: measured TCP poses ``xi_h,c`` (4x4,
         world); ``previous``: this generator's output of the last step (``None`` at the
         first), whose targets a ``READY`` or ``COMPLETED`` hand holds.
+
+        This is :meth:`targets_into` on fresh buffers, returning read-only copies (a held
+        hand gets ``previous``'s own array back); the control loop calls
+        :meth:`targets_into` directly and reuses its buffers.
         """
-        sl, sr = step.left, step.right
-        kl, kr = sl.segment, sr.segment
-        if not (0 <= kl < self._n and 0 <= kr < self._n):
-            raise IndexError(f"segment index ({kl}, {kr}) outside 0..{self._n - 1}")
-        role_l = self._roles[kl][0]
-        role_r = self._roles[kr][1]
-        xi_ld = self._pairs[kl][0].at(phi_left)
-        xi_rd = self._pairs[kr][1].at(phi_right)
-
-        leader: Hand | None = None
-        if role_l is Role.LEADER_SWITCH or role_r is Role.LEADER_SWITCH:
-            lead = step.leader if step.leader is not None else Hand.LEFT
-            if role_l is Role.LEADER_SWITCH:
-                role_l = Role.GLOBAL if lead is Hand.LEFT else Role.FOLLOWER
-            if role_r is Role.LEADER_SWITCH:
-                role_r = Role.GLOBAL if lead is Hand.RIGHT else Role.FOLLOWER
-
-        # xi_rel: at the follower's segment and phase where a hand follows.
-        if role_r is Role.FOLLOWER:
-            leader = Hand.LEFT
-            if kl == kr and phi_left == phi_right:
-                xi_rel = inverse(xi_ld) @ xi_rd
-            else:
-                xi_rel = inverse(self._pairs[kr][0].at(phi_right)) @ xi_rd
-        elif role_l is Role.FOLLOWER:
-            leader = Hand.RIGHT
-            if kl == kr and phi_left == phi_right:
-                xi_rel = inverse(xi_ld) @ xi_rd
-            else:
-                xi_rel = inverse(xi_ld) @ self._pairs[kl][1].at(phi_left)
-        else:
-            xi_rel = inverse(xi_ld) @ xi_rd
-
-        mode_l, mode_r = sl.mode, sr.mode
-        # A follower whose phase is done keeps following until the segment completes
-        # jointly (its goal is relative to the leader); other waiting hands hold.
-        hold_l = mode_l is Mode.READY or (mode_l is Mode.COMPLETED and role_l is not Role.FOLLOWER)
-        hold_r = mode_r is Mode.READY or (mode_r is Mode.COMPLETED and role_r is not Role.FOLLOWER)
-
-        delta = None
-        if role_l is Role.SHARED and role_r is Role.SHARED and kl == kr:
-            a = self.params.shared_correction
-            delta = (0.5 * a) * (
-                (xi_left_measured[:3, 3] + xi_right_measured[:3, 3]) - (xi_ld[:3, 3] + xi_rd[:3, 3])
+        b = MotionBuffers()
+        b.measured[0] = xi_left_measured
+        b.measured[1] = xi_right_measured
+        if previous is not None:
+            b.targets[0] = previous.left
+            b.targets[1] = previous.right
+            b.has_targets = True
+        compliant_l, compliant_r, leader = self.targets_into(step, phi_left, phi_right, b)
+        out = []
+        for k, held in enumerate(
+            (
+                None if previous is None else previous.left,
+                None if previous is None else previous.right,
             )
-
-        if role_l is Role.COMPLIANT:
-            left = np.array(xi_left_measured, dtype=float)
-        elif hold_l:
-            left = previous.left if previous is not None else xi_ld
-        elif role_l is Role.FOLLOWER:
-            left = xi_right_measured @ inverse(xi_rel)
-        elif delta is not None:
-            left = xi_ld.copy()
-            left[:3, 3] += delta
-        else:
-            left = xi_ld
-
-        if role_r is Role.COMPLIANT:
-            right = np.array(xi_right_measured, dtype=float)
-        elif hold_r:
-            right = previous.right if previous is not None else xi_rd
-        elif role_r is Role.FOLLOWER:
-            right = xi_left_measured @ xi_rel
-        elif delta is not None:
-            right = xi_rd.copy()
-            right[:3, 3] += delta
-        else:
-            right = xi_rd
-
-        left.flags.writeable = False
-        right.flags.writeable = False
-        xi_ld.flags.writeable = False
-        xi_rd.flags.writeable = False
-        xi_rel.flags.writeable = False
+        ):
+            # a hand holding its previous target gets that very (read-only) array back
+            if held is not None and np.array_equal(b.targets[k], held):
+                out.append(held)
+            else:
+                out.append(_frozen(b.targets[k]))
         return MotionTargets(
-            left,
-            right,
-            xi_ld,
-            xi_rd,
-            xi_rel,
-            role_l is Role.COMPLIANT,
-            role_r is Role.COMPLIANT,
+            out[0],
+            out[1],
+            _frozen(b.desired[0]),
+            _frozen(b.desired[1]),
+            _frozen(b.xi_rel),
+            compliant_l,
+            compliant_r,
             leader,
         )
 
@@ -512,7 +449,8 @@ class MotionGenerator:
         phi_right: float,
         buffers: MotionBuffers,
     ) -> tuple[bool, bool, Hand | None]:
-        """:meth:`targets` in place: the same values, written into ``buffers``.
+        """The motion rules of the module docstring, written into ``buffers`` (no
+        allocation: the 1 kHz loop's form; :meth:`targets` wraps it).
 
         ``buffers.measured`` holds this step's measured poses on entry; on return
         ``buffers.targets``, ``buffers.desired`` and ``buffers.xi_rel`` hold the step's
