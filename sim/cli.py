@@ -15,12 +15,17 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
 from spatial_graph.errors import TaskError
 
 __all__ = ["main", "build_parser"]
+
+# Offscreen rendering (``--video``, the demo's frames) needs a GL backend without a display;
+# MuJoCo reads this when it is first imported, which the command modules do.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 #: Sub-command modules, each exposing ``register(subparsers)`` that sets ``func``.
 COMMANDS: tuple[str, ...] = ("validate", "net", "simulate", "experiment", "demo")

@@ -57,6 +57,7 @@ from sim.robot_loop import ArmLoop, LoopNoise
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
 
 __all__ = [
+    "FRAME_EVERY_STEPS",
     "MODE_CODES",
     "TWIST_FILTER_TIME_CONSTANT_S",
     "SimConfig",
@@ -67,6 +68,8 @@ __all__ = [
 ]
 
 DT_S = 0.001
+#: Control steps between two recorded arm postures of :attr:`SimResult.frame_q` (25 Hz).
+FRAME_EVERY_STEPS = 40
 #: Integer code of each mode in the trace arrays (and the CSV).
 MODE_CODES: dict[Mode, int] = {m: i for i, m in enumerate(Mode)}
 # the same keyed by the enum's plain string value (hashing a str Enum member runs Python code)
@@ -118,6 +121,11 @@ class SimResult:
     completion_time_s: float | None
     wall_seconds: float
     warnings: int
+    #: Arm joint angles [rad] (F, 14), arm-joint order, sampled every
+    #: :data:`FRAME_EVERY_STEPS` control steps, and their times [s] (F,): enough to render
+    #: the run afterwards (:mod:`sim.render`) without storing the state of every step.
+    frame_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 14)))
+    frame_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def coupled_mask(self) -> np.ndarray:
@@ -302,6 +310,7 @@ class TaskLoop:
         self._poses = np.zeros((n_max, 7, 3, 4))
         self._float_rows: list[tuple[float, float, float, float, float]] = []
         self._int_rows: list[tuple[int, int, int, int, int]] = []
+        self._frames: list[tuple[float, np.ndarray]] = []
         self._buffers = MotionBuffers()
         self._row = self._buffers.poses[:7, :3]
         self._xi_c_rot = self._buffers.measured[:, :3, :3]
@@ -390,6 +399,8 @@ class TaskLoop:
 
         self._poses[n] = self._row
         self._float_rows.append((t, e_l, e_r, phi_l, phi_r))
+        if n % FRAME_EVERY_STEPS == 0:
+            self._frames.append((t, self.state.q.copy()))
         lead = result.leader
         self._int_rows.append(
             (
@@ -479,6 +490,8 @@ class TaskLoop:
             completion_time_s=self.completion_time_s,
             wall_seconds=wall_seconds,
             warnings=warnings,
+            frame_q=np.array([q for _, q in self._frames]).reshape(-1, 14),
+            frame_t=np.array([t for t, _ in self._frames], dtype=float),
         )
 
 

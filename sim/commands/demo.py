@@ -7,7 +7,9 @@
 3. simulates the task on TALOS with one push on the left wrist while both hands hold the
    rolling pin (``sym``), so both phases stop and the right hand follows the left;
 4. writes ``report.md`` with the numbers, the event log and the plots into DIR (default
-   ``bimanual-demo``) and prints where it is.
+   ``bimanual-demo``), plus a rendered animation of the robot where offscreen OpenGL works
+   (EGL or OSMesa; otherwise the report says why and keeps the plots), and prints where it
+   is.
 
 Exit code 0 when everything validated, verified and the run completed, 1 otherwise.
 """
@@ -147,6 +149,31 @@ def _simulation_section(result: SimResult, nominal_s: float) -> list[str]:
     return lines
 
 
+def _robot_frames(result: SimResult, out: Path) -> list[str]:
+    """Render the run (``robot.gif``, and ``robot.png`` in the middle of the push) where
+    offscreen OpenGL works; the report's lines about it either way."""
+    from sim.render import RenderUnavailable, render_frames, write_frame_png, write_gif
+    from sim.runner import FRAME_EVERY_STEPS
+
+    every = 3
+    try:
+        frames = render_frames(result, width=400, height=300, every=every)
+    except RenderUnavailable as exc:
+        return ["## 4. The robot", "", f"Not rendered here: no offscreen OpenGL ({exc}).", ""]
+    write_gif(frames, out / "robot.gif", fps=1000.0 / (FRAME_EVERY_STEPS * every))
+    t_mid = 0.5 * (DEMO_PUSH.t0 + DEMO_PUSH.t1)
+    times = result.frame_t[::every]
+    write_frame_png(frames[int(abs(times - t_mid).argmin())], out / "robot.png")
+    return [
+        "## 4. The robot",
+        "",
+        f"TALOS at t = {t_mid:g} s, the push drawn as a red arrow ([the whole run](robot.gif)):",
+        "",
+        "![robot](robot.png)",
+        "",
+    ]
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the demo; see the module docstring."""
     out = output_dir(args.out)
@@ -176,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar(validated.task.duration, DEMO_TASK) as update:
         result = simulate(validated, [DEMO_PUSH], seed=0, progress=update)
     write_outputs(result, out)
+    robot_lines = _robot_frames(result, out)
     s = result.summary()
     print(
         f"    completed: {result.completed} at t = {_fmt_time(result.completion_time_s)}; "
@@ -192,6 +220,7 @@ def run(args: argparse.Namespace) -> int:
         *_validation_section(results),
         *_net_section(report),
         *_simulation_section(result, validated.task.duration),
+        *robot_lines,
     ]
     report_path = write_text(out / "report.md", "\n".join(lines))
     print(f"report written to {report_path.resolve()}")

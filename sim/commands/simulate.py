@@ -1,10 +1,13 @@
-"""``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]``.
+"""``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]
+[--video OUT.gif]``.
 
 Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
 pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
 With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms control
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
+``--video`` renders the run headless (:mod:`sim.render`) with the pushes drawn as arrows;
+where no offscreen OpenGL exists it warns and writes the plots only.
 
 Exit codes: 0 the run reached the final marking, 1 the file is invalid or the run did not
 complete within its time limit, 2 unreadable file or usage error.
@@ -43,7 +46,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--seed", type=int, default=0, help="seed of noise and initial state")
     parser.add_argument("--out", metavar="DIR", help="write trace, event log and plots here")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument(
+        "--video",
+        metavar="OUT.gif",
+        help="also render the run headless (EGL/OSMesa) as an animated GIF; skipped with a "
+        "warning where no offscreen OpenGL is available",
+    )
     parser.set_defaults(func=run)
+
+
+def write_video(result: SimResult, path: Path, every: int = 2) -> Path | None:
+    """Render ``result`` to an animated GIF at ``path`` (every ``every``-th stored posture);
+    ``None``, with a warning on stderr, where no offscreen renderer is available."""
+    from sim.render import RenderUnavailable, render_frames, write_gif
+    from sim.runner import FRAME_EVERY_STEPS
+
+    try:
+        frames = render_frames(result, every=every)
+    except RenderUnavailable as exc:
+        print(
+            f"bimanual: warning: no video, offscreen rendering unavailable ({exc}); "
+            "the plots are written as usual",
+            file=sys.stderr,
+        )
+        return None
+    return write_gif(frames, path, fps=1000.0 / (FRAME_EVERY_STEPS * every))
 
 
 def write_outputs(result: SimResult, out: Path) -> list[Path]:
@@ -108,4 +135,8 @@ def run(args: argparse.Namespace) -> int:
         paths = write_outputs(result, out)
         if not args.json:
             print(f"  wrote {len(paths)} files to {out}/")
+    if args.video:
+        video = write_video(result, Path(args.video))
+        if video is not None and not args.json:
+            print(f"  wrote {video}")
     return 0 if result.completed else 1
