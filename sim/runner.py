@@ -311,6 +311,7 @@ class TaskLoop:
         self._float_rows: list[tuple[float, float, float, float, float]] = []
         self._int_rows: list[tuple[int, int, int, int, int]] = []
         self._frames: list[tuple[float, np.ndarray]] = []
+        self._next_frame = 0  # the step whose posture is kept next
         self._buffers = MotionBuffers()
         self._row = self._buffers.poses[:7, :3]
         self._xi_c_rot = self._buffers.measured[:, :3, :3]
@@ -399,8 +400,9 @@ class TaskLoop:
 
         self._poses[n] = self._row
         self._float_rows.append((t, e_l, e_r, phi_l, phi_r))
-        if n % FRAME_EVERY_STEPS == 0:
-            self._frames.append((t, self.state.q.copy()))
+        if n == self._next_frame:
+            self._frames.append((t, state.q.copy()))
+            self._next_frame = n + FRAME_EVERY_STEPS
         lead = result.leader
         self._int_rows.append(
             (
