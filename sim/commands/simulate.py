@@ -23,6 +23,7 @@ from pathlib import Path
 from sim.commands._common import InvalidTaskFile, load_validated, output_dir, progress_bar
 from sim.perturbation import Perturbation, parse_perturbation
 from sim.runner import SimResult, simulate
+from spatial_graph.errors import TaskError
 
 __all__ = ["register", "run", "write_outputs"]
 
@@ -115,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     """Simulate FILE; exit code as in the module docstring."""
     try:
         perturbations: list[Perturbation] = [parse_perturbation(p) for p in args.perturb]
-    except Exception as exc:  # TaskError from the parser: a usage error
+    except TaskError as exc:  # a malformed --perturb is a usage error
         print(f"bimanual simulate: error: --perturb: {exc}", file=sys.stderr)
         return 2
     try:
