@@ -468,8 +468,15 @@ def category_formulas(net: PetriNet) -> list[tuple[int, str, Formula]]:
                     out.append((k, "loosely: joint completion", AG(And(tuple(parts)))))
         leader = leader_of(c)
         if leader is not None:
-            fp, lp = p(k, leader.other, Role.PAUSED), p(k, leader, Role.PAUSED)
-            if fp and lp:
+            # every paused place of the follower (paused while active or while waiting)
+            fps = tuple(
+                Marked(pl.name)
+                for pl in net.places
+                if pl.segment == k and pl.hand is leader.other and pl.role is Role.PAUSED
+            )
+            lp = p(k, leader, Role.PAUSED)
+            if fps and lp:
+                fp = fps[0] if len(fps) == 1 else Or(fps)
                 out.append(
                     (
                         k,

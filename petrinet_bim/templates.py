@@ -22,7 +22,9 @@ Decisions where the paper's figure is lost:
   follower finishes while the leader is paused (found by the deadlock check).
   Each hand's phase ends on its own, but the follower's goal is relative to the leader, so
   a follower whose phase is done waits (``s{k}.F5``, still following the leader's measured
-  pose) and the segment completes jointly when the leader's phase is done. Without this a
+  pose) and the segment completes jointly when the leader's phase is done. A waiting
+  follower that is pushed pauses both hands as well (``s{k}.F6``, paused while waiting:
+  ``follow_ok + F3 + F6 = leader active + leader paused``). Without this a
   follower that ran ahead while its leader was paused (a paused leader does not stop the
   follower) would drop the relative constraint for the rest of the segment, or start the
   next segment while the leader is still carrying the object.
@@ -96,6 +98,12 @@ class _Builder:
     def lead(self, hand: Hand) -> str:
         name = lead_place(self.segment, hand)
         self.places.setdefault(name, Place(name, hand, self.segment, Role.LEAD))
+        return name
+
+    def hand_place(self, hand: Hand, suffix: str, role: Role) -> str:
+        """A further place of ``hand`` with ``role`` (``s{k}.{L|R}{suffix}``)."""
+        name = f"s{self.segment}.{hand.letter}{suffix}"
+        self.places.setdefault(name, Place(name, hand, self.segment, role))
         return name
 
     def other(self, suffix: str) -> str:
@@ -225,6 +233,11 @@ def _asym(b: _Builder, th: Thresholds, leader: Hand) -> None:
     fw = b.p(f, Role.WAITING)
     b.t(f"done_{fx}", [fa], [fw], phase_complete(f))
     b.t("finish", [la, ok, fw], [lc, fc], phase_complete(leader))
+    # a waiting follower is still constrained: pushed, it pauses both hands too
+    fwp = b.hand_place(f, "6", Role.PAUSED)
+    b.t(f"pause_{fx}_waiting", [la, ok, fw], [lp, fwp], error_above(f, th.pause))
+    b.t(f"pause_{fx}_waiting_leader_paused", [lp, ok, fw], [lp, fwp], error_above(f, th.pause))
+    b.t(f"resume_{fx}_waiting", [lp, fwp], [lp, fw, ok], error_below(f, th.resume))
 
 
 def _loosely(b: _Builder, th: Thresholds, sync: Sync) -> None:

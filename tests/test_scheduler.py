@@ -196,6 +196,21 @@ def test_asym_leader_resumes_after_follower_finished() -> None:
     assert steps[-1].result.done
 
 
+def test_asym_waiting_follower_pushed_pauses_both() -> None:
+    # The leader is held, the follower runs ahead and waits (still following); then the
+    # follower is pushed too: both pause until it is released, then the leader resumes.
+    s = make(Category.ASYM_R_DOM)
+    steps = trace(s, (2, (0.0, 0.0)), (12, (HIGH, 0.0)), (3, (HIGH, HIGH)), (1, (HIGH, 0.0)))
+    assert steps[12].result.right.mode is Mode.COMPLETED  # waiting for the leader
+    pushed = steps[14]
+    assert pushed.result.fired == ("s0.pause_R_waiting_leader_paused",)
+    assert all(modes(x) == (Mode.PAUSED, Mode.PAUSED) for x in steps[14:17])
+    assert steps[17].result.fired == ("s0.resume_R_waiting",)
+    assert steps[17].result.right.mode is Mode.COMPLETED
+    assert steps[18].result.fired == ("s0.resume_L",)  # the leader is released last
+    assert steps[-1].result.done
+
+
 # -- uncoordinated and unimanual ----------------------------------------------------------
 
 
