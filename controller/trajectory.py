@@ -192,27 +192,14 @@ class HandTrajectory:
         >>> HandTrajectory(np.eye(4), [], 1.0).at(2.0).shape
         (4, 4)
         """
-        if phi >= 1.0:
-            return self._end.copy()
-        if phi <= 0.0:
-            return self._start.copy()
-        if phi != phi:
-            raise ValueError("phase is NaN")
-        knots = self.knots
-        i = bisect_right(knots, phi) - 1
-        k0 = knots[i]
-        u = (phi - k0) / (knots[i + 1] - k0)
-        coeffs = self._coeffs[i]
-        s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
-        # Row 0: the knot pose; rows 1, 2: R_i [k]x and R_i [k]x^2 (Rodrigues); row 3: dp.
-        theta_s = s * coeffs[4, 0]
-        c = np.array((1.0, math.sin(theta_s), 1.0 - math.cos(theta_s), s))
-        return (c @ coeffs[:4]).reshape(4, 4)
+        out = np.empty(16)
+        self.at_into(phi, out)
+        return out.reshape(4, 4)
 
     def at_into(self, phi: float, out: np.ndarray) -> None:
-        """:meth:`at` written into ``out``, a C-contiguous float (16,) array (the flattened
-        4x4 pose): the same values, no allocation. Exact at the knots (the start and end
-        poses are copied). Raises ``ValueError`` for a NaN phase.
+        """The pose of :meth:`at` written into ``out``, a C-contiguous float (16,) array
+        (the flattened 4x4 pose), with no allocation: the control loop's form. Exact at the
+        knots (the start and end poses are copied). Raises ``ValueError`` for a NaN phase.
 
         >>> out = np.zeros(16)
         >>> HandTrajectory(np.eye(4), [], 1.0).at_into(0.4, out)
