@@ -1,6 +1,6 @@
 """Validated, frozen gains of the task-space impedance law (:mod:`controller.impedance`).
 
-Why the defaults are what they are (measured with ``sim.robot_loop`` holding the nominal
+Why the defaults are what they are (measured on TALOS with ``sim.robot_loop`` holding the nominal
 posture, 100 N in -z on a wrist body for 2 s; ``tests/test_impedance.py`` checks it):
 
 * **Translational stiffness 2500 N/m.** The reference experiment pushes the left wrist with
@@ -22,16 +22,10 @@ posture, 100 N in -z on a wrist body for 2 s; ``tests/test_impedance.py`` checks
 * **Null-space posture** 10 Nm/rad, 1 Nms/rad towards the nominal posture, projected into
   each arm's one-dimensional null space (elbow swivel); 40 or 100 Nm/rad change none of the
   numbers above (the push has no null-space component: the wrist body is rigid with the TCP).
-* **Torque limits** (:data:`TORQUE_LIMITS`). TALOS's URDF efforts (44.6, 22.3, 17.9, 17.9,
-  3.0, 6.6, 6.6 Nm for joints 1..7, :data:`URDF_EFFORT_LIMITS`) cannot resist 100 N at the
-  wrist: holding the push at the nominal posture takes about 38 Nm at the elbow (joint 4),
-  4 Nm at joint 5 and 7 Nm at joint 7. ARMAR-6, the paper's robot, has far stronger arms. We
-  therefore simulate a stronger TALOS: shoulder and elbow 120/120/60/60 Nm, wrist 20 Nm;
-  under the push the largest use is 63 % (elbow) and 36 % (joint 7). The simulation's motors
-  *and* the joints' actuator force ranges use the same limits (``sim.robot``): the URDF
-  efforts used to arrive in MuJoCo as joint ``actfrcrange`` and capped the elbow at 17.9 Nm
-  whatever the motors allowed, which is why a 100 N push once collapsed the arm into the
-  shoulder stop (150-350 mm) even with "200 Nm" limits.
+
+These are TALOS's numbers (the ``talos`` profile); another robot's profile sets its own
+``gains``. Torque limits are not gains: they belong to the robot (its model, overridden by the
+profile's ``limits.torque``) and reach the controller from :mod:`controller.profile`.
 
 Examples
 --------
@@ -47,24 +41,15 @@ controller.gains.GainsError: translational_stiffness [N/m] must be finite and >=
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from spatial_graph.errors import ErrorCode, TaskError
+from spatial_graph.errors import ConfigurationError
 
-__all__ = ["GainsError", "ImpedanceGains", "TORQUE_LIMITS", "URDF_EFFORT_LIMITS"]
-
-URDF_EFFORT_LIMITS: tuple[float, ...] = (44.64, 22.32, 17.86, 17.86, 3.0, 6.6, 6.6) * 2
-"""TALOS's URDF effort limits [Nm], arm-joint order (left 1..7, right 1..7)."""
-
-TORQUE_LIMITS: tuple[float, ...] = (120.0, 120.0, 60.0, 60.0, 20.0, 20.0, 20.0) * 2
-"""Torque limits [Nm] of the simulated arms and of the controller, arm-joint order."""
+__all__ = ["GainsError", "ImpedanceGains"]
 
 
-class GainsError(TaskError):
+class GainsError(ConfigurationError):
     """An impedance parameter is out of range; the message names the field and its unit."""
-
-    def __init__(self, message: str) -> None:
-        super().__init__(ErrorCode.NUMERIC, message)
 
 
 def _check_non_negative(name: str, unit: str, value: float) -> None:
@@ -87,7 +72,6 @@ class ImpedanceGains:
     * ``rotational_damping`` [Nms/rad]
     * ``nullspace_stiffness`` [Nm/rad], pull towards the null-space posture
     * ``nullspace_damping`` [Nms/rad]
-    * ``torque_limits`` [Nm], 14 values > 0 in arm-joint order; torques are clipped to them
     """
 
     translational_stiffness: float = 2500.0
@@ -96,7 +80,6 @@ class ImpedanceGains:
     rotational_damping: float = 5.0
     nullspace_stiffness: float = 10.0
     nullspace_damping: float = 1.0
-    torque_limits: tuple[float, ...] = field(default=TORQUE_LIMITS)
 
     def __post_init__(self) -> None:
         units = {
@@ -111,15 +94,3 @@ class ImpedanceGains:
             value = getattr(self, name)
             _check_non_negative(name, unit, value)
             object.__setattr__(self, name, float(value))
-        try:
-            limits = tuple(float(v) for v in self.torque_limits)
-        except (TypeError, ValueError):
-            raise GainsError(
-                f"torque_limits [Nm] must be 14 numbers, got {self.torque_limits!r}"
-            ) from None
-        if len(limits) != 14:
-            raise GainsError(f"torque_limits [Nm] must have 14 values, got {len(limits)}")
-        bad = [v for v in limits if not (math.isfinite(v) and v > 0)]
-        if bad:
-            raise GainsError(f"torque_limits [Nm] must be finite and > 0, got {bad}")
-        object.__setattr__(self, "torque_limits", limits)

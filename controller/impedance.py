@@ -2,10 +2,10 @@
 
     tau = clip( J^T (K e + D (v_d - J qdot)) + bias + N^T (K_n (q_n - q) - D_n qdot), +-tau_max )
 
-* ``J`` (2, 6, 14): per hand the world-aligned TCP Jacobian, rows (v [m/s], omega [rad/s]),
-  columns in arm-joint order (:data:`controller.robot_model.ARM_JOINT_NAMES`). Each hand's
-  rows must be zero on the other arm's columns (true for TALOS with the torso fixed); the
-  null-space term relies on it.
+* ``J`` (2, 6, n): per hand the world-aligned TCP Jacobian, rows (v [m/s], omega [rad/s]),
+  columns in arm-joint order (left arm's ``n_L`` joints, then the right's ``n_R``). Each
+  hand's rows must be zero on the other arm's columns (the arms share no joint, which
+  :mod:`controller.robot_model` checks); the null-space term relies on it.
 * ``e`` = (position error [m], orientation error) per hand, world axes. The orientation
   error is ``vee(R_d R^T - R R_d^T) / 2 = sin(theta) * axis`` of the rotation that turns the
   measured into the desired orientation: exact to first order, cheap (no trigonometry) and
@@ -20,11 +20,13 @@
   by ``mj_step1``), a real robot would pass Pinocchio's ``computeGeneralizedGravity``
   (:meth:`controller.robot_model.ArmModel.gravity`); ``tests/test_robot_model.py`` shows the
   two agree.
-* ``N^T`` per arm projects the posture torque onto the arm's one-dimensional null space:
-  with ``n`` the unit null vector of the arm's 6x7 Jacobian block, ``N = I - J^+ J = n n^T``.
-  ``n`` is the generalised cross product of the six rows (signed 6x6 minors, one batched
-  determinant call for both arms): no 14x14 (or 6x6) inversion. At a singular Jacobian the
-  minors vanish and the posture torque fades out instead of blowing up.
+* ``N^T`` per arm projects the posture torque onto the arm's null space ``N = I - J^+ J``.
+  For two 7-DoF arms (every bundled robot) the null space is one-dimensional: with ``n``
+  the unit null vector of the arm's 6x7 Jacobian block, ``N = n n^T``, and ``n`` is the
+  generalised cross product of the six rows (signed 6x6 minors, one batched determinant
+  call for both arms): no inversion. At a singular Jacobian the minors vanish and the
+  posture torque fades out instead of blowing up. Arms of other sizes use the
+  pseudo-inverse form per arm (damped, so it also stays bounded near singularities).
 
 Why the law takes kinematics as arrays: ``controller`` must not import MuJoCo, and in the
 simulated loop MuJoCo already has the kinematics of the current state after ``mj_step1``
@@ -37,7 +39,7 @@ numpy calls per step, no allocation); :func:`impedance_torques` is the pure form
 Examples
 --------
 >>> import numpy as np
->>> ctrl = ImpedanceController(ImpedanceGains(), posture=np.zeros(14))
+>>> ctrl = ImpedanceController(ImpedanceGains(), np.zeros(14), np.full(14, 50.0), (7, 7))
 >>> J = np.zeros((2, 6, 14)); J[0, :, :6] = np.eye(6); J[1, :, 7:13] = np.eye(6)
 >>> R = np.tile(np.eye(3), (2, 1, 1)); p = np.zeros((2, 3))
 >>> out = ctrl.compute(J, p, R, p, R, np.zeros(14), np.zeros(14), np.zeros(14))
@@ -53,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.gains import ImpedanceGains
-from controller.robot_model import RobotModelError
+from spatial_graph.errors import ConfigurationError
 
 __all__ = [
     "NULL_VECTOR_UPDATE_STEPS",
@@ -62,8 +64,7 @@ __all__ = [
     "impedance_torques",
 ]
 
-_ARM_DOF = 7
-_N_DOF = 2 * _ARM_DOF
+_ARM_DOF = 7  # the size of the fast null-space path (signed 6x6 minors)
 # vee(R_d R^T - R R_d^T) = sum_k R_d[:, k] x R[:, k] as a bilinear form in the products
 # R_d[i, k] R[j, l] (flat index 27 i + 9 k + 3 j + l)
 _VEE_BILINEAR = np.zeros((81, 3))
@@ -83,13 +84,14 @@ posture torque (about 1 Nm) leaks a few mNm into the task: far below the noise."
 
 
 def _minor_index() -> tuple[np.ndarray, np.ndarray]:
-    """Flat indices into J (2, 6, 14) giving, per arm and removed column i, the 6x6 block of
-    the arm's other six columns, and the cofactor signs (-1)^i."""
+    """Flat indices into J (2, 6, 14) of two 7-DoF arms giving, per arm and removed column
+    i, the 6x6 block of the arm's other six columns, and the cofactor signs (-1)^i."""
+    n_dof = 2 * _ARM_DOF
     index = np.empty((2, _ARM_DOF, 6, 6), dtype=np.intp)
     for arm, removed in itertools.product(range(2), range(_ARM_DOF)):
         cols = [arm * _ARM_DOF + c for c in range(_ARM_DOF) if c != removed]
         for row in range(6):
-            index[arm, removed, row] = [(arm * 6 + row) * _N_DOF + c for c in cols]
+            index[arm, removed, row] = [(arm * 6 + row) * n_dof + c for c in cols]
     signs = np.array([(-1.0) ** i for i in range(_ARM_DOF)])
     return index, np.tile(signs, (2, 1))
 
@@ -99,8 +101,8 @@ class ControlOutput:
     """One control step's result. From :meth:`ImpedanceController.compute` the arrays are the
     controller's buffers, overwritten by its next call (copy what you keep).
 
-    * ``tau`` (14,) [Nm]: joint torques after clipping to the limits, arm-joint order
-    * ``tau_unclipped`` (14,) [Nm]: the same before clipping
+    * ``tau`` (n,) [Nm]: joint torques after clipping to the limits, arm-joint order
+    * ``tau_unclipped`` (n,) [Nm]: the same before clipping
     * ``wrench`` (2, 6): task wrench per hand (force [N], moment [Nm]) at the TCP, world axes
     * ``position_error`` (2, 3) [m]: desired minus measured TCP position per hand
     * ``velocity`` (2, 6): measured TCP twist per hand (v [m/s], omega [rad/s]), ``J qdot``
@@ -122,17 +124,39 @@ class ControlOutput:
 class ImpedanceController:
     """The impedance law with preallocated buffers for a 1 kHz loop.
 
-    ``posture`` (14) [rad] is the null-space posture. ``set_hand_stiffness_scale`` scales
-    a hand's task stiffness (0: compliant hand, gravity compensation and damping only).
+    ``posture`` (n) [rad] is the null-space posture, ``torque_limits`` (n) [Nm] the bounds
+    the torques are clipped to, ``arm_sizes`` the joints of the left and the right arm
+    (``n = n_L + n_R``). ``set_hand_stiffness_scale`` scales a hand's task stiffness (0:
+    compliant hand, gravity compensation and damping only).
     """
 
-    def __init__(self, gains: ImpedanceGains, posture: np.ndarray) -> None:
+    def __init__(
+        self,
+        gains: ImpedanceGains,
+        posture: np.ndarray,
+        torque_limits: np.ndarray,
+        arm_sizes: tuple[int, int] = (7, 7),
+    ) -> None:
+        n_l, n_r = (int(v) for v in arm_sizes)
+        if n_l < 1 or n_r < 1:
+            raise ConfigurationError(f"arm sizes must be positive, got {arm_sizes}")
+        n_dof = n_l + n_r
+        self.arm_sizes = (n_l, n_r)
+        self.n_dof = n_dof
         posture_arr = np.array(posture, dtype=float)
-        if posture_arr.shape != (_N_DOF,) or not np.all(np.isfinite(posture_arr)):
-            raise RobotModelError(f"posture must be 14 finite angles [rad], got {posture_arr}")
+        if posture_arr.shape != (n_dof,) or not np.all(np.isfinite(posture_arr)):
+            raise ConfigurationError(
+                f"posture must be {n_dof} finite angles [rad], got {posture_arr}"
+            )
+        limits = np.array(torque_limits, dtype=float)
+        if limits.shape != (n_dof,) or not np.all(np.isfinite(limits) & (limits > 0)):
+            raise ConfigurationError(
+                f"torque limits must be {n_dof} finite numbers > 0 [Nm], got {limits}"
+            )
         self.gains = gains
         self._posture = posture_arr
-        self._limits = np.array(gains.torque_limits)
+        self._fast_null = n_l == n_r == _ARM_DOF
+        self._limits = limits
         self._neg_limits = -self._limits
         k_hand = np.array(
             [gains.translational_stiffness] * 3 + [0.5 * gains.rotational_stiffness] * 3
@@ -148,7 +172,8 @@ class ImpedanceController:
         self._z_has_velocity = False
         self._kn = gains.nullspace_stiffness
         self._dn = gains.nullspace_damping
-        self._minor_index, self._minor_signs = _minor_index()
+        if self._fast_null:
+            self._minor_index, self._minor_signs = _minor_index()
         # buffers. z = (position errors (2, 3), orientation errors (2, 3), v, v_d)
         self._z = np.zeros(36)
         self._e_pos = self._z[:6].reshape(2, 3)
@@ -164,35 +189,36 @@ class ImpedanceController:
         self._rotation_views: tuple[np.ndarray, ...] | None = None
         # y = (wrench (12), q (14), qdot (14), 1), stack = [J; null map^T; null offset]:
         # tau before bias = y @ stack
-        self._y = np.zeros(12 + 2 * _N_DOF + 1)
+        self._y = np.zeros(12 + 2 * n_dof + 1)
         self._y[-1] = 1.0
         self._wrench = self._y[:12]
-        self._y_q = self._y[12 : 12 + _N_DOF]
-        self._y_qvel = self._y[12 + _N_DOF : 12 + 2 * _N_DOF]
-        self._stack = np.zeros((12 + 2 * _N_DOF + 1, _N_DOF))
+        self._y_q = self._y[12 : 12 + n_dof]
+        self._y_qvel = self._y[12 + n_dof : 12 + 2 * n_dof]
+        self._stack = np.zeros((12 + 2 * n_dof + 1, n_dof))
         self._stack_jac = self._stack[:12]
         #: (2, 6, 14) view of the controller's Jacobian rows: a caller that writes the
         #: Jacobian here (and passes this array to :meth:`compute`) saves a copy.
-        self.jacobian_buffer = self._stack_jac.reshape(2, 6, _N_DOF)
+        self.jacobian_buffer = self._stack_jac.reshape(2, 6, n_dof)
         #: (14,) view where a caller may write the measured ``qdot`` (and pass it).
         self.qvel_buffer = self._y_qvel
-        self._null_map_t = self._stack[12 : 12 + 2 * _N_DOF]
+        self._null_map_t = self._stack[12 : 12 + 2 * n_dof]
         self._null_offset = self._stack[-1]
-        self._tau_raw = np.zeros(_N_DOF)
-        self._tau = np.zeros(_N_DOF)
+        self._tau_raw = np.zeros(n_dof)
+        self._tau = np.zeros(n_dof)
         self._minors = np.zeros((2, _ARM_DOF, 6, 6))
-        self._null_rows = np.zeros((2, _N_DOF))
-        # view of the diagonal blocks: row h, columns 7h..7h+6
-        self._null = np.lib.stride_tricks.as_strided(
-            self._null_rows,
-            shape=(2, _ARM_DOF),
-            strides=(self._null_rows.strides[0] + _ARM_DOF * 8, 8),
-        )
-        self._rows_sq = np.zeros((2, _N_DOF))
-        self._ones = np.ones((_N_DOF, 1))
+        self._null_rows = np.zeros((2, n_dof))
+        if self._fast_null:
+            # view of the diagonal blocks: row h, columns 7h..7h+6
+            self._null = np.lib.stride_tricks.as_strided(
+                self._null_rows,
+                shape=(2, _ARM_DOF),
+                strides=(self._null_rows.strides[0] + _ARM_DOF * 8, 8),
+            )
+        self._rows_sq = np.zeros((2, n_dof))
+        self._ones = np.ones((n_dof, 1))
         self._norm = np.zeros((2, 1))
-        self._scaled_rows = np.zeros((2, _N_DOF))
-        self._proj = np.zeros((_N_DOF, _N_DOF))
+        self._scaled_rows = np.zeros((2, n_dof))
+        self._proj = np.zeros((n_dof, n_dof))
         self._neg_dn = -gains.nullspace_damping
         self._null_age = 0
         self._update_gain_matrix()
@@ -205,11 +231,16 @@ class ImpedanceController:
             torque_limits=self._limits,
         )
 
+    @property
+    def output(self) -> ControlOutput:
+        """The output of the last :meth:`compute` (the controller's buffers)."""
+        return self._output
+
     def set_hand_stiffness_scale(self, left: float, right: float) -> None:
         """Scale each hand's task stiffness (1: nominal, 0: compliant); damping is kept."""
         for value in (left, right):
             if not (np.isfinite(value) and value >= 0):
-                raise RobotModelError(f"stiffness scale must be finite and >= 0, got {value}")
+                raise ConfigurationError(f"stiffness scale must be finite and >= 0, got {value}")
         self._k[:6] = self._k_hand * left
         self._k[6:] = self._k_hand * right
         self._dff[:6] = self._d[:6] if left > 0 else 0.0
@@ -223,9 +254,28 @@ class ImpedanceController:
         g[diag, 12 + diag] = -self._d
         g[diag, 24 + diag] = self._dff
 
+    def _general_projector(self, jacobian: np.ndarray) -> None:
+        """``P`` = block-diagonal ``I - J_h^+ J_h`` (damped pseudo-inverse) of each arm."""
+        proj = self._proj
+        proj.fill(0.0)
+        n_l = self.arm_sizes[0]
+        jac = jacobian.reshape(12, self.n_dof)
+        for rows, cols in ((slice(0, 6), slice(0, n_l)), (slice(6, 12), slice(n_l, self.n_dof))):
+            j = jac[rows, cols]
+            pinv = j.T @ np.linalg.inv(j @ j.T + 1e-6 * np.eye(6))
+            proj[cols, cols] = np.eye(j.shape[1]) - pinv @ j
+
     def _update_null_map(self, jacobian: np.ndarray) -> None:
         """Null vectors of both arms (signed 6x6 minors, written into the diagonal blocks of
-        the (2, 14) rows) and the posture map ``[-K_n P, -D_n P]``, offset ``K_n P q_n``."""
+        the (2, n) rows) and the posture map ``[-K_n P, -D_n P]``, offset ``K_n P q_n``."""
+        n_dof = self.n_dof
+        if not self._fast_null:
+            self._general_projector(jacobian)
+            proj = self._proj
+            np.multiply(proj, self._neg_kn, out=self._null_map_t[:n_dof])
+            np.multiply(proj, self._neg_dn, out=self._null_map_t[n_dof:])
+            np.dot(proj, self._kn_posture, out=self._null_offset)
+            return
         rows = self._null_rows
         np.take(jacobian, self._minor_index, out=self._minors)
         np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
@@ -238,8 +288,8 @@ class ImpedanceController:
         # -K_n P and -D_n P
         proj = self._proj
         np.dot(rows.T, self._scaled_rows, out=proj)
-        np.multiply(proj, self._neg_kn, out=self._null_map_t[:_N_DOF])
-        np.multiply(proj, self._neg_dn, out=self._null_map_t[_N_DOF:])
+        np.multiply(proj, self._neg_kn, out=self._null_map_t[:n_dof])
+        np.multiply(proj, self._neg_dn, out=self._null_map_t[n_dof:])
         np.dot(proj, self._kn_posture, out=self._null_offset)
 
     def compute(
@@ -256,14 +306,14 @@ class ImpedanceController:
     ) -> ControlOutput:
         """Torques for one step.
 
-        ``jacobian`` (2, 6, 14) C-contiguous; ``position`` / ``target_position`` (2, 3) [m];
+        ``jacobian`` (2, 6, n) C-contiguous; ``position`` / ``target_position`` (2, 3) [m];
         ``rotation`` / ``target_rotation`` (2, 3, 3); ``q`` [rad], ``qvel`` [rad/s] and
-        ``bias`` [Nm] (14,); ``target_velocity`` (2, 6) C-contiguous target twists (v [m/s],
-        omega [rad/s]) or ``None`` (at rest); all in world (base_link) axes and arm-joint order.
+        ``bias`` [Nm] (n,); ``target_velocity`` (2, 6) C-contiguous target twists (v [m/s],
+        omega [rad/s]) or ``None`` (at rest); all in task-frame axes and arm-joint order.
         """
         jac = self._stack_jac
         if jacobian is not self.jacobian_buffer:
-            np.copyto(jac, jacobian.reshape(12, _N_DOF))
+            np.copyto(jac, jacobian.reshape(12, self.n_dof))
         if qvel is not self._y_qvel:
             np.copyto(self._y_qvel, qvel)
         np.copyto(self._y_q, q)
@@ -308,6 +358,8 @@ class ImpedanceController:
 def impedance_torques(
     gains: ImpedanceGains,
     posture: np.ndarray,
+    torque_limits: np.ndarray,
+    arm_sizes: tuple[int, int],
     jacobian: np.ndarray,
     position: np.ndarray,
     rotation: np.ndarray,
@@ -319,7 +371,7 @@ def impedance_torques(
     target_velocity: np.ndarray | None = None,
 ) -> ControlOutput:
     """Pure form of :meth:`ImpedanceController.compute`: fresh arrays, nothing kept."""
-    ctrl = ImpedanceController(gains, posture)
+    ctrl = ImpedanceController(gains, posture, torque_limits, arm_sizes)
     out = ctrl.compute(
         np.ascontiguousarray(jacobian, dtype=float),
         np.asarray(position, dtype=float),

@@ -19,7 +19,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from spatial_graph.errors import TaskError
+from spatial_graph.errors import BimanualError
 
 __all__ = ["main", "build_parser"]
 
@@ -67,7 +67,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except TaskError as exc:
+    except BimanualError as exc:
         print(f"bimanual: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
         return 2
     except OSError as exc:  # an output path that cannot be written, a full disk...

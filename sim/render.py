@@ -99,7 +99,7 @@ def render_frames(
     reason = rendering_unavailable()
     if reason is not None:
         raise RenderUnavailable(reason)
-    robot = load_robot()
+    robot = load_robot(result.robot)
     data = robot.make_data()
     renderer = mujoco.Renderer(robot.model, height, width)
     cam = _camera()

@@ -1,32 +1,31 @@
-"""The TALOS MuJoCo model: compiled from the URDF of ``example-robot-data`` with ``MjSpec``.
+"""A profile's robot in MuJoCo: compiled from its URDF or MJCF with ``MjSpec``.
 
-What the builder does, and why:
+What the builder does, and why (the same for every profile):
 
-* **Meshes** are resolved from the installed package (``package://example-robot-data/...``
-  becomes ``<share>/example-robot-data/...``, see :func:`controller.robot_model.package_share_dir`).
-* **Only the 14 arm joints move.** Every other joint (legs, torso, head, both grippers) is
-  deleted, which welds its child body to its parent at the URDF zero configuration, the
-  same values Pinocchio locks (:mod:`controller.robot_model`). The URDF root ``base_link``
-  has no free joint, so the base is fixed at the world origin: world frame = base_link.
-  Static bodies are not fused, so every URDF link keeps its name (the TCP sites live in the
-  gripper bodies, pushes act on ``arm_<hand>_7_link``).
-* **Joint friction**: the URDF's ``friction`` (1 Nm Coulomb, imported as ``frictionloss``) is
-  removed: it would leave a dead band of several millimetres under the task-space
-  impedance, and TALOS's own torque control compensates joint friction. The URDF's viscous
-  ``damping`` (1 Nms/rad) is kept; MuJoCo integrates it implicitly (``implicitfast``).
-* **Actuators**: one ``motor`` per arm joint (gear 1, torque [Nm]), in arm-joint order, with
-  ``ctrlrange`` = +-``torque_limits`` [Nm] (default: :data:`controller.gains.TORQUE_LIMITS`,
-  the limits the controller clips to; see there why they exceed the URDF efforts).
-* **Contacts**: the robot collides with the world (e.g. a table added later) and with itself,
-  except for body pairs whose coarse collision meshes already touch or overlap at the
-  nominal posture, or at the zero posture within the upper body (found at build time by
-  :func:`_overlapping_body_pairs`, listed in ``SimRobot.excluded_pairs``: shoulder vs torso,
-  forearm vs wrist link). Hands against thighs (touching at the zero posture with the arms
-  hanging) stay enabled so a pushed hand cannot pass through a leg. Parent and child bodies
-  never collide (MuJoCo's default).
-* **Options**: ``implicitfast`` integrator, 1 ms timestep, gravity -9.81 m/s^2 in z.
-* **Sites**: ``tcp_left`` and ``tcp_right`` at the TCP of :mod:`controller.robot_model`.
-* A keyframe ``nominal`` holds :data:`controller.robot_model.NOMINAL_ARM_Q`.
+* **Meshes** are resolved from the installed package (``package://NAME/...`` becomes
+  ``<share>/NAME/...``, see :func:`controller.profile.package_share`).
+* **Only the arm joints move.** Every other joint (a floating base, legs, torso, head,
+  grippers) is deleted, which welds its child body to its parent at the zero configuration,
+  the same values Pinocchio locks (:mod:`controller.robot_model`). The root is fixed.
+  Static bodies are not fused, so every link keeps its name (the TCP sites live in the TCP
+  links' bodies, pushes act on the wrist links).
+* **Task frame = world**: the robot's root body is placed at the inverse of the profile's
+  ``workspace`` pose, and gravity turned with it, so task poses are world poses.
+* **Joint friction** (``frictionloss``) of the arm joints is removed: it would leave a dead
+  band of millimetres under task-space impedance (a real torque-controlled arm compensates
+  it). Viscous ``damping`` is kept; MuJoCo integrates it implicitly (``implicitfast``).
+* **Actuators**: one ``motor`` per arm joint (gear 1, torque [Nm]), in arm-joint order,
+  with ``ctrlrange`` = +-torque limits of the arm model (the model's efforts, overridden by
+  the profile's ``limits.torque``); the joints' actuator force ranges are set to the same
+  values, because a URDF effort arrives as ``actfrcrange`` and would silently cap the motor.
+* **Contacts**: the robot collides with the world and with itself, except for body pairs
+  whose collision meshes already touch at the nominal posture, or at the zero posture
+  between two bodies of the upper body (the arms and the links they hang from); those are
+  listed in ``SimRobot.excluded_pairs``. Hands against legs (TALOS's hanging hands touch its
+  thighs at zero) stay enabled. Parent and child bodies never collide (MuJoCo's default).
+* **Options**: ``implicitfast`` integrator, 1 ms timestep, gravity 9.81 m/s^2 down.
+* **Sites**: ``tcp_left`` and ``tcp_right`` at the profile's TCPs.
+* A keyframe ``nominal`` holds the profile's nominal arm posture.
 
 Examples
 --------
@@ -44,20 +43,10 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from controller.gains import TORQUE_LIMITS
-from controller.robot_model import (
-    ARM_JOINT_NAMES,
-    HANDS,
-    NOMINAL_ARM_Q,
-    TCP_OFFSET_IN_GRIPPER,
-    TCP_ROTATION_IN_GRIPPER,
-    RobotModelError,
-    gripper_link,
-    package_share_dir,
-    talos_urdf_path,
-    tcp_frame_name,
-    wrist_link,
-)
+from controller.model_source import read_description
+from controller.profile import RobotProfile, resolve_profile
+from controller.robot_model import HANDS, ArmModel, load_arm_model, tcp_frame_name
+from spatial_graph.errors import ConfigurationError, RobotError
 from spatial_graph.vocabulary import Hand
 
 __all__ = ["SimRobot", "build_spec", "load_robot", "TIMESTEP_S"]
@@ -70,16 +59,18 @@ _PACKAGE_PREFIX = "package://"
 
 @dataclass(frozen=True, eq=False)
 class SimRobot:
-    """A compiled TALOS model and the index maps the loop needs.
+    """A compiled robot model and the index maps the loop needs.
 
-    All per-joint arrays are in arm-joint order (:data:`ARM_JOINT_NAMES`): ``qpos_index[i]``
-    and ``qvel_index[i]`` locate joint ``i`` in ``MjData.qpos`` / ``qvel``, ``actuator_index[i]``
-    its motor. ``dof_order_is_arm_order`` is true when these maps are the identity (then the
-    loop uses views instead of gathers). Per-hand tuples are ``(left, right)``.
-    The ``model`` is shared by everyone who calls :func:`load_robot` in this process: do not
+    All per-joint arrays are in arm-joint order: ``qpos_index[i]`` and ``qvel_index[i]``
+    locate joint ``i`` in ``MjData.qpos`` / ``qvel``, ``actuator_index[i]`` its motor.
+    ``dof_order_is_arm_order`` is true when these maps are the identity (then the loop uses
+    views instead of gathers). Per-hand tuples are ``(left, right)``. The ``model`` is
+    shared by everyone who calls :func:`load_robot` for this profile in this process: do not
     mutate it; make a ``MjData`` per simulation.
     """
 
+    profile: RobotProfile
+    arm: ArmModel
     model: mujoco.MjModel
     joint_names: tuple[str, ...]
     qpos_index: np.ndarray = field(repr=False)
@@ -91,13 +82,24 @@ class SimRobot:
     nominal_qpos: np.ndarray = field(repr=False)
     excluded_pairs: tuple[tuple[str, str], ...]
     dof_order_is_arm_order: bool
+    arm_body_ids: tuple[frozenset[int], frozenset[int]] = field(repr=False, default=(frozenset(), frozenset()))
+
+    @property
+    def name(self) -> str:
+        """The profile's name."""
+        return self.profile.name
+
+    @property
+    def nq(self) -> int:
+        """Number of arm joints."""
+        return len(self.joint_names)
 
     def tcp_site_id(self, hand: Hand) -> int:
         """MuJoCo site id of ``hand``'s TCP."""
         return self.tcp_site_ids[HANDS.index(hand)]
 
     def wrist_body_id(self, hand: Hand) -> int:
-        """MuJoCo body id of ``hand``'s wrist (``arm_<hand>_7_link``)."""
+        """MuJoCo body id of ``hand``'s wrist link (where pushes act)."""
         return self.wrist_body_ids[HANDS.index(hand)]
 
     def make_data(self, arm_q: Sequence[float] | np.ndarray | None = None) -> mujoco.MjData:
@@ -106,49 +108,83 @@ class SimRobot:
         data = mujoco.MjData(self.model)
         q = self.nominal_qpos if arm_q is None else np.asarray(arm_q, dtype=float)
         if q.shape != (len(self.joint_names),):
-            raise RobotModelError(f"expected {len(self.joint_names)} arm angles, got {q.shape}")
+            raise ConfigurationError(f"expected {len(self.joint_names)} arm angles, got {q.shape}")
         data.qpos[self.qpos_index] = q
         mujoco.mj_forward(self.model, data)
         return data
 
+    def body_name(self, body_id: int) -> str:
+        """Name of a body (``world`` for 0)."""
+        return mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, body_id) or f"body{body_id}"
 
-def _resolve_mesh_paths(spec: mujoco.MjSpec) -> None:
-    share = package_share_dir()
+
+def _resolve_mesh_paths(spec: mujoco.MjSpec, profile: RobotProfile) -> None:
+    shares = profile.package_dirs
     for mesh in spec.meshes:
-        if mesh.file.startswith(_PACKAGE_PREFIX):
-            path = share / mesh.file[len(_PACKAGE_PREFIX) :]
-            if not path.is_file():
-                raise RobotModelError(f"mesh {mesh.file!r} not found at {path}")
-            mesh.file = str(path)
+        if not mesh.file.startswith(_PACKAGE_PREFIX):
+            continue
+        rest = mesh.file[len(_PACKAGE_PREFIX) :]
+        for share in shares:
+            path = share / rest
+            if path.is_file():
+                mesh.file = str(path)
+                break
+        else:
+            raise RobotError(f"robot {profile.name!r}: mesh {mesh.file!r} not found in {shares}")
 
 
-def build_spec(torque_limits: Sequence[float] | None = None) -> mujoco.MjSpec:
-    """The editable ``MjSpec`` of TALOS with fixed base, legs, torso, head and grippers,
-    motors, TCP sites and options set (no contact exclusions yet; :func:`load_robot` adds
-    them). ``torque_limits`` [Nm] per arm joint (arm-joint order) bound each motor."""
-    limits = np.asarray(TORQUE_LIMITS if torque_limits is None else torque_limits, dtype=float)
-    if limits.shape != (len(ARM_JOINT_NAMES),) or not np.all(np.isfinite(limits) & (limits > 0)):
-        raise RobotModelError(f"torque limits must be 14 positive numbers, got {limits}")
-    spec = mujoco.MjSpec.from_file(str(talos_urdf_path()))
+def _quat_of(matrix: np.ndarray) -> list[float]:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(matrix[:3, :3]).reshape(9))
+    return quat.tolist()
+
+
+def build_spec(robot: RobotProfile | str | None = None) -> mujoco.MjSpec:
+    """The editable ``MjSpec`` of the profile's robot with only the arm joints, motors, TCP
+    sites and options set (no contact exclusions yet; :func:`load_robot` adds them)."""
+    profile = resolve_profile(robot)
+    arm = load_arm_model(profile)
+    desc = read_description(profile)
+    try:
+        if desc.format == "urdf":
+            spec = mujoco.MjSpec.from_string(desc.text)
+        else:
+            spec = mujoco.MjSpec.from_file(str(profile.model_path))
+    except (ValueError, RuntimeError) as exc:
+        raise RobotError(f"robot {profile.name!r}: MuJoCo cannot read the model ({exc})") from None
     spec.compiler.fusestatic = False
     spec.compiler.discardvisual = True
-    _resolve_mesh_paths(spec)
+    if profile.balance_inertia:
+        spec.compiler.balanceinertia = True
+    _resolve_mesh_paths(spec, profile)
     spec.option.timestep = TIMESTEP_S
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, -9.81]
+    t_base_task = profile.workspace.matrix()
+    t_task_base = np.linalg.inv(t_base_task)
+    spec.option.gravity = (t_task_base[:3, :3] @ np.array([0.0, 0.0, -9.81])).tolist()
+    names = profile.arm_joints
     for joint in list(spec.joints):
-        if joint.name not in ARM_JOINT_NAMES:
+        if joint.name not in names:
             spec.delete(joint)
-    for name in ARM_JOINT_NAMES:
+    if not np.allclose(t_base_task, np.eye(4)):
+        for body in spec.worldbody.bodies:
+            placement = np.eye(4)
+            placement[:3, 3] = body.pos
+            q = np.array(body.quat, dtype=float)
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, q / np.linalg.norm(q))
+            placement[:3, :3] = rot.reshape(3, 3)
+            new = t_task_base @ placement
+            body.pos = new[:3, 3].tolist()
+            body.quat = _quat_of(new)
+    for name, limit in zip(names, arm.torque_limits, strict=True):
         joint = spec.joint(name)
         if joint is None:
-            raise RobotModelError(f"URDF lacks joint {name!r}")
+            raise RobotError(f"robot {profile.name!r}: MuJoCo finds no joint {name!r}")
         joint.frictionloss = 0.0
-    for name, limit in zip(ARM_JOINT_NAMES, limits, strict=True):
-        # the URDF effort arrives as the joint's actuator force range, which MuJoCo applies to
-        # the sum of the joint's actuator forces on top of the motor's ctrlrange: keep the two
-        # equal so the motors deliver exactly what the controller clips to
-        joint = spec.joint(name)
+        # the URDF effort arrives as the joint's actuator force range, which MuJoCo applies
+        # to the sum of the joint's actuator forces on top of the motor's ctrlrange: keep
+        # the two equal so the motors deliver exactly what the controller clips to
         joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
         joint.actfrcrange = [-float(limit), float(limit)]
         spec.add_actuator(
@@ -160,79 +196,111 @@ def build_spec(torque_limits: Sequence[float] | None = None) -> mujoco.MjSpec:
             ctrlrange=[-float(limit), float(limit)],
         )
     for hand in HANDS:
-        body = spec.body(gripper_link(hand))
+        tcp = profile.tcp[hand.value]
+        body = spec.body(tcp.link)
         if body is None:
-            raise RobotModelError(f"URDF lacks link {gripper_link(hand)!r}")
-        quat = np.zeros(4)
-        mujoco.mju_mat2Quat(quat, np.array(TCP_ROTATION_IN_GRIPPER[hand]).reshape(9))
+            raise RobotError(f"robot {profile.name!r}: MuJoCo finds no TCP link {tcp.link!r}")
+        placement = tcp.matrix()
         body.add_site(
             name=tcp_frame_name(hand),
-            pos=list(TCP_OFFSET_IN_GRIPPER),
-            quat=quat.tolist(),
+            pos=placement[:3, 3].tolist(),
+            quat=_quat_of(placement),
             size=[0.01, 0.01, 0.01],
         )
     return spec
 
 
-def _overlapping_body_pairs(
-    model: mujoco.MjModel, configurations: Sequence[np.ndarray]
-) -> set[tuple[str, str]]:
-    """Body-name pairs in contact (penetration or touching) at any given full ``qpos``."""
+def _contact_pairs(model: mujoco.MjModel, qpos: np.ndarray) -> set[tuple[str, str]]:
+    """Body-name pairs in contact (penetration or touching) at the full ``qpos``."""
     data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
     pairs: set[tuple[str, str]] = set()
-    for qpos in configurations:
-        data.qpos[:] = qpos
-        mujoco.mj_forward(model, data)
-        for contact in data.contact[: data.ncon]:
-            names = sorted(
-                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g])
-                for g in contact.geom
-            )
-            pairs.add((names[0], names[1]))
+    for contact in data.contact[: data.ncon]:
+        names = sorted(
+            mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]) or ""
+            for g in contact.geom
+        )
+        pairs.add((names[0], names[1]))
     return pairs
 
 
-@lru_cache(maxsize=4)
-def _load_robot_cached(limits: tuple[float, ...]) -> SimRobot:
-    spec = build_spec(limits)
-    model = spec.compile()
-    qpos_index = np.array([model.jnt_qposadr[model.joint(n).id] for n in ARM_JOINT_NAMES])
-    qvel_index = np.array([model.jnt_dofadr[model.joint(n).id] for n in ARM_JOINT_NAMES])
+def _upper_body(model: mujoco.MjModel, arm_joints: Sequence[str]) -> set[str]:
+    """Bodies of the arms (their subtrees) and every body they hang from."""
+    bodies: set[int] = set()
+    for name in arm_joints:
+        bodies.add(int(model.jnt_bodyid[model.joint(name).id]))
+    subtree = set(bodies)
+    for b in range(model.nbody):
+        a = b
+        while a > 0:
+            if a in bodies:
+                subtree.add(b)
+                break
+            a = int(model.body_parentid[a])
+    ancestors = set()
+    for b in bodies:
+        a = int(model.body_parentid[b])
+        while a > 0:
+            ancestors.add(a)
+            a = int(model.body_parentid[a])
+    return {model.body(b).name for b in subtree | ancestors}
+
+
+def _arm_bodies(model: mujoco.MjModel, arm_joints: Sequence[str]) -> frozenset[int]:
+    """Ids of the bodies moved by the given joints (the arm's subtree)."""
+    first = int(model.jnt_bodyid[model.joint(arm_joints[0]).id])
+    out = set()
+    for b in range(model.nbody):
+        a = b
+        while a > 0:
+            if a == first:
+                out.add(b)
+                break
+            a = int(model.body_parentid[a])
+    return frozenset(out)
+
+
+@lru_cache(maxsize=8)
+def _load_robot_cached(profile: RobotProfile) -> SimRobot:
+    arm = load_arm_model(profile)
+    spec = build_spec(profile)
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise RobotError(f"robot {profile.name!r}: MuJoCo cannot compile the model ({exc})") from None
+    names = profile.arm_joints
+    qpos_index = np.array([model.jnt_qposadr[model.joint(n).id] for n in names])
+    qvel_index = np.array([model.jnt_dofadr[model.joint(n).id] for n in names])
     zero = np.zeros(model.nq)
     nominal = np.zeros(model.nq)
-    nominal[qpos_index] = NOMINAL_ARM_Q
-    # at the zero posture the hanging hands touch the thighs: that contact stays enabled
-    at_zero = {
-        pair
-        for pair in _overlapping_body_pairs(model, [zero])
-        if not any(name.startswith("leg_") for name in pair)
-    }
-    excluded = sorted(at_zero | _overlapping_body_pairs(model, [nominal]))
+    nominal[qpos_index] = arm.nominal_q
+    upper = _upper_body(model, names)
+    at_zero = {pair for pair in _contact_pairs(model, zero) if set(pair) <= upper}
+    excluded = sorted(at_zero | _contact_pairs(model, nominal))
     for first, second in excluded:
         spec.add_exclude(bodyname1=first, bodyname2=second)
     spec.add_key(name="nominal", qpos=nominal.tolist())
     model = spec.compile()
-    actuator_index = np.array([model.actuator(f"motor_{n}").id for n in ARM_JOINT_NAMES])
-    identity = np.arange(len(ARM_JOINT_NAMES))
+    actuator_index = np.array([model.actuator(f"motor_{n}").id for n in names])
+    identity = np.arange(len(names))
     for arr in (qpos_index, qvel_index, actuator_index):
         arr.setflags(write=False)
-    limits_arr = np.array(limits)
-    limits_arr.setflags(write=False)
-    nominal_arm = np.array(NOMINAL_ARM_Q)
-    nominal_arm.setflags(write=False)
     return SimRobot(
+        profile=profile,
+        arm=arm,
         model=model,
-        joint_names=ARM_JOINT_NAMES,
+        joint_names=names,
         qpos_index=qpos_index,
         qvel_index=qvel_index,
         actuator_index=actuator_index,
-        tcp_site_ids=(model.site(tcp_frame_name(Hand.LEFT)).id, model.site("tcp_right").id),
-        wrist_body_ids=(
-            model.body(wrist_link(Hand.LEFT)).id,
-            model.body(wrist_link(Hand.RIGHT)).id,
+        tcp_site_ids=(
+            model.site(tcp_frame_name(Hand.LEFT)).id,
+            model.site(tcp_frame_name(Hand.RIGHT)).id,
         ),
-        torque_limits=limits_arr,
-        nominal_qpos=nominal_arm,
+        wrist_body_ids=(model.body(arm.wrist_links[0]).id, model.body(arm.wrist_links[1]).id),
+        torque_limits=arm.torque_limits,
+        nominal_qpos=arm.nominal_q,
         excluded_pairs=tuple(excluded),
         dof_order_is_arm_order=bool(
             model.nq == model.nv == len(identity)
@@ -240,11 +308,14 @@ def _load_robot_cached(limits: tuple[float, ...]) -> SimRobot:
             and np.array_equal(qvel_index, identity)
             and np.array_equal(actuator_index, identity)
         ),
+        arm_body_ids=(
+            _arm_bodies(model, profile.arms["left"]),
+            _arm_bodies(model, profile.arms["right"]),
+        ),
     )
 
 
-def load_robot(torque_limits: Sequence[float] | None = None) -> SimRobot:
-    """The compiled TALOS model with its index maps, built once per process and per
-    ``torque_limits`` [Nm] (default :data:`controller.gains.TORQUE_LIMITS`)."""
-    limits = TORQUE_LIMITS if torque_limits is None else torque_limits
-    return _load_robot_cached(tuple(float(v) for v in limits))
+def load_robot(robot: RobotProfile | str | None = None) -> SimRobot:
+    """The compiled model of ``robot`` (a profile, a bundled name or a profile path; default
+    ``talos``) with its index maps, built once per profile and process."""
+    return _load_robot_cached(resolve_profile(robot))

@@ -1,23 +1,26 @@
-"""Execution of a validated task on the simulated TALOS: the loop of paper Fig. 7.
+"""Execution of a validated task on a simulated robot: the loop of paper Fig. 7.
 
-One 1 kHz control period:
+Each 1 kHz control period the MuJoCo plant (:class:`sim.plant.MujocoPlant`) measures the
+state, the task controller (:class:`controller.task_controller.TaskController`: scheduler,
+phases, motion generation, target twists, impedance law) computes the torques, the plant
+applies them and integrates one step; this module records the trace and decides the outcome.
+The initial arm configuration is found by inverse kinematics for the task's start poses, so
+a task starts at rest where its file says it starts.
 
-1. the measured state of the last period (:class:`~sim.robot_loop.LoopState`): TCP poses
-   ``xi_h,c`` and each hand's error ``e_h`` against the target it was given;
-2. scheduler step: the token game fires every enabled transition (pause, resume, finish,
-   start, leader switch) from ``e_h`` and the phases ``phi_h``;
-3. phases advance where the scheduler lets them (``phi += dt / duration``);
-4. motion generation: targets per category (Eqs. 1, 2) from the phases and measured poses;
-5. impedance torques and one physics step (:meth:`~sim.robot_loop.ArmLoop.step`).
+Outcomes (:attr:`SimResult.outcome`):
 
-The measured poses used in step 4 are those of the state the previous torques were computed
-from (one control period old, 1 ms), as on a real robot whose control cycle reads the state
-once. The initial arm configuration is found by inverse kinematics for the task's start
-poses, so a task starts at rest where its file says it starts.
+* ``completed``: the final marking was reached; the run goes on for ``settle_s``.
+* ``stalled``: a hand has been paused for longer than ``stall_s`` (default 3 s) with no
+  push acting, or no hand's phase has advanced for that long; the run stops there and
+  :attr:`SimResult.stall` says which hand, since when, its error and target, and the likely
+  cause (target out of reach, a joint at its limit, a contact, the other hand).
+* ``diverged``: a non-finite state, a MuJoCo warning, or a state outside physical bounds
+  (:data:`sim.plant.PHYSICAL_BOUNDS`); the run stops at once and is never ``completed``.
+* without either, the run stops at ``max_time_s`` (default three times the task's duration
+  plus the push windows plus 2 s) as ``stalled``, with the cause "time budget spent".
 
-A run stops when the final marking is reached (plus ``settle_s``) or at ``max_time_s``
-(default: three times the task's duration plus the perturbation windows plus 2 s), whichever
-comes first; :attr:`SimResult.completed` says whether the final marking was reached.
+Memory grows with the simulated time, not with the planned one: the trace is kept in blocks
+that grow as the run goes; a task longer than :data:`MAX_SIMULATED_S` is refused.
 
 Examples
 --------
@@ -26,8 +29,8 @@ Examples
 >>> from spatial_graph.loader import load_task
 >>> vt = validate_task(load_task(bundled_task_path("uni-r")))
 >>> result = simulate(vt, seed=0)
->>> result.completed, result.warnings
-(True, 0)
+>>> result.outcome, result.completed, result.warnings
+('completed', True, 0)
 """
 
 from __future__ import annotations
@@ -41,27 +44,27 @@ from functools import lru_cache
 import numpy as np
 
 from controller.gains import ImpedanceGains
-from controller.motion import MotionBuffers, MotionGenerator, MotionParams
-from controller.robot_model import (
-    NOMINAL_ARM_Q,
-    RobotModelError,
-    inverse_kinematics,
-    load_arm_model,
-)
+from controller.motion import MotionParams
+from controller.profile import RobotProfile, resolve_profile
+from controller.robot_model import HANDS, inverse_kinematics, load_arm_model
+from controller.task_controller import TaskController
 from petrinet_bim.eventlog import EventLog
 from petrinet_bim.modes import Mode
-from petrinet_bim.scheduler import Scheduler
 from petrinet_bim.validation import ValidatedTask
 from sim.perturbation import Impulse, Perturbation
-from sim.robot_loop import ArmLoop, LoopNoise
+from sim.plant import LoopNoise, MujocoPlant
+from sim.robot import SimRobot, load_robot
+from spatial_graph.errors import ConfigurationError, DivergenceError, RobotError
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
 
 __all__ = [
     "FRAME_EVERY_STEPS",
+    "MAX_SIMULATED_S",
     "MODE_CODES",
-    "TWIST_FILTER_TIME_CONSTANT_S",
+    "OUTCOMES",
     "SimConfig",
     "SimResult",
+    "Stall",
     "TaskLoop",
     "initial_posture",
     "simulate",
@@ -75,19 +78,62 @@ MODE_CODES: dict[Mode, int] = {m: i for i, m in enumerate(Mode)}
 # the same keyed by the enum's plain string value (hashing a str Enum member runs Python code)
 _CODE_OF_VALUE: dict[str, int] = {m._value_: i for m, i in MODE_CODES.items()}
 _MODES = tuple(Mode)
+_PAUSED = MODE_CODES[Mode.PAUSED]
+MAX_SIMULATED_S = 3600.0
+"""Longest task [s] (and run budget) a simulation accepts: an hour simulated, which keeps
+the trace under about 3 GB. A longer task is a usage error."""
+OUTCOMES = ("completed", "stalled", "diverged")
+#: Steps between two health checks of the physics (MuJoCo warnings, bounds): 10 ms.
+HEALTH_EVERY_STEPS = 10
+_BLOCK = 8192  # trace rows per growth block
 
 
 @dataclass(frozen=True)
 class SimConfig:
-    """Settings of one run: impedance ``gains``, motion ``params``, seeded ``noise``,
-    ``settle_s`` [s] simulated after the final marking, ``max_time_s`` [s] (``None``: from
-    the task, see module docstring)."""
+    """Settings of one run: impedance ``gains`` (``None``: the robot profile's), motion
+    ``params``, seeded ``noise``, ``settle_s`` [s] simulated after the final marking,
+    ``max_time_s`` [s] (``None``: from the task, see module docstring), ``stall_s`` [s]."""
 
-    gains: ImpedanceGains = field(default_factory=ImpedanceGains)
+    gains: ImpedanceGains | None = None
     params: MotionParams = field(default_factory=MotionParams)
     noise: LoopNoise = field(default_factory=LoopNoise)
     settle_s: float = 0.2
     max_time_s: float | None = None
+    stall_s: float = 3.0
+
+    def __post_init__(self) -> None:
+        for name in ("settle_s", "stall_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ConfigurationError(f"{name} must be a finite number > 0 [s], got {value!r}")
+        m = self.max_time_s
+        if m is not None and not (math.isfinite(m) and 0 < m <= MAX_SIMULATED_S):
+            raise ConfigurationError(
+                f"max_time_s must be in (0, {MAX_SIMULATED_S:g}] s, got {m!r}"
+            )
+
+
+@dataclass(frozen=True)
+class Stall:
+    """Why a run stopped early: ``hand`` (``None``: neither could be blamed), ``since_s``
+    [s] when the hand stopped progressing, its error ``error_mm`` and ``target`` [m]
+    position, and ``cause`` in words."""
+
+    hand: Hand | None
+    since_s: float
+    error_mm: float
+    target: tuple[float, float, float]
+    cause: str
+
+    def to_json(self) -> dict[str, object]:
+        """The ``stall`` object of ``simulate --json``."""
+        return {
+            "hand": None if self.hand is None else self.hand.value,
+            "since_s": round(self.since_s, 3),
+            "error_mm": round(self.error_mm, 2),
+            "target": [round(v, 4) for v in self.target],
+            "cause": self.cause,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,11 +167,17 @@ class SimResult:
     completion_time_s: float | None
     wall_seconds: float
     warnings: int
-    #: Arm joint angles [rad] (F, 14), arm-joint order, sampled every
+    #: Arm joint angles [rad] (F, n), arm-joint order, sampled every
     #: :data:`FRAME_EVERY_STEPS` control steps, and their times [s] (F,): enough to render
     #: the run afterwards (:mod:`sim.render`) without storing the state of every step.
     frame_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 14)))
     frame_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    robot: str = "talos"
+    #: ``completed``, ``stalled`` or ``diverged`` (module docs)
+    outcome: str = "completed"
+    #: why the run did not complete (``None`` when it did)
+    cause: str | None = None
+    stall: Stall | None = None
 
     @property
     def coupled_mask(self) -> np.ndarray:
@@ -139,16 +191,20 @@ class SimResult:
         hands = {}
         for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
             hands[hand.value] = {
-                "mean_error_mm": float(1e3 * self.e_abs[:, k].mean()),
-                "max_error_mm": float(1e3 * self.e_abs[:, k].max()),
+                "mean_error_mm": _stat(self.e_abs[:, k], np.mean),
+                "max_error_mm": _stat(self.e_abs[:, k], np.max),
             }
         return {
             "task": self.task_name,
+            "robot": self.robot,
             "seed": self.seed,
+            "outcome": self.outcome,
+            "cause": self.cause,
+            "stall": None if self.stall is None else self.stall.to_json(),
             "hands": hands,
             "relative": {
-                "mean_error_mm": float(1e3 * self.e_rel.mean()),
-                "max_error_mm": float(1e3 * self.e_rel.max()),
+                "mean_error_mm": _stat(self.e_rel, np.mean),
+                "max_error_mm": _stat(self.e_rel, np.max),
             },
             "simulated_seconds": float(self.t[-1] + DT_S) if len(self.t) else 0.0,
             "wall_seconds": self.wall_seconds,
@@ -187,37 +243,46 @@ class SimResult:
         return [_MODES[c].value for c in self.mode[:, k]]
 
 
+def _stat(values: np.ndarray, f: Callable[[np.ndarray], float]) -> float | None:
+    """``f`` of ``values`` [m] in mm, ``None`` for an empty trace."""
+    return float(1e3 * f(values)) if len(values) else None
+
+
 def _perturbation_json(p: Perturbation | Impulse) -> dict[str, object]:
     return {"hand": p.hand.value, "t0": p.t0, "t1": p.t1, "force": list(p.force)}
 
 
 @lru_cache(maxsize=64)
-def _ik_cached(start: tuple[tuple[float, ...], ...]) -> np.ndarray:
-    arm = load_arm_model()
+def _ik_cached(profile: RobotProfile, start: tuple[tuple[float, ...], ...]) -> np.ndarray:
+    arm = load_arm_model(profile)
     targets = {
         Hand.LEFT: np.array(start[0]).reshape(4, 4),
         Hand.RIGHT: np.array(start[1]).reshape(4, 4),
     }
-    q = inverse_kinematics(arm, targets, NOMINAL_ARM_Q, tolerance=1e-12)
+    q = inverse_kinematics(arm, targets, arm.nominal_q, tolerance=1e-12)
     q.setflags(write=False)
     return q
 
 
-def initial_posture(validated: ValidatedTask) -> np.ndarray:
+def initial_posture(
+    validated: ValidatedTask, robot: RobotProfile | str | None = None
+) -> np.ndarray:
     """Arm configuration [rad] whose TCPs are at the task's start poses (IK from nominal).
 
-    Raises :class:`~controller.robot_model.RobotModelError` when the start is unreachable.
+    Raises :class:`~spatial_graph.errors.RobotError` when the start is unreachable.
     """
     task = validated.task
+    profile = resolve_profile(robot)
     key = (
         tuple(task.start_left.matrix().ravel()),
         tuple(task.start_right.matrix().ravel()),
     )
     try:
-        return _ik_cached(key)
-    except RobotModelError as exc:
-        raise RobotModelError(
-            f"task {task.name!r}: start poses are not reachable by TALOS ({exc.message})"
+        return _ik_cached(profile, key)
+    except RobotError as exc:
+        raise RobotError(
+            f"task {task.name!r}: the start poses are not reachable by {profile.name} "
+            f"({exc.message}); run `bimanual validate --robot {profile.name}` for details"
         ) from None
 
 
@@ -226,46 +291,30 @@ def _default_max_time(validated: ValidatedTask, perturbations: Sequence[object])
     return 3.0 * validated.task.duration + windows + 2.0
 
 
-TWIST_FILTER_TIME_CONSTANT_S = 0.01
-"""Time constant [s] of the first-order low-pass on the finite-difference target twists.
+class _Trace:
+    """Growable trace storage: blocks of pose rows, float rows and integer rows."""
 
-Why filter: a follower's target contains the leader's *measured* pose, whose position noise
-(2e-5 m per sample) becomes 0.03 m/s of noise in a 1 ms finite difference; the filter brings
-it to about ``sigma / tau`` = 2e-3 m/s (0.3 N through the damping, 0.1 mm of equivalent
-error) and delays the twist by ``tau`` (0.2 mm of lag at 0.3 m/s^2). The targets of global
-hands are smooth and pass the same filter."""
+    def __init__(self) -> None:
+        self.poses = np.zeros((_BLOCK, 7, 3, 4))
+        self.floats: list[tuple[float, float, float, float, float]] = []
+        self.ints: list[tuple[int, int, int, int, int]] = []
+        self.frames: list[tuple[float, np.ndarray]] = []
 
-TWIST_JUMP_LIMITS = (2.0, 6.0)
-"""Finite-difference speeds [m/s], [rad/s] above which a target is taken to have jumped (a
-leader switch, a hand's segment change): that hand's feed-forward twist restarts at zero
-instead of kicking the hand."""
-
-_ALPHA = DT_S / (TWIST_FILTER_TIME_CONSTANT_S + DT_S)
-# Finite-difference twist, already times the filter gain alpha, as one product: the row
-# (dp (3), products R_t[i, k] R_p[j, l] (81, flat 27 i + 9 k + 3 j + l)) times _TWIST_MAP
-# gives alpha (dp / dt, vee(E - E^T) / (2 dt)) with E = R_t R_p^T.
-_TWIST_MAP = np.zeros((84, 6))
-_TWIST_MAP[[0, 1, 2], [0, 1, 2]] = _ALPHA / DT_S
-for _a, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
-    for _k in range(3):
-        _TWIST_MAP[3 + 27 * _i + 9 * _k + 3 * _j + _k, 3 + _a] += 0.5 * _ALPHA / DT_S
-        _TWIST_MAP[3 + 27 * _j + 9 * _k + 3 * _i + _k, 3 + _a] -= 0.5 * _ALPHA / DT_S
-# the jump limits on alpha times the speeds, squared
-_JUMP_V_SQ = (_ALPHA * TWIST_JUMP_LIMITS[0]) ** 2
-_JUMP_W_SQ = (_ALPHA * TWIST_JUMP_LIMITS[1]) ** 2
+    def ensure(self, n: int) -> None:
+        """Room for row ``n`` (capacity doubles: amortised O(1) per row)."""
+        if n >= len(self.poses):
+            grown = np.zeros((2 * len(self.poses), 7, 3, 4))
+            grown[: len(self.poses)] = self.poses
+            self.poses = grown
 
 
 class TaskLoop:
-    """The task loop of one run, one :meth:`step` per 1 kHz control period (module docs).
+    """The task loop of one run on ``robot`` (default ``talos``), one :meth:`step` per
+    1 kHz control period (module docs).
 
     :func:`simulate` is ``TaskLoop`` stepped to the end plus :meth:`result`;
     ``benchmarks/loop.py`` times :meth:`step`. After :meth:`step` returns ``False`` the run
-    is over (final marking plus ``settle_s``, or ``max_time_s``).
-
-    Target twists: the feed-forward twist of each hand (:meth:`sim.robot_loop.ArmLoop.step`)
-    is the finite difference of its computed targets between consecutive control steps,
-    low-passed with :data:`TWIST_FILTER_TIME_CONSTANT_S`, reset on jumps
-    (:data:`TWIST_JUMP_LIMITS`); the controller drops it for a compliant hand.
+    is over: :attr:`outcome` says how.
     """
 
     def __init__(
@@ -275,165 +324,191 @@ class TaskLoop:
         *,
         seed: int = 0,
         config: SimConfig | None = None,
+        robot: RobotProfile | str | None = None,
     ) -> None:
         if not isinstance(validated, ValidatedTask):
-            raise TypeError(
+            raise ConfigurationError(
                 "simulate needs a ValidatedTask (petrinet_bim.validation.validate_task)"
             )
+        if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**63:
+            raise ConfigurationError(f"seed must be an integer in [0, 2^63), got {seed!r}")
         cfg = config if config is not None else SimConfig()
         self.config = cfg
         self.validated = validated
         self.seed = seed
         self.perturbations = tuple(perturbations)
-        self.arm = ArmLoop(
-            seed=seed,
-            gains=cfg.gains,
-            perturbations=self.perturbations,
-            noise=cfg.noise,
-            posture=initial_posture(validated),
+        task = validated.task
+        if task.duration > MAX_SIMULATED_S:
+            raise ConfigurationError(
+                f"task {task.name!r} lasts {task.duration:g} s; a simulation runs at most "
+                f"{MAX_SIMULATED_S:g} s (split the task)"
+            )
+        self.profile = resolve_profile(robot)
+        self.robot: SimRobot = load_robot(self.profile)
+        posture = initial_posture(validated, self.profile)
+        rng = np.random.default_rng(seed)
+        q0 = posture + rng.normal(0.0, cfg.noise.initial_q_noise_rad, posture.shape)
+        gains = cfg.gains if cfg.gains is not None else self.profile.impedance_gains()
+        self.controller = TaskController(
+            validated,
+            gains=gains,
+            torque_limits=self.robot.torque_limits,
+            posture=np.array(posture),
+            arm_sizes=self.robot.arm.arm_sizes,
+            params=cfg.params,
+            dt=DT_S,
         )
-        self.scheduler = Scheduler(validated)
-        self.generator = MotionGenerator(validated.task, cfg.params)
-        max_time = (
-            cfg.max_time_s
-            if cfg.max_time_s is not None
-            else _default_max_time(validated, self.perturbations)
+        # the plant fills the controller's buffers (its Jacobian and qvel are the law's)
+        self.plant = MujocoPlant(
+            self.robot, q0, rng, cfg.noise, self.perturbations, state=self.controller.sensed
         )
-        self.max_time_s = max_time
-        n_max = int(round(max_time / DT_S))
-        self._n_max = n_max
-        # the trace, per row: one block of the step's poses (MotionBuffers rows 0-6, their
-        # 3x4 rotation and position parts: measured L, R, computed L, R, desired L, R,
-        # xi_rel), one slice assignment per step; and one tuple of the floats (t, e_L, e_R,
-        # phi_L, phi_R) and one of the integers (segment L, R, mode L, R, leader) appended
-        # to lists (arrays in _columns)
-        self._poses = np.zeros((n_max, 7, 3, 4))
-        self._float_rows: list[tuple[float, float, float, float, float]] = []
-        self._int_rows: list[tuple[int, int, int, int, int]] = []
-        self._frames: list[tuple[float, np.ndarray]] = []
-        self._next_frame = 0  # the step whose posture is kept next
-        self._buffers = MotionBuffers()
-        self._row = self._buffers.poses[:7, :3]
-        self._xi_c_rot = self._buffers.measured[:, :3, :3]
-        self._xi_c_pos = self._buffers.measured[:, :3, 3]
-        self._targets = self._buffers.targets
-        self._prev_targets = self._buffers.previous
-        self._fd = np.zeros((2, 84))  # per hand (dp, rotation products), see _TWIST_MAP
-        self._fd_dp = self._fd[:, :3]
-        self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
-        self._raw = np.zeros((2, 6))
-        self._twist = np.zeros((2, 6))
-        self._twist_rows = (self._twist[0], self._twist[1])
-        tg, prev = self._targets, self._prev_targets
-        # views of the two target buffers (fixed: MotionBuffers rows) the twist reads
-        self._fd_views = (
-            tg[:, :3, 3],
-            prev[:, :3, 3],
-            tg[:, :3, :3, None, None],
-            prev[:, None, None, :3, :3],
-        )
-        self._has_prev = False
-        left, right = self.arm.initial_targets()
-        self.state = self.arm.step(left, right)
-        # the scheduler's errors e_h of the next step (zero at the first: no target yet)
-        self._e_l = self._e_r = 0.0
-        self._seg_l = self._seg_r = 0
-        self._phi_l = self._phi_r = 0.0
-        self._scale = (1.0, 1.0)
+        self.controller.hold(self.plant.tcp_poses())
+        default_max = 3.0 * task.duration + sum(
+            max(0.0, p.t1 - p.t0) for p in self.perturbations
+        ) + 2.0
+        max_time = cfg.max_time_s if cfg.max_time_s is not None else default_max
+        self.max_time_s = min(max_time, MAX_SIMULATED_S)
+        self._trace = _Trace()
+        self._row = self.controller.buffers.poses[:7, :3]
+        self._next_frame = 0
+        self._stop_at = self.max_time_s
         self.completion_time_s: float | None = None
-        self._stop_at = max_time
+        self.outcome: str | None = None
+        self.cause: str | None = None
+        self.stall: Stall | None = None
         self.n = 0
         self.last_time = 0.0
+        # stall bookkeeping: since when each hand is paused with no push acting, and when
+        # any phase last advanced
+        self._paused_since: list[float | None] = [None, None]
+        self._progress_at = 0.0
+        self._last_phases = (-1.0, -1.0)
+        self._windows = tuple((p.t0, p.t1) for p in self.perturbations)
 
-    def _update_twist(self, compliant: tuple[bool, bool]) -> None:
-        """Filtered finite-difference twists of ``self._targets`` (see class docs)."""
-        raw = self._raw
-        if not self._has_prev:
-            self._has_prev = True
-            return
-        tg_p, prev_p, tg_r, prev_r = self._fd_views
-        np.subtract(tg_p, prev_p, out=self._fd_dp)
-        np.multiply(tg_r, prev_r, out=self._fd_products)
-        np.dot(self._fd, _TWIST_MAP, out=raw)  # alpha times the raw twist
-        twist = self._twist
-        (a, b, c, d, e, f), (g, h, i, j, k, m) = raw.tolist()
-        jump_l = (
-            compliant[0] or a * a + b * b + c * c > _JUMP_V_SQ or d * d + e * e + f * f > _JUMP_W_SQ
-        )
-        jump_r = (
-            compliant[1] or g * g + h * h + i * i > _JUMP_V_SQ or j * j + k * k + m * m > _JUMP_W_SQ
-        )
-        # first-order low-pass: twist = (1 - alpha) twist + alpha raw; a jumped or
-        # compliant hand restarts at zero
-        twist *= 1.0 - _ALPHA
-        twist += raw
-        if jump_l:
-            self._twist_rows[0].fill(0.0)
-        if jump_r:
-            self._twist_rows[1].fill(0.0)
+    def _pushed(self, t: float) -> bool:
+        return any(t0 <= t < t1 for t0, t1 in self._windows)
 
     def step(self) -> bool:
         """One control period; ``False`` (and nothing done) once the run is over."""
-        state = self.state
-        t = state.time
-        n = self.n
-        if n >= self._n_max or t >= self._stop_at:
+        if self.outcome is not None:
             return False
-        self._xi_c_rot[...] = state.tcp_rotation
-        self._xi_c_pos[...] = state.tcp_position
-        e_l, e_r = self._e_l, self._e_r
-        result = self.scheduler.step(t, e_l, e_r, self._phi_l, self._phi_r)
-        sl, sr = result.left, result.right
-        gen = self.generator
-        phi_l, phi_r = gen.advance_phases(
-            result, self._seg_l, self._phi_l, self._seg_r, self._phi_r, DT_S
-        )
-        self._seg_l, self._seg_r = sl.segment, sr.segment
-        self._phi_l, self._phi_r = phi_l, phi_r
-        compliant_l, compliant_r, _ = gen.targets_into(result, phi_l, phi_r, self._buffers)
-        compliant = (compliant_l, compliant_r)
-        scale = (0.0 if compliant_l else 1.0, 0.0 if compliant_r else 1.0)
-        if scale != self._scale:
-            self.arm.set_hand_stiffness_scale(*scale)
-            self._scale = scale
-        self._update_twist(compliant)
-
-        self._poses[n] = self._row
-        self._float_rows.append((t, e_l, e_r, phi_l, phi_r))
+        plant = self.plant
+        t = plant.time
+        n = self.n
+        if t >= self._stop_at:
+            self._finish_budget(t)
+            return False
+        state = plant.sense()
+        ctrl = self.controller
+        try:
+            out = ctrl.update(state)
+        except DivergenceError as exc:
+            self.outcome, self.cause = "diverged", exc.message
+            return False
+        result = ctrl.step_result
+        sl, sr = result.left, result.right  # type: ignore[union-attr]
+        phi_l, phi_r = ctrl.phases
+        e_l, e_r = ctrl.errors
+        trace = self._trace
+        trace.ensure(n)
+        trace.poses[n] = self._row
+        trace.floats.append((t, e_l, e_r, phi_l, phi_r))
         if n == self._next_frame:
-            self._frames.append((t, state.q.copy()))
+            trace.frames.append((t, np.array(state.q)))
             self._next_frame = n + FRAME_EVERY_STEPS
-        lead = result.leader
-        self._int_rows.append(
+        lead = result.leader  # type: ignore[union-attr]
+        mode_l = _CODE_OF_VALUE[sl.mode._value_]
+        mode_r = _CODE_OF_VALUE[sr.mode._value_]
+        trace.ints.append(
             (
                 sl.segment,
                 sr.segment,
-                _CODE_OF_VALUE[sl.mode._value_],
-                _CODE_OF_VALUE[sr.mode._value_],
+                mode_l,
+                mode_r,
                 -1 if lead is None else (0 if lead is Hand.LEFT else 1),
             )
         )
         self.n = n + 1
         self.last_time = t
+        plant.apply(out.tau)
+        plant.step()
+        if ctrl.done:
+            if self.completion_time_s is None:
+                self.completion_time_s = t
+                self._stop_at = min(self._stop_at, t + self.config.settle_s)
+        else:
+            self._watch_stall(t, mode_l, mode_r, phi_l, phi_r, e_l, e_r)
+        finishing = self.completion_time_s is not None and plant.time >= self._stop_at
+        if n % HEALTH_EVERY_STEPS == 0 or finishing:
+            problem = plant.health()
+            if problem is not None:
+                self.outcome, self.cause = "diverged", f"{problem} (t = {t:.3f} s)"
+                self.stall = None
+        if self.outcome is None and finishing:
+            self.outcome = "completed"
+        return self.outcome is None
 
-        if result.done and self.completion_time_s is None:
-            self.completion_time_s = t
-            self._stop_at = min(self._stop_at, t + self.config.settle_s)
-        self.state = self.arm.step_stacked(self._targets, self._twist)
-        # the next step's errors; the position error is target minus measured position
-        # (targets are finite), so it is finite exactly when the measured state is
-        err = self.state.control.position_error.tolist()
-        e_l = math.hypot(*err[0])
-        e_r = math.hypot(*err[1])
-        if not math.isfinite(e_l + e_r):
-            raise RobotModelError(f"simulation diverged at t = {t:.3f} s")
-        self._e_l, self._e_r = e_l, e_r
-        return True
+    def _watch_stall(
+        self, t: float, mode_l: int, mode_r: int, phi_l: float, phi_r: float, e_l: float, e_r: float
+    ) -> None:
+        pushed = self._pushed(t)
+        if (phi_l, phi_r) != self._last_phases or pushed:
+            self._progress_at = t
+            self._last_phases = (phi_l, phi_r)
+        limit = self.config.stall_s
+        for k, mode in enumerate((mode_l, mode_r)):
+            if mode != _PAUSED or pushed:
+                self._paused_since[k] = None
+            elif self._paused_since[k] is None:
+                self._paused_since[k] = t
+        blamed: int | None = None
+        since = None
+        for k in (0, 1):
+            ps = self._paused_since[k]
+            if ps is not None and t - ps > limit:
+                blamed, since = k, ps
+                break
+        if blamed is None and t - self._progress_at > limit:
+            since = self._progress_at
+            blamed = int(np.argmax((e_l, e_r))) if max(e_l, e_r) > 0 else None
+        if since is not None:
+            self._stalled(t, blamed, since)
+
+    def _stalled(self, t: float, hand_index: int | None, since: float) -> None:
+        from sim.diagnose import stall_cause
+
+        errors = self.controller.errors
+        target = (0.0, 0.0, 0.0)
+        hand = None
+        err_mm = 0.0
+        if hand_index is not None:
+            hand = HANDS[hand_index]
+            target = tuple(float(v) for v in self.controller.buffers.targets[hand_index, :3, 3])
+            err_mm = 1e3 * errors[hand_index]
+        cause = stall_cause(self, hand_index)
+        who = "neither hand progresses" if hand is None else f"the {hand.value} hand is paused"
+        self.stall = Stall(hand, since, err_mm, target, cause)  # type: ignore[arg-type]
+        self.outcome = "stalled"
+        self.cause = (
+            f"{who} since t = {since:.2f} s with no push acting "
+            f"(error {err_mm:.1f} mm at t = {t:.2f} s): {cause}"
+        )
+
+    def _finish_budget(self, t: float) -> None:
+        if self.completion_time_s is not None:
+            self.outcome = "completed"
+            return
+        self.outcome = "stalled"
+        self.cause = (
+            f"time budget spent: {self.max_time_s:.1f} s simulated without reaching the "
+            "final marking"
+        )
+        self.stall = Stall(None, t, 0.0, (0.0, 0.0, 0.0), self.cause)
 
     def _columns(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The first ``n`` rows of the float and integer trace as (n, 5) arrays."""
-        floats = np.array(self._float_rows[:n], dtype=float).reshape(n, 5)
-        ints = np.array(self._int_rows[:n], dtype=np.int32).reshape(n, 5)
+        floats = np.array(self._trace.floats[:n], dtype=float).reshape(n, 5)
+        ints = np.array(self._trace.ints[:n], dtype=np.int32).reshape(n, 5)
         return floats, ints
 
     def _demonstrated_relative(self, n: int, floats: np.ndarray, ints: np.ndarray) -> np.ndarray:
@@ -443,12 +518,12 @@ class TaskLoop:
         further ahead (the relative pose the demonstration shows at that point; in coupled
         segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
         generator's ``xi_rel`` of that step."""
-        rel = self._poses[:n, 6, :, 3].copy()
+        rel = self._trace.poses[:n, 6, :, 3].copy()
         seg = ints[:, 0:2]
         same = np.flatnonzero(seg[:, 0] == seg[:, 1])
         if len(same):
             phi = floats[same, 3:5].max(axis=1)
-            plan = self.generator.plan
+            plan = self.controller.generator.plan
             keys = np.stack([seg[same, 0], np.round(phi * 1e6)], axis=1)
             _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
             values = np.array(
@@ -461,7 +536,7 @@ class TaskLoop:
         """The trace so far as a :class:`SimResult` (copies)."""
         n = self.n
         task = self.validated.task
-        poses = self._poses[:n]
+        poses = self._trace.poses[:n]
         floats, ints = self._columns(n)
         measured = poses[:, 0:2, :, 3].copy()
         desired = poses[:, 4:6, :, 3].copy()
@@ -470,7 +545,11 @@ class TaskLoop:
         rel_world = measured[:, 1] - measured[:, 0]
         rel_p = np.einsum("nji,nj->ni", poses[:, 0, :, :3], rel_world)
         e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n, floats, ints), axis=1)
-        warnings = int(sum(w.number for w in self.arm.data.warning))
+        warnings = int(sum(self.plant.warnings().values()))
+        outcome = self.outcome
+        if outcome is None:  # asked for the result of a run still going
+            outcome = "completed" if self.completion_time_s is not None else "stalled"
+        frames = self._trace.frames
         return SimResult(
             task_name=task.name,
             seed=self.seed,
@@ -487,13 +566,17 @@ class TaskLoop:
             mode=ints[:, 2:4].astype(np.int8),
             leader=ints[:, 4].astype(np.int8),
             coupled_segments=tuple(is_tightly_coupled(s.category) for s in task.segments),
-            events=self.scheduler.event_log(),
-            completed=self.completion_time_s is not None,
+            events=self.controller.scheduler.event_log(),
+            completed=outcome == "completed",
             completion_time_s=self.completion_time_s,
             wall_seconds=wall_seconds,
             warnings=warnings,
-            frame_q=np.array([q for _, q in self._frames]).reshape(-1, 14),
-            frame_t=np.array([t for t, _ in self._frames], dtype=float),
+            frame_q=np.array([q for _, q in frames]).reshape(-1, self.robot.nq),
+            frame_t=np.array([t for t, _ in frames], dtype=float),
+            robot=self.profile.name,
+            outcome=outcome,
+            cause=None if outcome == "completed" else self.cause,
+            stall=self.stall if outcome == "stalled" else None,
         )
 
 
@@ -504,13 +587,15 @@ def simulate(
     seed: int = 0,
     config: SimConfig | None = None,
     progress: Callable[[float], None] | None = None,
+    robot: RobotProfile | str | None = None,
 ) -> SimResult:
-    """Run ``validated`` on the simulated TALOS with ``perturbations``; see module docs.
+    """Run ``validated`` on the simulated ``robot`` (default ``talos``) with
+    ``perturbations``; see module docs.
 
     ``progress``, when given, is called about every 100 ms of simulated time with the
     simulated time [s] (for a progress bar).
     """
-    loop = TaskLoop(validated, perturbations, seed=seed, config=config)
+    loop = TaskLoop(validated, perturbations, seed=seed, config=config, robot=robot)
     wall0 = _time.perf_counter()
     next_progress = 0.0
     if progress is None:

@@ -21,7 +21,17 @@ from enum import Enum
 
 from spatial_graph.vocabulary import Hand
 
-__all__ = ["ErrorCode", "Problem", "TaskError", "TaskInvalid", "TaskUnreadable"]
+__all__ = [
+    "BimanualError",
+    "ConfigurationError",
+    "DivergenceError",
+    "ErrorCode",
+    "Problem",
+    "RobotError",
+    "TaskError",
+    "TaskInvalid",
+    "TaskUnreadable",
+]
 
 
 class ErrorCode(str, Enum):
@@ -38,6 +48,13 @@ class ErrorCode(str, Enum):
     THRESHOLD = "threshold"
     WAYPOINTS = "waypoints"
     TEMPORAL = "temporal"
+    UNREACHABLE = "unreachable"
+    TOO_FAST = "too-fast"
+    COLLISION = "collision"
+    # codes of errors that are not problems of a task file
+    ROBOT = "robot"
+    CONFIG = "config"
+    DIVERGED = "diverged"
 
 
 @dataclass(frozen=True)
@@ -49,14 +66,17 @@ class Problem:
     segment: int | None = None
     segment_name: str | None = None
     hand: Hand | None = None
+    time: float | None = None
+    """Seconds from task start where a feasibility problem happens (``None`` otherwise)."""
 
     def to_json(self) -> dict[str, object]:
-        """The ``--json`` shape of DESIGN section 7."""
+        """The ``validate --json`` shape of one problem."""
         return {
             "segment": self.segment,
             "hand": self.hand.value if self.hand is not None else None,
             "code": self.code.value,
             "message": self.message,
+            "time": None if self.time is None else round(self.time, 4),
         }
 
     def describe(self, file: str | None = None) -> str:
@@ -69,13 +89,50 @@ class Problem:
             parts.append(f"segment {self.segment}{name}")
         if self.hand is not None:
             parts.append(f"hand {self.hand.value}")
+        if self.time is not None:
+            parts.append(f"t = {self.time:.2f} s")
         where = ": ".join(parts)
         prefix = f"{where}: " if where else ""
         return f"{prefix}[{self.code.value}] {self.message}"
 
 
-class TaskError(Exception):
-    """Root of the toolkit's errors; carries ``code``, ``segment`` and ``hand``."""
+class BimanualError(Exception):
+    """Root of every error the toolkit raises on purpose; ``code`` (an :class:`ErrorCode`)
+    and ``message`` say what went wrong. Children: :class:`TaskError` (a task file),
+    :class:`RobotError` (a robot profile or model), :class:`ConfigurationError` (a setting
+    given to the controller or the simulation), :class:`DivergenceError` (a run whose state
+    left the physical bounds)."""
+
+    def __init__(self, code: ErrorCode, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+class RobotError(BimanualError):
+    """A robot profile or model that cannot be used (missing file, unknown joint...)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(ErrorCode.ROBOT, message)
+
+
+class ConfigurationError(BimanualError):
+    """A controller or simulation setting out of range (gains, noise, shapes of inputs)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(ErrorCode.CONFIG, message)
+
+
+class DivergenceError(BimanualError):
+    """A simulation whose state became non-finite or left its physical bounds."""
+
+    def __init__(self, message: str, time: float | None = None) -> None:
+        super().__init__(ErrorCode.DIVERGED, message)
+        self.time = time
+
+
+class TaskError(BimanualError):
+    """An error in a task; carries ``code``, ``segment`` and ``hand``."""
 
     def __init__(
         self,
@@ -85,9 +142,7 @@ class TaskError(Exception):
         hand: Hand | None = None,
         segment_name: str | None = None,
     ) -> None:
-        super().__init__(message)
-        self.code = code
-        self.message = message
+        super().__init__(code, message)
         self.segment = segment
         self.hand = hand
         self.segment_name = segment_name

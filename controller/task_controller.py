@@ -1,0 +1,244 @@
+"""The task loop of paper Fig. 7 as one controller, independent of any simulator.
+
+:meth:`TaskController.update` is one 1 kHz control period, given the plant's measured
+state (:class:`controller.plant.SensedState`):
+
+1. impedance torques (:mod:`controller.impedance`) for the targets computed in the period
+   before, at the state just measured; their position errors are each hand's ``e_h``;
+2. scheduler step (:mod:`petrinet_bim.scheduler`): the token game fires every enabled
+   transition (pause, resume, finish, start, leader switch) from ``e_h`` and the phases;
+3. phases advance where the scheduler lets them (``phi += dt / duration``);
+4. motion generation (:mod:`controller.motion`): targets per category (Eqs. 1, 2) from the
+   phases and the measured poses;
+5. target twists: the finite difference of consecutive targets, low-passed, fed forward
+   through the damping of the next period's torques.
+
+Targets computed from this period's measurement are applied with the next period's
+measurement: the motion generator works on a state one control period old (1 ms), as on a
+real robot whose cycle reads the state once. The errors the scheduler reads at the very
+first period are zero (no target has been tracked yet).
+
+A real robot runs the same object: ``plant.sense()``, ``update()``, ``plant.apply(tau)``,
+``plant.step()``; ``sim.runner`` does this on MuJoCo and records the trace.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controller.gains import ImpedanceGains
+from controller.impedance import ControlOutput, ImpedanceController
+from controller.motion import MotionBuffers, MotionGenerator, MotionParams
+from controller.plant import SensedState
+from petrinet_bim.modes import StepResult
+from petrinet_bim.scheduler import Scheduler
+from petrinet_bim.validation import ValidatedTask
+from spatial_graph.errors import ConfigurationError, DivergenceError
+
+__all__ = [
+    "TWIST_FILTER_TIME_CONSTANT_S",
+    "TWIST_JUMP_LIMITS",
+    "TaskController",
+]
+
+TWIST_FILTER_TIME_CONSTANT_S = 0.01
+"""Time constant [s] of the first-order low-pass on the finite-difference target twists.
+
+Why filter: a follower's target contains the leader's *measured* pose, whose position noise
+(2e-5 m per sample in simulation) becomes 0.03 m/s of noise in a 1 ms finite difference;
+the filter brings it to about ``sigma / tau`` = 2e-3 m/s (0.3 N through the damping, 0.1 mm
+of equivalent error) and delays the twist by ``tau`` (0.2 mm of lag at 0.3 m/s^2). The
+targets of global hands are smooth and pass the same filter."""
+
+TWIST_JUMP_LIMITS = (2.0, 6.0)
+"""Finite-difference speeds [m/s], [rad/s] above which a target is taken to have jumped (a
+leader switch, a hand's segment change): that hand's feed-forward twist restarts at zero
+instead of kicking the hand."""
+
+
+class _TwistFilter:
+    """Filtered finite-difference twists of the targets in a :class:`MotionBuffers`."""
+
+    def __init__(self, buffers: MotionBuffers, dt: float) -> None:
+        alpha = dt / (TWIST_FILTER_TIME_CONSTANT_S + dt)
+        self._alpha = alpha
+        # finite-difference twist, already times alpha, as one product: the row (dp (3),
+        # products R_t[i, k] R_p[j, l] (81, flat 27 i + 9 k + 3 j + l)) times the map gives
+        # alpha (dp / dt, vee(E - E^T) / (2 dt)) with E = R_t R_p^T
+        tw = np.zeros((84, 6))
+        tw[[0, 1, 2], [0, 1, 2]] = alpha / dt
+        for a, (i, j) in enumerate(((2, 1), (0, 2), (1, 0))):
+            for k in range(3):
+                tw[3 + 27 * i + 9 * k + 3 * j + k, 3 + a] += 0.5 * alpha / dt
+                tw[3 + 27 * j + 9 * k + 3 * i + k, 3 + a] -= 0.5 * alpha / dt
+        self._map = tw
+        self._jump_v_sq = (alpha * TWIST_JUMP_LIMITS[0]) ** 2
+        self._jump_w_sq = (alpha * TWIST_JUMP_LIMITS[1]) ** 2
+        self._fd = np.zeros((2, 84))
+        self._fd_dp = self._fd[:, :3]
+        self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
+        self._raw = np.zeros((2, 6))
+        self.twist = np.zeros((2, 6))
+        self._rows = (self.twist[0], self.twist[1])
+        tg, prev = buffers.targets, buffers.previous
+        self._views = (
+            tg[:, :3, 3],
+            prev[:, :3, 3],
+            tg[:, :3, :3, None, None],
+            prev[:, None, None, :3, :3],
+        )
+        self._has_prev = False
+
+    def update(self, compliant_l: bool, compliant_r: bool) -> None:
+        raw = self._raw
+        if not self._has_prev:
+            self._has_prev = True
+            return
+        tg_p, prev_p, tg_r, prev_r = self._views
+        np.subtract(tg_p, prev_p, out=self._fd_dp)
+        np.multiply(tg_r, prev_r, out=self._fd_products)
+        np.dot(self._fd, self._map, out=raw)  # alpha times the raw twist
+        (a, b, c, d, e, f), (g, h, i, j, k, m) = raw.tolist()
+        jv, jw = self._jump_v_sq, self._jump_w_sq
+        jump_l = compliant_l or a * a + b * b + c * c > jv or d * d + e * e + f * f > jw
+        jump_r = compliant_r or g * g + h * h + i * i > jv or j * j + k * k + m * m > jw
+        # first-order low-pass: twist = (1 - alpha) twist + alpha raw; a jumped or
+        # compliant hand restarts at zero
+        twist = self.twist
+        twist *= 1.0 - self._alpha
+        twist += raw
+        if jump_l:
+            self._rows[0].fill(0.0)
+        if jump_r:
+            self._rows[1].fill(0.0)
+
+
+class TaskController:
+    """Scheduler, motion generation, target twists and impedance law of one task run.
+
+    ``gains`` and ``torque_limits`` [Nm] (arm-joint order) parametrise the impedance law,
+    ``posture`` [rad] is its null-space posture, ``arm_sizes`` the joints per arm,
+    ``initial_targets`` the (2, 4, 4) TCP poses held before the first update (the measured
+    start poses; or set them with :meth:`hold`), ``dt`` [s] the control period.
+
+    After each :meth:`update` the period's values are readable for recording:
+    :attr:`step_result` (the scheduler's output), :attr:`phases` (left, right),
+    :attr:`errors` (the ``e_h`` [m] the scheduler read), :attr:`buffers` (measured,
+    computed, desired poses and ``xi_rel``) and :attr:`done` (final marking reached).
+    """
+
+    def __init__(
+        self,
+        validated: ValidatedTask,
+        *,
+        gains: ImpedanceGains,
+        torque_limits: np.ndarray,
+        posture: np.ndarray,
+        arm_sizes: tuple[int, int],
+        initial_targets: np.ndarray | None = None,
+        params: MotionParams | None = None,
+        dt: float = 0.001,
+    ) -> None:
+        if not isinstance(validated, ValidatedTask):
+            raise ConfigurationError(
+                "the controller needs a ValidatedTask (petrinet_bim.validation.validate_task)"
+            )
+        if not (math.isfinite(dt) and dt > 0):
+            raise ConfigurationError(f"control period dt must be finite and > 0 [s], got {dt}")
+        self.dt = dt
+        self.validated = validated
+        self.impedance = ImpedanceController(gains, posture, torque_limits, arm_sizes)
+        self.scheduler = Scheduler(validated)
+        self.generator = MotionGenerator(validated.task, params or MotionParams())
+        self.buffers = MotionBuffers()
+        self.sensed = SensedState(
+            time=0.0,
+            tcp_position=np.zeros((2, 3)),
+            tcp_rotation=np.tile(np.eye(3), (2, 1, 1)),
+            q=np.zeros(self.impedance.n_dof),
+            qvel=self.impedance.qvel_buffer,
+            jacobian=self.impedance.jacobian_buffer,
+            bias=np.zeros(self.impedance.n_dof),
+        )
+        """Buffers a plant may fill in place (the Jacobian and ``qvel`` are the impedance
+        law's own, which saves two copies per period)."""
+        self._targets = self.buffers.targets
+        if initial_targets is not None:
+            self.hold(initial_targets)
+        self._target_pos = self._targets[:, :3, 3]
+        self._target_rot = self._targets[:, :3, :3]
+        self._xi_c_rot = self.buffers.measured[:, :3, :3]
+        self._xi_c_pos = self.buffers.measured[:, :3, 3]
+        self._twist = _TwistFilter(self.buffers, dt)
+        self._first = True
+        self._seg_l = self._seg_r = 0
+        self._phi_l = self._phi_r = 0.0
+        self._scale = (1.0, 1.0)
+        self.errors: tuple[float, float] = (0.0, 0.0)
+        self.phases: tuple[float, float] = (0.0, 0.0)
+        self.step_result: StepResult | None = None
+        self.done = False
+
+    def hold(self, targets: np.ndarray) -> None:
+        """Set the (2, 4, 4) TCP targets tracked until the first :meth:`update` has computed
+        its own (the measured start poses)."""
+        arr = np.asarray(targets, dtype=float).reshape(2, 4, 4)
+        if not np.all(np.isfinite(arr)):
+            raise ConfigurationError("initial targets must be finite 4x4 poses")
+        self._targets[...] = arr
+
+    @property
+    def twist(self) -> np.ndarray:
+        """(2, 6) feed-forward target twists of the next period's torques."""
+        return self._twist.twist
+
+    def update(self, state: SensedState) -> ControlOutput:
+        """One control period (module docs); returns the torques to apply (the impedance
+        law's buffers: copy what you keep). Raises :class:`DivergenceError` when the
+        measured state is not finite."""
+        out = self.impedance.compute(
+            state.jacobian,
+            state.tcp_position,
+            state.tcp_rotation,
+            self._target_pos,
+            self._target_rot,
+            state.q,
+            state.qvel,
+            state.bias,
+            self._twist.twist,
+        )
+        # the position error is target minus measured position (targets are finite), so
+        # it is finite exactly when the measured state is
+        err = out.position_error.tolist()
+        e_l = math.hypot(*err[0])
+        e_r = math.hypot(*err[1])
+        if not math.isfinite(e_l + e_r):
+            raise DivergenceError(
+                f"the measured state became non-finite at t = {state.time:.3f} s", state.time
+            )
+        if self._first:
+            e_l = e_r = 0.0
+            self._first = False
+        self.errors = (e_l, e_r)
+        self._xi_c_rot[...] = state.tcp_rotation
+        self._xi_c_pos[...] = state.tcp_position
+        result = self.scheduler.step(state.time, e_l, e_r, self._phi_l, self._phi_r)
+        self.step_result = result
+        gen = self.generator
+        phi_l, phi_r = gen.advance_phases(
+            result, self._seg_l, self._phi_l, self._seg_r, self._phi_r, self.dt
+        )
+        self._seg_l, self._seg_r = result.left.segment, result.right.segment
+        self._phi_l, self._phi_r = phi_l, phi_r
+        self.phases = (phi_l, phi_r)
+        compliant_l, compliant_r, _ = gen.targets_into(result, phi_l, phi_r, self.buffers)
+        scale = (0.0 if compliant_l else 1.0, 0.0 if compliant_r else 1.0)
+        if scale != self._scale:
+            self.impedance.set_hand_stiffness_scale(*scale)
+            self._scale = scale
+        self._twist.update(compliant_l, compliant_r)
+        if result.done:
+            self.done = True
+        return out

@@ -1,0 +1,218 @@
+"""MuJoCo as a :class:`controller.plant.Plant`: the simulated robot the controller drives.
+
+One control period is :meth:`MujocoPlant.sense` (``mj_step1``: kinematics, Jacobians and
+``qfrc_bias`` of the current state, plus seeded measurement noise), :meth:`MujocoPlant.apply`
+(motor torques) and :meth:`MujocoPlant.step` (the pushes active now, then ``mj_step2``:
+actuation, constraint forces and integration).
+
+Measurement noise (Gaussian: TCP positions [m], joint velocities [rad/s]) is drawn in blocks
+of :data:`NOISE_BLOCK` steps from the run's generator, so a run is a function of its seed.
+Kinematics come from MuJoCo's own computation of the current state (``site_xpos``,
+``site_xmat``, ``mj_jacSite``, ``qfrc_bias``): recomputing them with Pinocchio would double
+the work. Where the model's joint order is the arm-joint order (TALOS, G1) the state's
+arrays are views of ``MjData``; otherwise (PR2 lists its right arm first) they are gathered.
+
+:meth:`MujocoPlant.health` is the divergence check of a run: non-finite state, a MuJoCo
+warning, or a state outside physical bounds (joint speeds, a TCP far from the robot).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from controller.plant import SensedState
+from sim.perturbation import Impulse, Perturbation, apply_perturbations
+from sim.robot import SimRobot
+from spatial_graph.errors import ConfigurationError
+
+__all__ = ["NOISE_BLOCK", "LoopNoise", "MujocoPlant", "PHYSICAL_BOUNDS"]
+
+NOISE_BLOCK = 1024
+
+
+@dataclass(frozen=True)
+class LoopNoise:
+    """Seeded noise of a run: ``initial_q_noise_rad`` [rad] std of the initial arm angles,
+    ``position_noise_m`` [m] std of measured TCP positions, ``velocity_noise_rad_s``
+    [rad/s] std of measured joint velocities."""
+
+    initial_q_noise_rad: float = 0.002
+    position_noise_m: float = 2e-5
+    velocity_noise_rad_s: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("initial_q_noise_rad", "position_noise_m", "velocity_noise_rad_s"):
+            value = float(getattr(self, name))
+            if not (np.isfinite(value) and value >= 0):
+                raise ConfigurationError(f"{name} must be finite and >= 0, got {value}")
+            object.__setattr__(self, name, value)
+
+
+PHYSICAL_BOUNDS = {"joint_speed_rad_s": 50.0, "tcp_distance_m": 5.0}
+"""A state beyond these is not physical for an arm: any joint faster than 50 rad/s, or a
+TCP more than 5 m from the task frame's origin."""
+
+
+class MujocoPlant:
+    """The simulated robot of one run (see module docs).
+
+    ``q0`` [rad] is the initial arm configuration (at rest), ``rng`` the run's generator
+    (its noise blocks are drawn from it), ``state`` the buffers to fill (default: fresh);
+    ``perturbations`` act on the wrist bodies.
+    """
+
+    def __init__(
+        self,
+        robot: SimRobot,
+        q0: np.ndarray,
+        rng: np.random.Generator,
+        noise: LoopNoise,
+        perturbations: Sequence[Perturbation | Impulse] = (),
+        state: SensedState | None = None,
+    ) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.make_data(q0)
+        self.noise = noise
+        self.perturbations = tuple(perturbations)
+        self._rng = rng
+        n = robot.nq
+        self.state = SensedState.zeros(n) if state is None else state
+        m, d = self.model, self.data
+        sites = robot.tcp_site_ids
+        self._sites = sites
+        self._site_slice = sites[1] == sites[0] + 1
+        if self._site_slice:
+            self._xpos = d.site_xpos[sites[0] : sites[0] + 2]
+            self._xmat = d.site_xmat[sites[0] : sites[0] + 2].reshape(2, 3, 3)
+            self.state.tcp_rotation = self._xmat
+        self._identity = robot.dof_order_is_arm_order
+        if self._identity:
+            self.state.q = d.qpos
+            self.state.bias = d.qfrc_bias
+        self._qvel_index = np.asarray(robot.qvel_index)
+        self._qpos_index = np.asarray(robot.qpos_index)
+        self._act_index = np.asarray(robot.actuator_index)
+        jac = self.state.jacobian
+        self._jacp = (jac[0, :3], jac[1, :3])
+        self._jacr = (jac[0, 3:], jac[1, 3:])
+        if not self._identity:
+            self._jac_full = np.zeros((2, 6, m.nv))
+        self._noise_k = NOISE_BLOCK
+        self._pos_noise = np.zeros((NOISE_BLOCK, 2, 3))
+        self._vel_noise = np.zeros((NOISE_BLOCK, m.nv))
+        self._qvel_noisy = np.zeros(m.nv)
+        self._wrists = robot.wrist_body_ids
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] of the next :meth:`sense`."""
+        return float(self.data.time)
+
+    def tcp_poses(self) -> np.ndarray:
+        """(2, 4, 4) noise-free TCP poses of the current kinematics (left, right)."""
+        out = np.tile(np.eye(4), (2, 1, 1))
+        for k, site in enumerate(self._sites):
+            out[k, :3, :3] = self.data.site_xmat[site].reshape(3, 3)
+            out[k, :3, 3] = self.data.site_xpos[site]
+        return out
+
+    def _refill_noise(self) -> None:
+        self._rng.standard_normal(out=self._pos_noise)
+        self._pos_noise *= self.noise.position_noise_m
+        self._rng.standard_normal(out=self._vel_noise)
+        self._vel_noise *= self.noise.velocity_noise_rad_s
+        self._noise_k = 0
+
+    def sense(self) -> SensedState:
+        """``mj_step1`` and the measured state (module docs)."""
+        m, d, s = self.model, self.data, self.state
+        mujoco.mj_step1(m, d)
+        if self._noise_k == NOISE_BLOCK:
+            self._refill_noise()
+        k = self._noise_k
+        self._noise_k = k + 1
+        if self._site_slice:
+            np.add(self._xpos, self._pos_noise[k], out=s.tcp_position)
+        else:
+            a, b = self._sites
+            np.add(d.site_xpos[[a, b]], self._pos_noise[k], out=s.tcp_position)
+            s.tcp_rotation[0] = d.site_xmat[a].reshape(3, 3)
+            s.tcp_rotation[1] = d.site_xmat[b].reshape(3, 3)
+        if self._identity:
+            np.add(d.qvel, self._vel_noise[k], out=s.qvel)
+            mujoco.mj_jacSite(m, d, self._jacp[0], self._jacr[0], self._sites[0])
+            mujoco.mj_jacSite(m, d, self._jacp[1], self._jacr[1], self._sites[1])
+        else:
+            np.add(d.qvel, self._vel_noise[k], out=self._qvel_noisy)
+            np.take(self._qvel_noisy, self._qvel_index, out=s.qvel)
+            np.take(d.qpos, self._qpos_index, out=s.q)
+            np.take(d.qfrc_bias, self._qvel_index, out=s.bias)
+            full = self._jac_full
+            for h in (0, 1):
+                mujoco.mj_jacSite(m, d, full[h, :3], full[h, 3:], self._sites[h])
+            np.take(full, self._qvel_index, axis=2, out=s.jacobian)
+        s.time = d.time
+        return s
+
+    def apply(self, tau: np.ndarray) -> None:
+        """Motor torques [Nm] in arm-joint order."""
+        if self._identity:
+            np.copyto(self.data.ctrl, tau)
+        else:
+            self.data.ctrl[self._act_index] = tau
+
+    def step(self) -> None:
+        """The pushes active now, then ``mj_step2``."""
+        d = self.data
+        if self.perturbations:
+            apply_perturbations(d.xfrc_applied, self._wrists, self.perturbations, d.time)
+        mujoco.mj_step2(self.model, d)
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warning counts that are non-zero (name -> count); empty when healthy."""
+        return {
+            mujoco.mjtWarning(i).name: int(w.number)
+            for i, w in enumerate(self.data.warning)
+            if w.number
+        }
+
+    def health(self) -> str | None:
+        """``None`` while the state is finite, warning-free and within
+        :data:`PHYSICAL_BOUNDS`; otherwise what is wrong, in one sentence."""
+        d = self.data
+        warnings = self.warnings()
+        if warnings:
+            names = ", ".join(f"{k} x{v}" for k, v in warnings.items())
+            return f"MuJoCo warned ({names}): the physics left its valid range"
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            return "the joint state became non-finite"
+        speed = float(np.abs(d.qvel).max(initial=0.0))
+        if speed > PHYSICAL_BOUNDS["joint_speed_rad_s"]:
+            return (
+                f"a joint moves at {speed:.0f} rad/s "
+                f"(bound {PHYSICAL_BOUNDS['joint_speed_rad_s']:.0f} rad/s)"
+            )
+        far = float(np.linalg.norm(d.site_xpos[list(self._sites)], axis=1).max())
+        if far > PHYSICAL_BOUNDS["tcp_distance_m"]:
+            return f"a TCP is {far:.1f} m from the task frame's origin"
+        return None
+
+    def contacts_of(self, hand_index: int) -> list[str]:
+        """Names of the bodies touching ``hand``'s arm now (other than the arm itself)."""
+        own = self.robot.arm_body_ids[hand_index]
+        m, d = self.model, self.data
+        out: list[str] = []
+        for c in d.contact[: d.ncon]:
+            b1, b2 = (int(m.geom_bodyid[g]) for g in c.geom)
+            if (b1 in own) == (b2 in own):
+                continue
+            other = b2 if b1 in own else b1
+            name = self.robot.body_name(other)
+            if name not in out:
+                out.append(name)
+        return out
