@@ -1,0 +1,669 @@
+"""Kinematic feasibility of a task on a robot, before anything moves (no simulator needed).
+
+A task that is logically valid may still be impossible for a given robot: a target out of
+reach, a motion faster than the joints allow, an arm passing through the other. This check
+follows the task's **nominal plan** (:func:`nominal_plan`: both hands at their demonstrated
+targets, timed as an unperturbed run would time them) and reports, per segment, hand and
+code, the first time each problem happens:
+
+* ``unreachable``: inverse kinematics within the joint limits, warm-started from the
+  previous sample, leaves a TCP more than 1 mm (or 0.01 rad) from its target;
+* ``too-fast``: following the targets needs a joint speed above the joint's limit;
+* ``collision``: the configuration collides with itself or the other arm (collision meshes
+  through Pinocchio and ``coal``), excluding adjacent links, pairs the profile's SRDF
+  disables and pairs that already touch at the nominal posture (or, within the upper body,
+  at the zero posture: the same rule the MuJoCo scene uses).
+
+The start poses are checked too (segment ``None``). Samples are taken at least every 20 ms
+and at every waypoint and segment boundary.
+
+Cost: one sample is a few damped least-squares steps (Pinocchio kinematics of both arms and
+one 12 x n solve) and one collision query over the active pairs; samples whose joint motion
+since the last collision query cannot close the smallest clearance found then skip the query
+(conservative advancement: a link point moves at most ``sum |dq_i| * r_i``, ``r_i`` the
+distance of the joint's axis to the farthest collision geometry it carries).
+
+Examples
+--------
+>>> from spatial_graph.bundled import bundled_task_path
+>>> from spatial_graph.loader import load_task
+>>> check_feasibility(load_task(bundled_task_path("uni-l")), "talos").problems
+()
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import pinocchio as pin
+
+from controller.model_source import read_description
+from controller.profile import RobotProfile, resolve_profile
+from controller.robot_model import HANDS, ArmModel, build_reduced_model, inverse_kinematics, load_arm_model
+from controller.trajectory import TaskPlan
+from spatial_graph.errors import ErrorCode, Problem, RobotError
+from spatial_graph.model import Task
+from spatial_graph.vocabulary import Category, Hand, Sync
+
+__all__ = [
+    "POSITION_TOLERANCE_M",
+    "ROTATION_TOLERANCE_RAD",
+    "SAMPLE_PERIOD_S",
+    "FeasibilityReport",
+    "NominalPlan",
+    "check_feasibility",
+    "collision_model",
+    "nominal_plan",
+    "timeline",
+]
+
+SAMPLE_PERIOD_S = 0.02
+"""Longest time [s] between two samples of the nominal plan."""
+POSITION_TOLERANCE_M = 1e-3
+"""A TCP farther than this [m] from its target at the best IK solution is ``unreachable``."""
+ROTATION_TOLERANCE_RAD = 0.01
+"""A TCP turned more than this [rad] from its target is ``unreachable``."""
+_MIN_DT = 1e-3  # samples closer than this [s] are merged (joint speeds need a real interval)
+
+
+def timeline(task: Task) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
+    """Per segment, each hand's (start, end) time [s] in an unperturbed run.
+
+    The token game without pushes: an independent hand starts when its previous segment
+    ends; a joint start waits for both hands; a joint completion for both phases; the
+    unspecified hand of ``uni_l`` / ``uni_r`` passes at once (start = end).
+    """
+    ready = [0.0, 0.0]
+    out = []
+    for seg in task.segments:
+        d = seg.duration
+        c = seg.category
+        if c in (Category.UNI_L, Category.UNI_R):
+            acting = 0 if c is Category.UNI_L else 1
+            spans = [(ready[0], ready[0]), (ready[1], ready[1])]
+            spans[acting] = (ready[acting], ready[acting] + d)
+        elif c is Category.UNCOORD_BI or (c is Category.LOOSELY and seg.sync in (None, Sync.NONE)):
+            spans = [(ready[0], ready[0] + d), (ready[1], ready[1] + d)]
+        elif c is Category.LOOSELY and seg.sync is Sync.END:
+            # each hand moves for d from its own start, then waits for the other
+            end = max(ready) + d
+            spans = [(ready[0], end), (ready[1], end)]
+        else:  # sym, asymmetric, loosely start/both: joint start and a common end
+            start = max(ready)
+            spans = [(start, start + d), (start, start + d)]
+        out.append((spans[0], spans[1]))
+        ready = [spans[0][1], spans[1][1]]
+    return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class NominalPlan:
+    """Sampled nominal plan: ``t`` (S,) [s]; ``targets`` (S, 2, 4, 4) TCP targets (left,
+    right) in the task frame; ``segment`` (S, 2) 0-based segment each hand is in (or waits
+    for); ``at_waypoint`` (S,) whether a sample is a waypoint or segment boundary."""
+
+    t: np.ndarray
+    targets: np.ndarray
+    segment: np.ndarray
+    at_waypoint: np.ndarray
+
+
+def _hand_pose(plan: TaskPlan, spans, hand: int, seg_index: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
+    h = HANDS[hand]
+    for k in range(len(spans)):
+        rows = np.flatnonzero(seg_index == k)
+        if not len(rows):
+            continue
+        start, end = spans[k][hand]
+        traj = plan.trajectory(k, h)
+        duration = end - start
+        seg_duration = plan.task.segments[k].duration
+        for r in rows:
+            tr = t[r]
+            if tr <= start or duration <= 0:
+                phi = 0.0 if tr <= start else 1.0
+            else:
+                phi = min(1.0, (tr - start) / seg_duration)
+            traj.at_into(phi, out[r, hand].reshape(16))
+
+
+def nominal_plan(task: Task, period_s: float = SAMPLE_PERIOD_S) -> NominalPlan:
+    """The task's nominal plan sampled every ``period_s`` [s] and at every waypoint and
+    segment boundary (see :func:`timeline` for the timing)."""
+    plan = TaskPlan(task)
+    spans = timeline(task)
+    t_end = max(max(s[0][1], s[1][1]) for s in spans)
+    special = {0.0, t_end}
+    for k, seg in enumerate(task.segments):
+        for hand in (0, 1):
+            start, end = spans[k][hand]
+            special.update((start, end))
+            spec = seg.hand(HANDS[hand])
+            for w in spec.waypoints:
+                special.add(start + w.t)
+    special_arr = np.array(sorted(special))
+    grid = np.arange(0.0, t_end, period_s)
+    # drop grid samples that crowd a waypoint sample
+    if len(special_arr):
+        idx = np.searchsorted(special_arr, grid)
+        near = np.zeros(len(grid), dtype=bool)
+        for off in (-1, 0):
+            j = np.clip(idx + off, 0, len(special_arr) - 1)
+            near |= np.abs(special_arr[j] - grid) < _MIN_DT
+        grid = grid[~near]
+    t = np.concatenate([grid, special_arr])
+    flag = np.concatenate([np.zeros(len(grid), bool), np.ones(len(special_arr), bool)])
+    order = np.argsort(t, kind="stable")
+    t, flag = t[order], flag[order]
+    keep = np.ones(len(t), dtype=bool)
+    keep[1:] = np.diff(t) >= _MIN_DT * 0.999
+    keep |= flag & ~np.concatenate([[False], flag[:-1] & (np.diff(t) < _MIN_DT)])
+    t, flag = t[keep], flag[keep]
+    # the segment each hand is in at each sample: the last whose start <= t (its end for
+    # the final samples); a sample exactly at a boundary belongs to the segment that ends
+    segment = np.zeros((len(t), 2), dtype=np.int64)
+    for hand in (0, 1):
+        ends = np.array([s[hand][1] for s in spans])
+        segment[:, hand] = np.clip(np.searchsorted(ends, t, side="left"), 0, len(spans) - 1)
+    targets = np.tile(np.eye(4), (len(t), 2, 1, 1))
+    for hand in (0, 1):
+        _hand_pose(plan, spans, hand, segment[:, hand], t, targets)
+    return NominalPlan(t=t, targets=targets, segment=segment, at_waypoint=flag)
+
+
+# --------------------------------------------------------------------------- collisions
+@dataclass(frozen=True, eq=False)
+class CollisionModel:
+    """Collision geometry of the arm model (convex hulls of the collision meshes, as MuJoCo
+    collides meshes) with its active pairs: ``pair_links`` / ``pair_hands`` per pair, and
+    ``levers`` (pairs, n) [m per rad]: how far a point of either object of a pair can move
+    per radian of each arm joint (arm-joint order), the bound of conservative advancement."""
+
+    model: pin.Model
+    geometry: pin.GeometryModel
+    data: pin.Data
+    geometry_data: pin.GeometryData
+    pair_links: tuple[tuple[str, str], ...]
+    pair_hands: tuple[Hand | None, ...]
+    levers: np.ndarray = field(repr=False)
+
+
+def _srdf_disabled(profile: RobotProfile) -> set[frozenset[str]]:
+    path = profile.srdf_path
+    if path is None:
+        return set()
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise RobotError(f"robot {profile.name!r}: cannot read the SRDF {path} ({exc})") from None
+    return {
+        frozenset((e.get("link1", ""), e.get("link2", "")))
+        for e in root.iter("disable_collisions")
+    }
+
+
+def _upper_links(profile: RobotProfile) -> set[str]:
+    """Links of the arms' subtrees and every link the arms hang from."""
+    desc = read_description(profile)
+    child_of = {c: desc.parent_link[j] for j, c in desc.child_link.items()}
+    children: dict[str, list[str]] = {}
+    for c, p in child_of.items():
+        children.setdefault(p, []).append(c)
+    out: set[str] = set()
+    for joint in profile.arm_joints:
+        link = desc.parent_link[joint]
+        while link in child_of:
+            out.add(link)
+            link = child_of[link]
+        out.add(link)
+        stack = [desc.child_link[joint]]
+        while stack:
+            x = stack.pop()
+            out.add(x)
+            stack.extend(children.get(x, []))
+    return out
+
+
+def _convexify(geom: pin.GeometryModel) -> None:
+    for obj in geom.geometryObjects:
+        g = obj.geometry
+        if hasattr(g, "buildConvexHull"):
+            g.buildConvexHull(False, "Qt")
+            obj.geometry = g.convex
+
+
+def _object_levers(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
+    """(objects, nv): for each object and joint moving it, an upper bound [m] on the
+    distance of the object's points from the joint's axis origin, whatever the posture
+    (the chain's link lengths plus the object's extent)."""
+    out = np.zeros((len(geom.geometryObjects), model.nv))
+    for k, obj in enumerate(geom.geometryObjects):
+        g = obj.geometry
+        g.computeLocalAABB()
+        extent = (
+            float(np.linalg.norm(obj.placement.translation))
+            + float(np.linalg.norm(g.aabb_center))
+            + float(g.aabb_radius)
+        )
+        j = obj.parentJoint
+        length = extent
+        while j > 0:
+            out[k, model.joints[j].idx_v] = length
+            length += float(np.linalg.norm(model.jointPlacements[j].translation))
+            j = model.parents[j]
+    return out
+
+
+@lru_cache(maxsize=8)
+def collision_model(robot: RobotProfile | str | None = None) -> CollisionModel:
+    """The collision model of ``robot`` with its active pairs (module docs)."""
+    profile = resolve_profile(robot)
+    arm = load_arm_model(profile)
+    desc = read_description(profile)
+    model, geom = build_reduced_model(profile, desc, with_geometry=True)
+    if geom is None:  # pragma: no cover - with_geometry always builds one
+        raise RobotError(f"robot {profile.name!r}: no collision geometry")
+    _convexify(geom)
+    objs = geom.geometryObjects
+    link_of = [model.frames[o.parentFrame].name for o in objs]
+    adjacent = {frozenset((desc.parent_link[j], desc.child_link[j])) for j in desc.child_link}
+    disabled = _srdf_disabled(profile)
+    upper = _upper_links(profile)
+    candidates = []
+    for i in range(len(objs)):
+        for j in range(i + 1, len(objs)):
+            if objs[i].parentJoint == objs[j].parentJoint:
+                continue  # rigidly connected: never move against each other
+            pair = frozenset((link_of[i], link_of[j]))
+            if len(pair) == 1 or pair in adjacent or pair in disabled:
+                continue
+            candidates.append((i, j))
+    for i, j in candidates:
+        geom.addCollisionPair(pin.CollisionPair(i, j))
+    data = model.createData()
+    gdata = pin.GeometryData(geom)
+
+    def touching(q_pin: np.ndarray) -> set[int]:
+        pin.computeCollisions(model, data, geom, gdata, q_pin, False)
+        return {k for k, r in enumerate(gdata.collisionResults) if r.isCollision()}
+
+    drop = touching(_to_pin(arm, arm.nominal_q))
+    for k in touching(pin.neutral(model)):
+        i, j = candidates[k]
+        if link_of[i] in upper and link_of[j] in upper:
+            drop.add(k)
+    kept = [c for k, c in enumerate(candidates) if k not in drop]
+    geom.removeAllCollisionPairs()
+    for i, j in kept:
+        geom.addCollisionPair(pin.CollisionPair(i, j))
+    gdata = pin.GeometryData(geom)
+    lever = _object_levers(model, geom)
+    # a joint that carries both objects of a pair moves them rigidly together: no relative
+    # motion, no lever
+    levers = np.array(
+        [np.where((lever[i] > 0) & (lever[j] > 0), 0.0, lever[i] + lever[j]) for i, j in kept]
+    ).reshape(len(kept), model.nv)
+    if arm.pin_index is not None:
+        levers = levers[:, arm.pin_index]
+    return CollisionModel(
+        model=model,
+        geometry=geom,
+        data=data,
+        geometry_data=gdata,
+        pair_links=tuple((link_of[i], link_of[j]) for i, j in kept),
+        pair_hands=tuple(
+            _arm_of(model, profile, objs[i].parentJoint)
+            or _arm_of(model, profile, objs[j].parentJoint)
+            for i, j in kept
+        ),
+        levers=levers,
+    )
+
+
+class _Clearance:
+    """Per-pair conservative advancement: a pair is queried again only once the joint
+    motion since its last query could have closed its clearance."""
+
+    def __init__(self, coll: CollisionModel) -> None:
+        self.coll = coll
+        n = len(coll.pair_links)
+        self.clearance = np.zeros(n)  # all pairs queried at the first call
+        self.used = np.zeros(n)
+        self.queries = 0
+
+    def check(self, q_pin: np.ndarray, dq_abs: np.ndarray | None) -> int | None:
+        """The index of a colliding pair at ``q_pin`` (None: none), given the joint motion
+        ``|dq|`` (arm-joint order) since the previous call."""
+        c = self.coll
+        if dq_abs is not None:
+            self.used += c.levers @ dq_abs
+            due = np.flatnonzero(self.used >= self.clearance)
+        else:
+            due = np.arange(len(self.clearance))
+        if not len(due):
+            return None
+        m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+        pin.framesForwardKinematics(m, d, q_pin)
+        pin.updateGeometryPlacements(m, d, g, gd)
+        hit = None
+        for k in due.tolist():
+            dist = pin.computeDistance(g, gd, k).min_distance
+            self.queries += 1
+            self.clearance[k] = max(dist, 0.0)
+            self.used[k] = 0.0
+            if dist <= 0.0 and hit is None:
+                hit = k
+        return hit
+
+
+# --------------------------------------------------------------------------- the check
+@dataclass(frozen=True)
+class FeasibilityReport:
+    """The result of :func:`check_feasibility`: the ``robot`` name, ``problems`` (codes
+    ``unreachable``, ``too-fast``, ``collision``), the number of plan ``samples`` and the
+    time taken [s]."""
+
+    robot: str
+    problems: tuple[Problem, ...]
+    samples: int
+    seconds: float
+
+    @property
+    def feasible(self) -> bool:
+        """No problem found."""
+        return not self.problems
+
+
+class _Solver:
+    """Damped least squares on both TCPs, warm-started along the plan.
+
+    Along the plan one evaluation (kinematics, errors, Jacobians) per sample usually
+    suffices: it gives the residual of the previous sample's solution against the new
+    target, and one Newton step. :meth:`refine` iterates to the best solution where that
+    is not enough (the target moved far, or is out of reach)."""
+
+    def __init__(self, arm: ArmModel) -> None:
+        self.arm = arm
+        self.model = arm.model
+        self.data = arm.model.createData()
+        self.fids = arm.tcp_frame_ids
+        self.lower = _to_pin(arm, arm.q_lower)
+        self.upper = _to_pin(arm, arm.q_upper)
+        self.err = np.zeros(12)
+        self.jac = np.zeros((12, arm.nq))
+        self.poses = np.zeros((2, 4, 4))
+        self.eye12 = np.eye(12)
+        self.pinv = np.zeros((arm.nq, 12))
+
+    def evaluate(self, q: np.ndarray, goal: np.ndarray, jacobian: bool = True) -> list[float]:
+        """Errors (pos L [m], rot L [rad], pos R, rot R) at ``q`` (Pinocchio order) against
+        ``goal``; fills the stacked error (and, with ``jacobian``, the Jacobian and its
+        damped pseudo-inverse) for :meth:`newton` and keeps the TCP poses for
+        :meth:`errors`."""
+        m, d = self.model, self.data
+        poses = self.poses
+        if jacobian:
+            pin.computeJointJacobians(m, d, q)
+            pin.updateFramePlacements(m, d)
+            jac = self.jac
+            for k, fid in enumerate(self.fids):
+                poses[k] = d.oMf[fid].homogeneous
+                jac[6 * k : 6 * k + 6] = pin.getFrameJacobian(
+                    m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                )
+            errs = self.errors(goal, fill=True)
+            # Levenberg-Marquardt damping: negligible near the target, strong far from it
+            # (a far target otherwise gives huge steps that oscillate between the limits)
+            lam = 1e-6 + 1e-2 * float(self.err @ self.err)
+            self.pinv = jac.T @ np.linalg.inv(jac @ jac.T + lam * self.eye12)
+            return errs
+        pin.framesForwardKinematics(m, d, q)
+        for k, fid in enumerate(self.fids):
+            poses[k] = d.oMf[fid].homogeneous
+        return self.errors(goal, fill=True)
+
+    def errors(self, goal: np.ndarray, fill: bool = False) -> list[float]:
+        """Errors of the last evaluated poses against ``goal`` (optionally kept for a step)."""
+        poses = self.poses
+        ep = goal[:, :3, 3] - poses[:, :3, 3]
+        er0 = pin.log3(goal[0, :3, :3] @ poses[0, :3, :3].T)
+        er1 = pin.log3(goal[1, :3, :3] @ poses[1, :3, :3].T)
+        if fill:
+            err = self.err
+            err[0:3] = ep[0]
+            err[3:6] = er0
+            err[6:9] = ep[1]
+            err[9:12] = er1
+        e = ep.tolist()
+        return [
+            math.hypot(*e[0]),
+            math.sqrt(float(er0 @ er0)),
+            math.hypot(*e[1]),
+            math.sqrt(float(er1 @ er1)),
+        ]
+
+    def newton(self, q: np.ndarray) -> np.ndarray:
+        """One damped step from ``q`` on the last errors, with the pseudo-inverse of the
+        last Jacobian evaluation (exact Newton right after one; a quasi-Newton step when
+        the Jacobian is a few samples old), clipped to the limits."""
+        step = self.pinv @ self.err
+        big = float(np.abs(step).max())
+        if big > _MAX_STEP_RAD:
+            step *= _MAX_STEP_RAD / big
+        return np.clip(q + step, self.lower, self.upper)
+
+    def refine(
+        self, q: np.ndarray, goal: np.ndarray, iterations: int = 60, position_only: bool = False
+    ) -> tuple[np.ndarray, list[float]]:
+        """Iterate from ``q``: the best configuration found and its errors (with
+        ``position_only`` the orientations are not pursued: how far is the point?)."""
+        best_q, best_score, best_errs = q, math.inf, [math.inf] * 4
+        for _ in range(iterations):
+            errs = self.evaluate(q, goal)
+            if position_only:
+                self.err[3:6] = 0.0
+                self.err[9:12] = 0.0
+            score = errs[0] + errs[2] + (0.0 if position_only else 0.1 * (errs[1] + errs[3]))
+            if score < best_score:
+                best_q, best_score, best_errs = q, score, errs
+            if max(errs[0], errs[2]) < 1e-7 and max(errs[1], errs[3]) < 1e-6:
+                break
+            nxt = self.newton(q)
+            if float(np.abs(nxt - q).max()) < 1e-10:
+                break
+            q = nxt
+        return best_q, best_errs
+
+
+def _to_pin(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    if arm.pin_index is None:
+        return np.array(q, dtype=float)
+    out = np.empty(arm.nq)
+    out[arm.pin_index] = q
+    return out
+
+
+def _from_pin(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    return q if arm.pin_index is None else q[arm.pin_index]
+
+
+def _fmt(p: np.ndarray) -> str:
+    return f"({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})"
+
+
+_MAX_STEP_RAD = 0.2  # largest joint change of one IK step [rad]
+_JACOBIAN_EVERY = 4
+"""Samples between two Jacobian evaluations of the plan's IK: in between, each sample's
+step reuses the last pseudo-inverse (the Jacobian turns little in 80 ms of a smooth plan;
+a sample left more than 1 mm off is refined with fresh Jacobians before it counts)."""
+
+
+def _bad(errs: list[float], i: int) -> bool:
+    return errs[2 * i] > POSITION_TOLERANCE_M or errs[2 * i + 1] > ROTATION_TOLERANCE_RAD
+
+
+def check_feasibility(
+    task: Task,
+    robot: RobotProfile | str | None = None,
+    *,
+    period_s: float = SAMPLE_PERIOD_S,
+    collisions: bool = True,
+) -> FeasibilityReport:
+    """Check ``task`` along its nominal plan on ``robot`` (module docs)."""
+    t0 = _time.perf_counter()
+    profile = resolve_profile(robot)
+    arm = load_arm_model(profile)
+    plan = nominal_plan(task, period_s)
+    solver = _Solver(arm)
+    clearance = _Clearance(collision_model(profile)) if collisions else None
+    problems: list[Problem] = []
+    index: dict[tuple[int | None, Hand | None, ErrorCode], int] = {}
+    worst: dict[int, tuple[float, int, int]] = {}  # unreachable: (size, sample, hand) at worst
+    lost: set[tuple[int | None, Hand]] = set()  # (segment, hand) whose targets are unreachable
+
+    def report(code: ErrorCode, k: int | None, hand: Hand | None, t: float, msg: str) -> None:
+        if code is not ErrorCode.UNREACHABLE and hand is not None and (k, hand) in lost:
+            return  # the best-effort posture of an unreachable target says nothing more
+        key = (k, hand, code)
+        if key in index:
+            return
+        index[key] = len(problems)
+        seg = None if k is None else k + 1
+        name = None if k is None else task.segments[k].name
+        problems.append(Problem(code, msg, seg, name, hand, t))
+
+    def reach(errs: list[float], s: int) -> None:
+        goal = plan.targets[s]
+        t = float(plan.t[s])
+        for i, hand in enumerate(HANDS):
+            if not _bad(errs, i):
+                continue
+            k = None if s == 0 else int(plan.segment[s, i])
+            p = goal[i, :3, 3]
+            where = "start pose" if k is None else "TCP target"
+            if errs[2 * i] > POSITION_TOLERANCE_M:
+                what = f"{where} {_fmt(p)} is {errs[2 * i]:.2f} m beyond reach"
+                size = errs[2 * i]
+            else:
+                what = (
+                    f"{where} {_fmt(p)} cannot be reached in orientation within the joint "
+                    f"limits (off by {errs[2 * i + 1]:.3f} rad)"
+                )
+                size = errs[2 * i + 1] * 1e-3
+            key = (k, hand, ErrorCode.UNREACHABLE)
+            if key not in index:
+                report(ErrorCode.UNREACHABLE, k, hand, t, f"{hand.value} {what}")
+                lost.add((k, hand))
+                worst[index[key]] = (size, s, i)
+            elif size > worst[index[key]][0]:
+                worst[index[key]] = (size, s, i)
+
+    # the start: the full IK from the nominal posture (as the simulation does)
+    goal0 = plan.targets[0]
+    try:
+        q = _to_pin(
+            arm,
+            inverse_kinematics(
+                arm, {h: goal0[i] for i, h in enumerate(HANDS)}, arm.nominal_q, tolerance=1e-12
+            ),
+        )
+    except RobotError:
+        q, errs = solver.refine(_to_pin(arm, arm.nominal_q), goal0, iterations=400)
+        reach(errs, 0)
+    velocity = arm.velocity_limits
+    names = arm.joint_names
+    joint_hand = [0] * arm.arm_sizes[0] + [1] * arm.arm_sizes[1]
+    q_prev = _from_pin(arm, q).copy()
+    if clearance is not None:
+        hit = clearance.check(q, None)
+        if hit is not None:
+            _collision(report, clearance.coll, hit, None, plan, 0)
+    times = plan.t
+    targets = plan.targets
+    n = len(times)
+    # sample s: one evaluation at the previous solution gives its residual against the
+    # previous target (is sample s - 1 reached?) and the step towards target s
+    for s in range(1, n + 1):
+        goal = targets[min(s, n - 1)]
+        solver.evaluate(q, goal, jacobian=s % _JACOBIAN_EVERY == 1)
+        if s > 1:
+            prev = solver.errors(targets[s - 1])
+            if _bad(prev, 0) or _bad(prev, 1):
+                q_best, prev = solver.refine(q, targets[s - 1])
+                if _bad(prev, 0) or _bad(prev, 1):
+                    reach(prev, s - 1)
+                q = q_best
+                solver.evaluate(q, goal)
+        if s == n:
+            break
+        q = solver.newton(q)
+        qa = _from_pin(arm, q)
+        dq = np.abs(qa - q_prev)
+        dt = float(times[s] - times[s - 1])
+        over = np.flatnonzero(dq > velocity * (dt * (1 + 1e-6)))
+        for j in over.tolist():
+            i = joint_hand[j]
+            report(
+                ErrorCode.TOO_FAST,
+                int(plan.segment[s, i]),
+                HANDS[i],
+                float(times[s]),
+                f"{names[j]} needs {dq[j] / dt:.2f} rad/s, limit {velocity[j]:.2f}",
+            )
+        q_prev = qa.copy()
+        if clearance is not None:
+            hit = clearance.check(q, dq)
+            if hit is not None:
+                _collision(report, clearance.coll, hit, int(plan.segment[s, 0]), plan, s)
+    for i, (_, s_worst, h) in worst.items():
+        p = problems[i]
+        if p.time is None or abs(float(plan.t[s_worst]) - p.time) < 1e-9:
+            continue
+        # the farthest target of the segment, from the nominal posture as well as along
+        # the plan (a warm start stretched against a limit may end in a poor posture)
+        goal = plan.targets[s_worst]
+        errs = min(
+            (
+                solver.refine(_to_pin(arm, start), goal, iterations=300, position_only=True)[1]
+                for start in (arm.nominal_q, _from_pin(arm, q))
+            ),
+            key=lambda e: e[2 * h],
+        )
+        far = goal[h, :3, 3]
+        note = (
+            f"at worst (t = {plan.t[s_worst]:.2f} s) the target {_fmt(far)} is "
+            f"{errs[2 * h]:.2f} m beyond reach"
+        )
+        problems[i] = Problem(p.code, f"{p.message}; {note}", p.segment, p.segment_name, p.hand, p.time)
+    return FeasibilityReport(profile.name, tuple(problems), len(times), _time.perf_counter() - t0)
+
+
+def _collision(report, coll: CollisionModel, hit: int, k: int | None, plan: NominalPlan, s: int) -> None:
+    a, b = coll.pair_links[hit]
+    hand = coll.pair_hands[hit]
+    if k is not None and hand is not None:
+        k = int(plan.segment[s, HANDS.index(hand)])
+    goal = plan.targets[s]
+    gap = float(np.linalg.norm(goal[0, :3, 3] - goal[1, :3, 3]))
+    report(
+        ErrorCode.COLLISION,
+        k,
+        hand,
+        float(plan.t[s]),
+        f"{a} collides with {b} (TCP targets {_fmt(goal[0, :3, 3])} and "
+        f"{_fmt(goal[1, :3, 3])}, {gap:.2f} m apart)",
+    )
+
+
+def _arm_of(model: pin.Model, profile: RobotProfile, joint: int) -> Hand | None:
+    """The hand whose arm moves joint ``joint`` of the reduced model (None: fixed)."""
+    name = model.names[joint] if joint > 0 else ""
+    for hand in HANDS:
+        if name in profile.arm(hand):
+            return hand
+    return None
