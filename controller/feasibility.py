@@ -46,13 +46,14 @@ from controller.model_source import read_description
 from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import HANDS, ArmModel, build_reduced_model, inverse_kinematics, load_arm_model
 from controller.trajectory import TaskPlan
-from spatial_graph.errors import ErrorCode, Problem, RobotError
+from spatial_graph.errors import ConfigurationError, ErrorCode, Problem, RobotError
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Category, Hand, Sync
 
 __all__ = [
     "POSITION_TOLERANCE_M",
     "ROTATION_TOLERANCE_RAD",
+    "MAX_PLAN_S",
     "SAMPLE_PERIOD_S",
     "FeasibilityReport",
     "NominalPlan",
@@ -69,6 +70,8 @@ POSITION_TOLERANCE_M = 1e-3
 ROTATION_TOLERANCE_RAD = 0.01
 """A TCP turned more than this [rad] from its target is ``unreachable``."""
 _MIN_DT = 1e-3  # samples closer than this [s] are merged (joint speeds need a real interval)
+MAX_PLAN_S = 3600.0
+"""Longest task [s] the check follows (an hour: 180,000 samples); longer is an error."""
 
 
 def timeline(task: Task) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
@@ -135,9 +138,18 @@ def _hand_pose(plan: TaskPlan, spans, hand: int, seg_index: np.ndarray, t: np.nd
 def nominal_plan(task: Task, period_s: float = SAMPLE_PERIOD_S) -> NominalPlan:
     """The task's nominal plan sampled every ``period_s`` [s] and at every waypoint and
     segment boundary (see :func:`timeline` for the timing)."""
+    if not (math.isfinite(period_s) and 1e-4 <= period_s <= SAMPLE_PERIOD_S):
+        raise ConfigurationError(
+            f"sample period must be in [1e-4, {SAMPLE_PERIOD_S}] s, got {period_s!r}"
+        )
     plan = TaskPlan(task)
     spans = timeline(task)
     t_end = max(max(s[0][1], s[1][1]) for s in spans)
+    if t_end > MAX_PLAN_S:
+        raise ConfigurationError(
+            f"task {task.name!r} lasts {t_end:g} s; the feasibility check and the simulation "
+            f"cover at most {MAX_PLAN_S:g} s (split the task)"
+        )
     special = {0.0, t_end}
     for k, seg in enumerate(task.segments):
         for hand in (0, 1):

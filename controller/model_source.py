@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+import difflib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -115,8 +116,12 @@ def _check_arms(profile: RobotProfile, kind: dict[str, str]) -> None:
     missing = [n for n in profile.arm_joints if n not in kind]
     if missing:
         movable = sorted(n for n, k in kind.items() if k not in ("fixed", "floating", "free"))
+        hints = []
+        for name in missing:
+            close = difflib.get_close_matches(name, movable, n=1)
+            hints.append(f"{name!r} (did you mean {close[0]!r}?)" if close else repr(name))
         raise RobotError(
-            f"robot {profile.name!r}: the model has no joint {', '.join(map(repr, missing))}; "
+            f"robot {profile.name!r}: the model has no joint {', '.join(hints)}; "
             f"its movable joints: {', '.join(movable)}"
         )
     bad = [n for n in profile.arm_joints if kind[n] in ("fixed", "floating", "free", "planar")]

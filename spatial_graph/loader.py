@@ -592,7 +592,7 @@ def analyse(data: object) -> Analysis:
     left, right = start.get(Hand.LEFT), start.get(Hand.RIGHT)
     task = None
     if header is not None and left is not None and right is not None and built_all:
-        task = Task(header.name, left, right, tuple(segments), header.version)
+        task = Task(header.name, left, right, tuple(segments), header.version, header.robot)
     return Analysis(task, tuple(_ordered(problems)))
 
 

@@ -192,6 +192,8 @@ class Task:
     start_right: Pose
     segments: tuple[Segment, ...]
     version: int = 1
+    robot: str | None = None
+    """The robot the file names (a bundled profile or a profile path), if any."""
 
     def start(self, hand: Hand) -> Pose:
         """The initial pose of ``hand``."""

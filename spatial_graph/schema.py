@@ -133,6 +133,7 @@ class TaskHeader(_Strict):
 
     version: int
     name: str
+    robot: str | None = None
     start: StartSpec
     defaults: DefaultsSpec | None = None
     segments: Annotated[list[Any], Field(min_length=1)]

@@ -1,16 +1,20 @@
-"""``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]
-[--video OUT.gif]``.
+"""``bimanual simulate FILE [--robot R] [--no-feasibility] [--perturb HAND,T0,T1,FX,FY,FZ]...
+[--seed N] [--out DIR] [--json] [--video OUT.gif]``.
 
-Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
-pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
+Validates FILE, checks that the robot can do it (kinematic feasibility; an infeasible task is
+refused with the same lines as ``validate --robot``, unless ``--no-feasibility``), runs it
+on the simulated robot (:func:`sim.runner.simulate`) with the given pushes on the wrists,
+and prints a summary whose first line is the outcome (``--json``: the summary object with
+``outcome`` and ``cause``).
 With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms control
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
 ``--video`` renders the run headless (:mod:`sim.render`) with the pushes drawn as arrows;
 where no offscreen OpenGL exists it warns and writes the plots only.
 
-Exit codes: 0 the run reached the final marking, 1 the file is invalid or the run did not
-complete within its time limit, 2 unreadable file or usage error.
+Exit codes: 0 the run completed, 1 the file is invalid or infeasible or the run stalled or
+diverged, 2 unreadable file or usage error (a bad ``--perturb`` or ``--seed``, a task
+longer than the simulation's maximum).
 """
 
 from __future__ import annotations
@@ -21,6 +25,12 @@ import sys
 from pathlib import Path
 
 from sim.commands._common import InvalidTaskFile, load_validated, output_dir, progress_bar
+from sim.commands._robot import (
+    InfeasibleTask,
+    add_robot_arguments,
+    choose_robot,
+    feasibility_gate,
+)
 from sim.perturbation import Perturbation, parse_perturbation
 from sim.runner import SimResult, simulate
 from spatial_graph.errors import TaskError
@@ -32,9 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     """Add the ``simulate`` sub-command."""
     parser = subparsers.add_parser(
         "simulate",
-        help="run a task on the simulated TALOS humanoid",
-        description="Validate a task file and execute it in MuJoCo on TALOS, optionally "
-        "pushing the wrists.",
+        help="run a task on a simulated robot (TALOS by default)",
+        description="Validate a task file, check that the robot can do it, and execute it "
+        "in MuJoCo, optionally pushing the wrists.",
     )
     parser.add_argument("file", metavar="FILE", help="task file (.yaml, .yml, .json)")
     parser.add_argument(
@@ -44,7 +54,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="HAND,T0,T1,FX,FY,FZ",
         help="force [N] on a wrist for T0 <= t < T1 [s], world axes; repeatable",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of noise and initial state")
+    parser.add_argument(
+        "--seed", type=_seed, default=0, help="seed of noise and initial state (integer >= 0)"
+    )
+    add_robot_arguments(parser)
     parser.add_argument("--out", metavar="DIR", help="write trace, event log and plots here")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(
@@ -54,6 +67,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "warning where no offscreen OpenGL is available",
     )
     parser.set_defaults(func=run)
+
+
+def _seed(text: str) -> int:
+    """``--seed``: an integer in [0, 2^63)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if not 0 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 2^63), got {text}")
+    return value
 
 
 def write_video(result: SimResult, path: Path, every: int = 2) -> Path | None:
@@ -93,11 +117,19 @@ def write_outputs(result: SimResult, out: Path) -> list[Path]:
 
 def _print_summary(result: SimResult) -> None:
     s = result.summary()
-    state = "completed" if result.completed else "did NOT complete"
-    print(
-        f"{s['task']}: {state} in {s['simulated_seconds']:.3f} s simulated "
-        f"({s['wall_seconds']:.1f} s wall), seed {s['seed']}"
-    )
+    if result.outcome == "completed":
+        print(
+            f"{s['task']} on {result.robot}: completed at t = {result.completion_time_s:.3f} s "
+            f"({s['simulated_seconds']:.3f} s simulated, {s['wall_seconds']:.1f} s wall), "
+            f"seed {s['seed']}"
+        )
+    else:
+        print(
+            f"{s['task']} on {result.robot}: {result.outcome.upper()} after "
+            f"{s['simulated_seconds']:.3f} s simulated, seed {s['seed']}: {result.cause}"
+        )
+    if not len(result.t):
+        return
     for hand, e in s["hands"].items():  # type: ignore[union-attr]
         print(
             f"  e_a,{hand:<5} mean {e['mean_error_mm']:7.2f} mm   max {e['max_error_mm']:7.2f} mm"
@@ -123,10 +155,17 @@ def run(args: argparse.Namespace) -> int:
         validated = load_validated(args.file)
     except InvalidTaskFile:
         return 1
+    profile = choose_robot(args.robot, validated.task, args.file)
+    try:
+        feasibility_gate(validated.task, profile, args.file, args.no_feasibility)
+    except InfeasibleTask:
+        return 1
     out = output_dir(args.out) if args.out else None
     total = validated.task.duration
     with progress_bar(total, validated.task.name) as update:
-        result = simulate(validated, perturbations, seed=args.seed, progress=update)
+        result = simulate(
+            validated, perturbations, seed=args.seed, progress=update, robot=profile
+        )
     if args.json:
         json.dump(result.summary(), sys.stdout, indent=2)
         sys.stdout.write("\n")

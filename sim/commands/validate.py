@@ -1,13 +1,19 @@
-"""``bimanual validate FILE... [--json] [--draw OUT.png]``: check task files before anything moves.
+"""``bimanual validate FILE... [--robot R] [--json] [--draw OUT.png]``: check task files
+before anything moves.
 
 For every file: the schema, numeric and spatial rules (:mod:`spatial_graph.loader`,
-:mod:`spatial_graph.validate`) and, when those found nothing, the temporal soundness check
-of the composed Petri net (:func:`petrinet_bim.validation.temporal_problems`).
+:mod:`spatial_graph.validate`), when those found nothing the temporal soundness check of the
+composed Petri net (:func:`petrinet_bim.validation.temporal_problems`), and when that passes
+and a robot is named (``--robot``, or the file's ``robot:`` key) the kinematic feasibility
+check along the nominal plan (:func:`controller.feasibility.check_feasibility`: codes
+``unreachable``, ``too-fast``, ``collision``, each with the time ``t``). Without a robot the
+verdict line says that kinematics were not checked.
 
-Output (DESIGN section 7): one line per problem on stderr naming file, segment (1-based
-index and name), hand and code, followed by a sentence; without ``--json`` one verdict line
-per file on stdout; with ``--json`` stdout holds only the JSON list
-``[{"file", "valid", "errors": [{"segment", "hand", "code", "message"}]}]``.
+Output: one line per problem on stderr naming file, segment (1-based index and name), hand
+(and for feasibility problems the time) and code, followed by a sentence; without
+``--json`` one verdict line per file on stdout; with ``--json`` stdout holds only the JSON
+list ``[{"file", "valid", "robot", "errors": [{"segment", "hand", "code", "message",
+"time"}]}]`` (``robot`` null when kinematics were not checked).
 
 Exit code 0 when every file is valid, 1 when some file is invalid (a file that is not valid
 YAML/JSON included, code ``schema``), 2 when a file is unreadable or refused as too large,
@@ -23,7 +29,15 @@ import json
 import sys
 from dataclasses import dataclass
 
-from spatial_graph.errors import ErrorCode, Problem, TaskError, TaskInvalid, TaskUnreadable
+from sim.commands._robot import add_robot_arguments, choose_robot
+from spatial_graph.errors import (
+    BimanualError,
+    ErrorCode,
+    Problem,
+    TaskError,
+    TaskInvalid,
+    TaskUnreadable,
+)
 from spatial_graph.loader import analyse_file
 from spatial_graph.model import Task
 
@@ -38,6 +52,7 @@ class FileResult:
     task: Task | None
     problems: tuple[Problem, ...]
     unreadable: bool = False
+    robot: str | None = None
 
     @property
     def valid(self) -> bool:
@@ -49,6 +64,7 @@ class FileResult:
         return {
             "file": self.file,
             "valid": self.valid,
+            "robot": self.robot,
             "errors": [p.to_json() for p in self.problems],
         }
 
@@ -66,6 +82,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument(
         "--draw", metavar="OUT.png", help="draw the spatial graph of the (single) FILE"
     )
+    add_robot_arguments(parser, gate=False)
     parser.set_defaults(func=run)
 
 
@@ -81,16 +98,26 @@ def _temporal(task: Task) -> tuple[Problem, ...]:
         return (exc.as_problem(),)
 
 
-def check_file(path: str) -> FileResult:
-    """Every problem of the task file at ``path`` (temporal only once the rest is clean)."""
+def check_file(path: str, robot: str | None = None) -> FileResult:
+    """Every problem of the task file at ``path``: temporal only once the rest is clean,
+    kinematic feasibility only once the logic is sound and a robot is named (``robot``,
+    else the file's ``robot:`` key)."""
     try:
         analysis = analyse_file(path)
     except TaskUnreadable as exc:
         return FileResult(path, None, (Problem(ErrorCode.SCHEMA, exc.message),), unreadable=True)
     problems = analysis.problems
-    if analysis.task is not None and not problems:
-        problems = _temporal(analysis.task)
-    return FileResult(path, analysis.task, problems)
+    task = analysis.task
+    if task is not None and not problems:
+        problems = _temporal(task)
+    named = robot or (task.robot if task is not None else None)
+    if task is None or problems or not named:
+        return FileResult(path, task, problems, robot=None)
+    from controller.feasibility import check_feasibility
+
+    profile = choose_robot(robot, task, path)
+    report = check_feasibility(task, profile)
+    return FileResult(path, task, report.problems, robot=profile.name)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,7 +125,11 @@ def run(args: argparse.Namespace) -> int:
     if args.draw is not None and len(args.files) != 1:
         print("bimanual validate: error: --draw takes exactly one FILE", file=sys.stderr)
         return 2
-    results = [check_file(path) for path in args.files]
+    try:
+        results = [check_file(path, args.robot) for path in args.files]
+    except BimanualError as exc:  # an unreadable or broken robot profile
+        print(f"bimanual validate: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
+        return 2
     for result in results:
         for problem in result.problems:
             print(problem.describe(result.file), file=sys.stderr)
@@ -107,7 +138,12 @@ def run(args: argparse.Namespace) -> int:
                 print(f"{result.file}: unreadable")
             elif result.valid:
                 n = len(result.task.segments) if result.task else 0
-                print(f"{result.file}: valid ({n} segment{'s' if n != 1 else ''})")
+                kin = (
+                    f", feasible on {result.robot}"
+                    if result.robot
+                    else "; kinematics not checked (name a robot with --robot)"
+                )
+                print(f"{result.file}: valid ({n} segment{'s' if n != 1 else ''}{kin})")
             else:
                 k = len(result.problems)
                 print(f"{result.file}: invalid ({k} problem{'s' if k != 1 else ''})")

@@ -1,0 +1,83 @@
+"""``bimanual robot list`` and ``bimanual robot check PROFILE.yaml|NAME``.
+
+``list`` prints the bundled profiles (name, arm joints, workspace frame, description).
+``check`` is what a user runs on a new robot (:func:`sim.robot_check.check_robot`): the model
+compiles in MuJoCo and in Pinocchio, forward kinematics and gravity agree between them, the
+nominal posture is collision-free and holds still for 1 s under the impedance controller
+with no MuJoCo warning. One line per check; exit 0 when all pass, 1 when one fails, 2 when
+the profile cannot be read.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from controller.profile import bundled_profile_names, load_profile
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``robot`` sub-command."""
+    parser = subparsers.add_parser(
+        "robot",
+        help="list the bundled robot profiles or check a profile of your own",
+        description="Robot profiles: `robot list` shows the bundled ones, `robot check "
+        "PROFILE.yaml` checks a profile of your own (model, kinematics, gravity, posture).",
+    )
+    sub = parser.add_subparsers(dest="robot_command", required=True)
+    lst = sub.add_parser("list", help="list the bundled profiles")
+    lst.add_argument("--json", action="store_true", help="print the list as JSON")
+    chk = sub.add_parser("check", help="check a profile (a .yaml file or a bundled name)")
+    chk.add_argument("profile", metavar="PROFILE", help="profile .yaml file or bundled name")
+    chk.add_argument("--json", action="store_true", help="print the checks as JSON")
+    parser.set_defaults(func=run)
+
+
+def _list(as_json: bool) -> int:
+    rows = []
+    for name in bundled_profile_names():
+        p = load_profile(name)
+        rows.append(
+            {
+                "name": p.name,
+                "model": p.model.relative_path,
+                "arm_joints": {"left": len(p.arms["left"]), "right": len(p.arms["right"])},
+                "workspace": {"position": list(p.workspace.position), "rpy": list(p.workspace.rpy)},
+                "push_N": p.experiments.push_N,
+                "description": p.description,
+            }
+        )
+    if as_json:
+        json.dump(rows, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return 0
+    for r in rows:
+        arms = r["arm_joints"]
+        print(
+            f"{r['name']:8} {arms['left']}+{arms['right']} arm joints  push {r['push_N']:g} N  "
+            f"{r['description']}"
+        )
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """``robot list`` / ``robot check``."""
+    if args.robot_command == "list":
+        return _list(args.json)
+    from sim.robot_check import check_robot
+
+    results = check_robot(args.profile)
+    if args.json:
+        json.dump(
+            [{"check": r.name, "ok": r.ok, "detail": r.detail} for r in results],
+            sys.stdout,
+            indent=2,
+        )
+        sys.stdout.write("\n")
+    else:
+        for r in results:
+            print(f"{'pass' if r.ok else 'FAIL'}  {r.name}: {r.detail}")
+    return 0 if all(r.ok for r in results) else 1
