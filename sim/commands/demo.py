@@ -1,17 +1,20 @@
-"""``bimanual demo [--out DIR]``: the whole chain on the bundled rolling-dough task.
+"""``bimanual demo [--out DIR] [--robot R] [--no-feasibility]``: the whole chain on the bundled
+rolling-dough task.
 
-1. validates every bundled task (schema, spatial, temporal) and draws the rolling-dough
-   spatial graph (paper Fig. 6);
+1. validates every bundled task (schema, spatial, temporal, and kinematic feasibility on the
+   robot, TALOS by default) and draws the rolling-dough spatial graph (paper Fig. 6);
 2. verifies the rolling-dough task net (every soundness check, with the method used) and
    draws it;
-3. simulates the task on TALOS with one push on the left wrist while both hands hold the
-   rolling pin (``sym``), so both phases stop and the right hand follows the left;
+3. simulates the task on the robot with one push on the left wrist (the profile's push,
+   100 N on TALOS) while both hands hold the rolling pin (``sym``), so both phases stop and
+   the right hand follows the left;
 4. writes ``report.md`` with the numbers, the event log and the plots into DIR (default
    ``bimanual-demo``), plus a rendered animation of the robot where offscreen OpenGL works
    (EGL or OSMesa; otherwise the report says why and keeps the plots), and prints where it
    is.
 
-Exit code 0 when everything validated, verified and the run completed, 1 otherwise.
+Exit code 0 when everything validated, verified and the run completed, 1 otherwise (the
+demo task infeasible on the robot included, unless ``--no-feasibility``).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from petrinet_bim.compose import task_net
 from petrinet_bim.draw import draw_png
 from petrinet_bim.soundness import SoundnessReport, check_soundness
 from sim.commands._common import output_dir, progress_bar
+from sim.commands._robot import InfeasibleTask, add_robot_arguments, choose_robot, feasibility_gate
 from sim.commands.simulate import write_outputs
 from sim.commands.validate import FileResult, check_file
 from sim.outputs import write_text
@@ -48,7 +52,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description=__doc__.splitlines()[0] if __doc__ else None,
     )
     parser.add_argument("--out", metavar="DIR", default="bimanual-demo", help="report folder")
+    add_robot_arguments(parser)
     parser.set_defaults(func=run)
+
+
+def demo_push(push_n: float) -> Perturbation:
+    """:data:`DEMO_PUSH` with the robot's push magnitude [N]."""
+    p = DEMO_PUSH
+    return Perturbation(p.hand, p.t0, p.t1, (0.0, 0.0, -float(push_n)))
 
 
 def _validation_section(results: list[FileResult]) -> list[str]:
@@ -94,18 +105,18 @@ def _fmt_time(t: float | None) -> str:
     return "never" if t is None else f"{t:.3f} s"
 
 
-def _simulation_section(result: SimResult, nominal_s: float) -> list[str]:
+def _simulation_section(result: SimResult, nominal_s: float, p: Perturbation) -> list[str]:
     s = result.summary()
     hands = s["hands"]
     rel = s["relative"]
-    p = DEMO_PUSH
+    outcome = "" if result.completed else f" Outcome: **{result.outcome}**: {result.cause}."
     lines = [
-        "## 3. Simulation on TALOS",
+        f"## 3. Simulation on {result.robot}",
         "",
         f"Push: {abs(p.force[2]):g} N in -z on the {p.hand.value} wrist for "
         f"t in [{p.t0:g}, {p.t1:g}) s, during the `sym` segment (rolling).",
         "",
-        f"Completed: {result.completed} at t = {_fmt_time(result.completion_time_s)} "
+        f"Completed: {result.completed} at t = {_fmt_time(result.completion_time_s)}{outcome} "
         f"(nominal duration {nominal_s:.2f} s); simulated "
         f"{s['simulated_seconds']:.2f} s in {s['wall_seconds']:.1f} s wall; MuJoCo warnings: "
         f"{result.warnings}.",
@@ -177,15 +188,26 @@ def _robot_frames(result: SimResult, out: Path) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     """Run the demo; see the module docstring."""
     out = output_dir(args.out)
-    print("1/3 validating the bundled tasks")
-    results = [check_file(str(bundled_task_path(name))) for name in bundled_task_names()]
+    profile = choose_robot(args.robot)
+    print(f"1/3 validating the bundled tasks, feasibility on {profile.name}")
+    results = [
+        check_file(str(bundled_task_path(name)), profile.name if args.robot is None else args.robot)
+        for name in bundled_task_names()
+    ]
     for r in results:
-        print(f"    {Path(r.file).stem:<24} {'valid' if r.valid else 'INVALID'}")
+        verdict = "valid" if r.valid else "INVALID" if r.task is None else "not feasible"
+        if r.task is not None and r.problems and r.problems[0].time is None:
+            verdict = "INVALID"
+        print(f"    {Path(r.file).stem:<24} {verdict}")
         for problem in r.problems:
             print(problem.describe(r.file), file=sys.stderr)
     demo = next(r for r in results if Path(r.file).stem == DEMO_TASK)
-    if demo.task is None or not demo.valid:
-        print(f"bimanual demo: the bundled task {DEMO_TASK} is invalid", file=sys.stderr)
+    if demo.task is None or (not demo.valid and not args.no_feasibility):
+        print(
+            f"bimanual demo: the bundled task {DEMO_TASK} is invalid or not feasible on "
+            f"{profile.name}",
+            file=sys.stderr,
+        )
         return 1
     draw_spatial_graph(demo.task, out / "spatial_graph.png")
 
@@ -196,12 +218,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"    {c.name:<22} {c.holds}")
     draw_png(net, out / "petri_net.png")
 
-    print(f"3/3 simulating {DEMO_TASK} on TALOS with a push on the left wrist")
+    push = demo_push(profile.experiments.push_N)
+    print(f"3/3 simulating {DEMO_TASK} on {profile.name} with a push on the left wrist")
     from sim.commands._common import load_validated
 
     validated = load_validated(demo.file)
+    try:
+        feasibility_gate(validated.task, profile, demo.file, True)
+    except InfeasibleTask:  # pragma: no cover - skip=True never raises
+        return 1
     with progress_bar(validated.task.duration, DEMO_TASK) as update:
-        result = simulate(validated, [DEMO_PUSH], seed=0, progress=update)
+        result = simulate(validated, [push], seed=0, progress=update, robot=profile)
     write_outputs(result, out)
     robot_lines = _robot_frames(result, out)
     s = result.summary()
@@ -219,10 +246,11 @@ def run(args: argparse.Namespace) -> int:
         "",
         *_validation_section(results),
         *_net_section(report),
-        *_simulation_section(result, validated.task.duration),
+        *_simulation_section(result, validated.task.duration, push),
         *robot_lines,
     ]
     report_path = write_text(out / "report.md", "\n".join(lines))
     print(f"report written to {report_path.resolve()}")
-    ok = all(r.valid for r in results) and report.sound and result.completed
+    logic_ok = all(r.task is not None and not any(p.time is None for p in r.problems) for r in results)
+    ok = logic_ok and report.sound and result.completed and (demo.valid or args.no_feasibility)
     return 0 if ok else 1
