@@ -26,7 +26,7 @@
   generalised cross product of the six rows (signed 6x6 minors, one batched determinant
   call for both arms): no inversion. At a singular Jacobian the minors vanish and the
   posture torque fades out instead of blowing up. Arms of other sizes use the
-  pseudo-inverse form per arm (damped, so it also stays bounded near singularities).
+  pseudo-inverse form per arm (an SVD with a cut-off, bounded near singularities too).
 
 Why the law takes kinematics as arrays: ``controller`` must not import MuJoCo, and in the
 simulated loop MuJoCo already has the kinematics of the current state after ``mj_step1``
@@ -255,15 +255,15 @@ class ImpedanceController:
         g[diag, 24 + diag] = self._dff
 
     def _general_projector(self, jacobian: np.ndarray) -> None:
-        """``P`` = block-diagonal ``I - J_h^+ J_h`` (damped pseudo-inverse) of each arm."""
+        """``P`` = block-diagonal ``I - J_h^+ J_h`` of each arm (SVD pseudo-inverse; singular
+        values below 1e-6 of the largest count as zero, so the projector stays bounded)."""
         proj = self._proj
         proj.fill(0.0)
         n_l = self.arm_sizes[0]
         jac = jacobian.reshape(12, self.n_dof)
         for rows, cols in ((slice(0, 6), slice(0, n_l)), (slice(6, 12), slice(n_l, self.n_dof))):
             j = jac[rows, cols]
-            pinv = j.T @ np.linalg.inv(j @ j.T + 1e-6 * np.eye(6))
-            proj[cols, cols] = np.eye(j.shape[1]) - pinv @ j
+            proj[cols, cols] = np.eye(j.shape[1]) - np.linalg.pinv(j, rcond=1e-6) @ j
 
     def _update_null_map(self, jacobian: np.ndarray) -> None:
         """Null vectors of both arms (signed 6x6 minors, written into the diagonal blocks of

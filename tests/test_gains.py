@@ -6,12 +6,13 @@ import math
 
 import pytest
 
-from controller.gains import TORQUE_LIMITS, GainsError, ImpedanceGains
+from controller.gains import GainsError, ImpedanceGains
+from spatial_graph.errors import ConfigurationError
 
 
 def test_defaults_are_valid_and_frozen() -> None:
     g = ImpedanceGains()
-    assert g.torque_limits == TORQUE_LIMITS
+    assert g.translational_stiffness == 2500.0
     with pytest.raises(AttributeError):
         g.translational_stiffness = 1.0  # type: ignore[misc]
 
@@ -37,9 +38,6 @@ def test_integers_become_floats() -> None:
     assert isinstance(ImpedanceGains(translational_stiffness=1000).translational_stiffness, float)
 
 
-@pytest.mark.parametrize(
-    "limits", [(1.0,) * 13, (1.0,) * 13 + (0.0,), (1.0,) * 13 + (math.nan,), 5]
-)
-def test_bad_torque_limits_are_rejected(limits: object) -> None:
-    with pytest.raises(GainsError, match="torque_limits"):
-        ImpedanceGains(torque_limits=limits)  # type: ignore[arg-type]
+def test_gains_errors_are_configuration_errors() -> None:
+    with pytest.raises(ConfigurationError):
+        ImpedanceGains(rotational_damping=-1.0)

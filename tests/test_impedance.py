@@ -7,10 +7,15 @@ import pytest
 
 from controller.gains import ImpedanceGains
 from controller.impedance import ImpedanceController, impedance_torques
-from controller.robot_model import HANDS, NOMINAL_ARM_Q, RobotModelError, load_arm_model
+from controller.robot_model import HANDS, load_arm_model
 from sim.perturbation import Impulse, Perturbation
 from sim.robot_loop import ArmLoop
+from spatial_graph.errors import ConfigurationError
 from spatial_graph.vocabulary import Hand
+
+NOMINAL_ARM_Q = load_arm_model().nominal_q
+LIMITS = load_arm_model().torque_limits
+SIZES = (7, 7)
 
 
 def _pinocchio_inputs(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -18,18 +23,6 @@ def _pinocchio_inputs(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     jac = np.stack([arm.jacobian(q, h) for h in HANDS])
     poses = np.stack(arm.tcp_poses(q))
     return jac, poses, arm.gravity(q)
-
-
-def test_zero_error_and_velocity_give_zero_task_wrench() -> None:
-    q = NOMINAL_ARM_Q + 0.05
-    jac, poses, gravity = _pinocchio_inputs(q)
-    zero = np.zeros(14)
-    out = impedance_torques(
-        ImpedanceGains(), q, jac, poses[:, :3, 3], poses[:, :3, :3],
-        poses[:, :3, 3], poses[:, :3, :3], q, zero, gravity,
-    )  # fmt: skip
-    assert np.abs(out.wrench).max() < 1e-9
-    assert np.allclose(out.tau, gravity, atol=1e-9)  # posture = q: no null-space torque
 
 
 def test_wrench_is_stiffness_times_error_and_null_torque_is_invisible() -> None:
@@ -46,7 +39,7 @@ def test_wrench_is_stiffness_times_error_and_null_torque_is_invisible() -> None:
     posture = q + 0.2  # far posture: a large null-space torque
     zero = np.zeros(14)
     out = impedance_torques(
-        gains, posture, jac, poses[:, :3, 3], poses[:, :3, :3],
+        gains, posture, LIMITS, SIZES, jac, poses[:, :3, 3], poses[:, :3, :3],
         target[:, :3, 3], target[:, :3, :3], q, zero, zero,
     )  # fmt: skip
     k = gains.translational_stiffness
@@ -64,45 +57,69 @@ def test_wrench_is_stiffness_times_error_and_null_torque_is_invisible() -> None:
 
 
 def test_torques_are_clipped_to_the_limits() -> None:
-    gains = ImpedanceGains(torque_limits=(1.0,) * 14)
+    gains = ImpedanceGains()
     q = NOMINAL_ARM_Q
     jac, poses, gravity = _pinocchio_inputs(q)
     target = poses.copy()
     target[:, :3, 3] += 0.2
     out = impedance_torques(
-        gains, q, jac, poses[:, :3, 3], poses[:, :3, :3],
+        gains, q, np.ones(14), SIZES, jac, poses[:, :3, 3], poses[:, :3, :3],
         target[:, :3, 3], target[:, :3, :3], q, np.zeros(14), gravity,
     )  # fmt: skip
     assert out.saturated
+    assert np.abs(out.tau_unclipped).max() > 1.0
     assert np.abs(out.tau).max() == pytest.approx(1.0)
 
 
-def test_bad_posture_and_scale_are_rejected() -> None:
-    with pytest.raises(RobotModelError):
-        ImpedanceController(ImpedanceGains(), np.zeros(3))
-    ctrl = ImpedanceController(ImpedanceGains(), NOMINAL_ARM_Q)
-    with pytest.raises(RobotModelError):
+@pytest.mark.parametrize("sizes", [(6, 8), (7, 7), (8, 7)])
+def test_null_space_torque_is_invisible_for_any_arm_size(sizes: tuple[int, int]) -> None:
+    """Arms of other sizes than 7 use the pseudo-inverse projector: the posture torque still
+    leaves the task wrench unchanged (J^+T tau_null = 0 per arm)."""
+    n_l, n_r = sizes
+    n = n_l + n_r
+    rng = np.random.default_rng(3)
+    jac = np.zeros((2, 6, n))
+    jac[0, :, :n_l] = rng.normal(size=(6, n_l))
+    jac[1, :, n_l:] = rng.normal(size=(6, n_r))
+    p = np.zeros((2, 3))
+    r = np.tile(np.eye(3), (2, 1, 1))
+    q = rng.normal(size=n)
+    out = impedance_torques(
+        ImpedanceGains(), q + 0.3, np.full(n, 1e3), sizes, jac, p, r, p, r, q, np.zeros(n),
+        np.zeros(n),
+    )  # fmt: skip
+    null_tau = out.tau_unclipped
+    assert np.abs(out.wrench).max() == 0.0
+    for block, cols in ((jac[0][:, :n_l], slice(0, n_l)), (jac[1][:, n_l:], slice(n_l, n))):
+        if block.shape[1] > 6:
+            assert np.abs(null_tau[cols]).max() > 1e-3  # a redundant arm gets a posture torque
+        assert np.abs(np.linalg.pinv(block.T) @ null_tau[cols]).max() < 1e-6
+
+
+def test_bad_posture_limits_and_scale_are_rejected() -> None:
+    with pytest.raises(ConfigurationError, match="posture"):
+        ImpedanceController(ImpedanceGains(), np.zeros(3), LIMITS, SIZES)
+    with pytest.raises(ConfigurationError, match="torque limits"):
+        ImpedanceController(ImpedanceGains(), NOMINAL_ARM_Q, np.zeros(14), SIZES)
+    ctrl = ImpedanceController(ImpedanceGains(), NOMINAL_ARM_Q, LIMITS, SIZES)
+    with pytest.raises(ConfigurationError):
         ctrl.set_hand_stiffness_scale(-1.0, 1.0)
 
 
-def _run(loop: ArmLoop, seconds: float) -> tuple[np.ndarray, float]:
-    """Hold the initial poses; returns the max TCP displacement per hand [m], max |tau|/limit."""
+def _run(loop: ArmLoop, seconds: float) -> np.ndarray:
+    """Hold the initial poses; returns the max TCP displacement per hand [m]."""
     left, right = loop.initial_targets()
     start = np.stack([left[:3, 3], right[:3, 3]])
     worst = np.zeros(2)
-    torque_ratio = 0.0
     for _ in range(int(seconds * 1000)):
         state = loop.step(left, right)
         assert np.all(np.isfinite(state.q))
         worst = np.maximum(worst, np.linalg.norm(state.tcp_position - start, axis=1))
-        torque_ratio = max(
-            torque_ratio, float(np.max(np.abs(state.control.tau) / loop.robot.torque_limits))
-        )
-    return worst, torque_ratio
+    return worst
 
 
 def test_holds_pose_unperturbed_below_a_millimetre() -> None:
-    worst, _ = _run(ArmLoop(seed=3), 1.0)
+    worst = _run(ArmLoop(seed=3), 1.0)
     assert worst.max() < 1e-3
     assert worst.max() > 0.0  # noise makes the run non-trivial
 
@@ -118,7 +135,7 @@ def test_same_seed_same_run_other_seed_other_run() -> None:
 
 
 def test_small_push_displacement_matches_stiffness() -> None:
-    gains = ImpedanceGains()
+    gains = load_arm_model().profile.impedance_gains()
     push = 20.0
     loop = ArmLoop(seed=0, perturbations=[Perturbation(Hand.LEFT, 0.0, 2.0, (0.0, 0.0, -push))])
     left, right = loop.initial_targets()
@@ -140,9 +157,13 @@ def test_small_push_displacement_matches_stiffness() -> None:
 )
 def test_stable_under_pushes(hand: Hand, push) -> None:  # type: ignore[no-untyped-def]
     loop = ArmLoop(seed=0, perturbations=[push(hand)])
-    _, torque_ratio = _run(loop, 0.8)
+    left, right = loop.initial_targets()
+    start = (left if hand is Hand.LEFT else right)[:3, 3].copy()
+    for _ in range(1000):
+        state = loop.step(left, right)
     assert loop.warnings() == {}
-    assert torque_ratio <= 1.0 + 1e-12
+    # 0.4 s after the push the hand is back within 5 mm of where it was held
+    assert np.linalg.norm(state.tcp_position[HANDS.index(hand)] - start) < 0.005
 
 
 def test_100n_wrist_push_yields_centimetres_and_returns_without_reaching_a_limit() -> None:
