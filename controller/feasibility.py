@@ -44,7 +44,13 @@ import pinocchio as pin
 
 from controller.model_source import read_description
 from controller.profile import RobotProfile, resolve_profile
-from controller.robot_model import HANDS, ArmModel, build_reduced_model, inverse_kinematics, load_arm_model
+from controller.robot_model import (
+    HANDS,
+    ArmModel,
+    build_reduced_model,
+    inverse_kinematics,
+    load_arm_model,
+)
 from controller.trajectory import TaskPlan
 from spatial_graph.errors import ConfigurationError, ErrorCode, Problem, RobotError
 from spatial_graph.model import Task
@@ -116,7 +122,9 @@ class NominalPlan:
     at_waypoint: np.ndarray
 
 
-def _hand_pose(plan: TaskPlan, spans, hand: int, seg_index: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
+def _hand_pose(
+    plan: TaskPlan, spans, hand: int, seg_index: np.ndarray, t: np.ndarray, out: np.ndarray
+) -> None:
     h = HANDS[hand]
     for k in range(len(spans)):
         rows = np.flatnonzero(seg_index == k)
@@ -214,8 +222,7 @@ def _srdf_disabled(profile: RobotProfile) -> set[frozenset[str]]:
     except (OSError, ET.ParseError) as exc:
         raise RobotError(f"robot {profile.name!r}: cannot read the SRDF {path} ({exc})") from None
     return {
-        frozenset((e.get("link1", ""), e.get("link2", "")))
-        for e in root.iter("disable_collisions")
+        frozenset((e.get("link1", ""), e.get("link2", ""))) for e in root.iter("disable_collisions")
     }
 
 
@@ -651,11 +658,15 @@ def check_feasibility(
             f"at worst (t = {plan.t[s_worst]:.2f} s) the target {_fmt(far)} is "
             f"{errs[2 * h]:.2f} m beyond reach"
         )
-        problems[i] = Problem(p.code, f"{p.message}; {note}", p.segment, p.segment_name, p.hand, p.time)
+        problems[i] = Problem(
+            p.code, f"{p.message}; {note}", p.segment, p.segment_name, p.hand, p.time
+        )
     return FeasibilityReport(profile.name, tuple(problems), len(times), _time.perf_counter() - t0)
 
 
-def _collision(report, coll: CollisionModel, hit: int, k: int | None, plan: NominalPlan, s: int) -> None:
+def _collision(
+    report, coll: CollisionModel, hit: int, k: int | None, plan: NominalPlan, s: int
+) -> None:
     a, b = coll.pair_links[hit]
     hand = coll.pair_hands[hit]
     if k is not None and hand is not None:

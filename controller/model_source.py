@@ -63,7 +63,9 @@ def _urdf(profile: RobotProfile, text: str) -> RobotDescription:
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
-        raise RobotError(f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})") from None
+        raise RobotError(
+            f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})"
+        ) from None
     if root.tag != "robot":
         raise RobotError(f"robot {profile.name!r}: {profile.model_path} is not a URDF <robot>")
     arm = set(profile.arm_joints)
@@ -92,7 +94,9 @@ def _mjcf(profile: RobotProfile, text: str) -> RobotDescription:
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
-        raise RobotError(f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})") from None
+        raise RobotError(
+            f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})"
+        ) from None
     child, parent, kind = {}, {}, {}
 
     def walk(body: ET.Element, parent_name: str) -> None:

@@ -26,10 +26,10 @@ Examples
 >>> p = load_profile("talos")
 >>> p.name, len(p.arm_joints), p.arms["left"][0]
 ('talos', 14, 'arm_left_1_joint')
->>> load_profile("tallos")
+>>> load_profile("tallos")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-spatial_graph.errors.RobotError: unknown robot 'tallos'; bundled: g1, pr2, talos (or give a profile .yaml path)
+spatial_graph.errors.RobotError: unknown robot 'tallos'; bundled: ...
 """
 
 from __future__ import annotations
@@ -200,8 +200,7 @@ class RobotProfile(_Frozen):
                 raise ValueError(f"arms.{hand} needs at least 6 joints, got {len(joints)}")
             if len(self.nominal[hand]) != len(joints):
                 raise ValueError(
-                    f"nominal.{hand} has {len(self.nominal[hand])} angles for "
-                    f"{len(joints)} joints"
+                    f"nominal.{hand} has {len(self.nominal[hand])} angles for {len(joints)} joints"
                 )
             if not all(math.isfinite(v) for v in self.nominal[hand]):
                 raise ValueError(f"nominal.{hand} must be finite angles [rad]")

@@ -180,7 +180,9 @@ def build_reduced_model(
         else:
             full = pin.buildModelFromMJCF(str(profile.model_path))
     except (RuntimeError, ValueError) as exc:
-        raise RobotError(f"robot {profile.name!r}: Pinocchio cannot read the model ({exc})") from None
+        raise RobotError(
+            f"robot {profile.name!r}: Pinocchio cannot read the model ({exc})"
+        ) from None
     geom = None
     if with_geometry:
         dirs = [str(d) for d in profile.package_dirs]
@@ -279,7 +281,9 @@ def _load(profile: RobotProfile) -> ArmModel:
     reduced, _ = build_reduced_model(profile, desc)
     pin_names = list(reduced.names[1:])
     names = profile.arm_joints
-    if len(pin_names) != len(names) or any(reduced.joints[j].nq != 1 for j in range(1, reduced.njoints)):
+    if len(pin_names) != len(names) or any(
+        reduced.joints[j].nq != 1 for j in range(1, reduced.njoints)
+    ):
         raise RobotError(
             f"robot {profile.name!r}: the reduced model has joints {pin_names}, "
             f"expected one angle per arm joint {list(names)}"
@@ -316,7 +320,9 @@ def _load(profile: RobotProfile) -> ArmModel:
         if not lo - 1e-9 <= v <= hi + 1e-9
     ]
     if outside:
-        raise RobotError(f"robot {profile.name!r}: nominal posture outside the joint limits: {outside}")
+        raise RobotError(
+            f"robot {profile.name!r}: nominal posture outside the joint limits: {outside}"
+        )
     nominal.setflags(write=False)
     return ArmModel(
         profile=profile,

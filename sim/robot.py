@@ -82,7 +82,9 @@ class SimRobot:
     nominal_qpos: np.ndarray = field(repr=False)
     excluded_pairs: tuple[tuple[str, str], ...]
     dof_order_is_arm_order: bool
-    arm_body_ids: tuple[frozenset[int], frozenset[int]] = field(repr=False, default=(frozenset(), frozenset()))
+    arm_body_ids: tuple[frozenset[int], frozenset[int]] = field(
+        repr=False, default=(frozenset(), frozenset())
+    )
 
     @property
     def name(self) -> str:
@@ -268,7 +270,9 @@ def _load_robot_cached(profile: RobotProfile) -> SimRobot:
     try:
         model = spec.compile()
     except ValueError as exc:
-        raise RobotError(f"robot {profile.name!r}: MuJoCo cannot compile the model ({exc})") from None
+        raise RobotError(
+            f"robot {profile.name!r}: MuJoCo cannot compile the model ({exc})"
+        ) from None
     names = profile.arm_joints
     qpos_index = np.array([model.jnt_qposadr[model.joint(n).id] for n in names])
     qvel_index = np.array([model.jnt_dofadr[model.joint(n).id] for n in names])

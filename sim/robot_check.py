@@ -50,7 +50,9 @@ def check_robot(name_or_path: str) -> list[CheckResult]:
     names = ("pinocchio", "mujoco", "kinematics", "gravity", "nominal posture", "hold still")
 
     def skip_rest(after: int) -> list[CheckResult]:
-        return out + [CheckResult(n, False, "skipped: an earlier check failed") for n in names[after:]]
+        return out + [
+            CheckResult(n, False, "skipped: an earlier check failed") for n in names[after:]
+        ]
 
     try:
         profile = load_profile(name_or_path)

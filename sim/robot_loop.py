@@ -187,7 +187,14 @@ class ArmLoop:
             views = (targets, targets[:, :3, 3], targets[:, :3, :3])
             self._target_views = views
         out = self.controller.compute(
-            s.jacobian, s.tcp_position, s.tcp_rotation, views[1], views[2], s.q, s.qvel, s.bias,
+            s.jacobian,
+            s.tcp_position,
+            s.tcp_rotation,
+            views[1],
+            views[2],
+            s.q,
+            s.qvel,
+            s.bias,
             velocities,
         )
         self.plant.apply(out.tau)

@@ -108,9 +108,7 @@ class SimConfig:
                 raise ConfigurationError(f"{name} must be a finite number > 0 [s], got {value!r}")
         m = self.max_time_s
         if m is not None and not (math.isfinite(m) and 0 < m <= MAX_SIMULATED_S):
-            raise ConfigurationError(
-                f"max_time_s must be in (0, {MAX_SIMULATED_S:g}] s, got {m!r}"
-            )
+            raise ConfigurationError(f"max_time_s must be in (0, {MAX_SIMULATED_S:g}] s, got {m!r}")
 
 
 @dataclass(frozen=True)
@@ -363,9 +361,9 @@ class TaskLoop:
             self.robot, q0, rng, cfg.noise, self.perturbations, state=self.controller.sensed
         )
         self.controller.hold(self.plant.tcp_poses())
-        default_max = 3.0 * task.duration + sum(
-            max(0.0, p.t1 - p.t0) for p in self.perturbations
-        ) + 2.0
+        default_max = (
+            3.0 * task.duration + sum(max(0.0, p.t1 - p.t0) for p in self.perturbations) + 2.0
+        )
         max_time = cfg.max_time_s if cfg.max_time_s is not None else default_max
         self.max_time_s = min(max_time, MAX_SIMULATED_S)
         self._trace = _Trace()

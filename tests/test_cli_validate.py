@@ -64,6 +64,7 @@ def test_broken_variants_report_code_segment_and_hand(tmp_path) -> None:
             "hand": "right",
             "code": "contradiction",
             "message": report[0]["errors"][0]["message"],
+            "time": None,
         }
     ]
     assert [(e["segment"], e["hand"], e["code"]) for e in report[1]["errors"]] == [
@@ -71,9 +72,10 @@ def test_broken_variants_report_code_segment_and_hand(tmp_path) -> None:
         (3, None, "grounding"),
     ]
     for entry in report:
-        assert set(entry) == {"file", "valid", "errors"}
+        assert set(entry) == {"file", "valid", "robot", "errors"}
+        assert entry["robot"] is None  # no robot named: kinematics not checked
         for err in entry["errors"]:
-            assert set(err) == {"segment", "hand", "code", "message"} and err["message"]
+            assert set(err) == {"segment", "hand", "code", "message", "time"} and err["message"]
     lines = run.stderr.strip().splitlines()
     assert lines[0].startswith(f"{files[0]}: segment 3 'roll dough': hand right: [contradiction] ")
     assert lines[1].startswith(f"{files[1]}: segment 3 'roll dough': [underspecified] ")
@@ -86,7 +88,7 @@ def test_plain_output_and_invalid_yaml(tmp_path) -> None:
     assert run.returncode == 1
     assert f"{bad}: [schema] not valid YAML" in run.stderr
     assert f"{bad}: invalid (1 problem)" in run.stdout
-    assert "sym-shared.yaml: valid (1 segment)" in run.stdout
+    assert "sym-shared.yaml: valid (1 segment; kinematics not checked" in run.stdout
 
 
 def test_unreadable_file_exits_2_without_traceback(tmp_path) -> None:
@@ -98,12 +100,14 @@ def test_unreadable_file_exits_2_without_traceback(tmp_path) -> None:
     assert report[0] == {
         "file": missing,
         "valid": False,
+        "robot": None,
         "errors": [
             {
                 "segment": None,
                 "hand": None,
                 "code": "schema",
                 "message": report[0]["errors"][0]["message"],
+                "time": None,
             }
         ],
     }
@@ -171,7 +175,13 @@ def test_temporal_problems_are_reported_after_clean_spatial_checks(monkeypatch, 
     out = capsys.readouterr()
     assert code == 1 and calls == ["roll-dough"]
     assert json.loads(out.out)[0]["errors"] == [
-        {"segment": 2, "hand": None, "code": "temporal", "message": "the net deadlocks"}
+        {
+            "segment": 2,
+            "hand": None,
+            "code": "temporal",
+            "message": "the net deadlocks",
+            "time": None,
+        }
     ]
     assert "segment 2 'reach rolling pin': [temporal] the net deadlocks" in out.err
 
@@ -184,3 +194,30 @@ def test_temporal_check_skipped_when_spatial_checks_fail(monkeypatch, tmp_path, 
     assert calls == []
     assert cli.main(["validate", str(bundled_task_path("uni-l"))]) == 0
     assert calls == ["uni-l"]
+
+
+INFEASIBLE = Path(__file__).parent / "data" / "infeasible"
+
+
+def test_robot_named_checks_feasibility_with_time_and_numbers() -> None:
+    files = [str(INFEASIBLE / n) for n in ("out-of-reach.yaml", "arms-swap.yaml")]
+    run = bimanual("--json", "--robot", "talos", *files, str(bundled_task_path("uni-l")))
+    assert run.returncode == 1
+    report = json.loads(run.stdout)
+    assert [r["robot"] for r in report] == ["talos"] * 3
+    assert [r["valid"] for r in report] == [False, False, True]
+    reach = [e for e in report[0]["errors"] if e["code"] == "unreachable"]
+    assert [(e["segment"], e["hand"]) for e in reach] == [(1, "left")]
+    assert reach[0]["time"] > 0 and "m beyond reach" in reach[0]["message"]
+    assert "(1.40, 0.22, 0.15)" in reach[0]["message"]
+    collisions = [e for e in report[1]["errors"] if e["code"] == "collision"]
+    assert collisions and collisions[0]["segment"] == 2
+    assert "gripper" in collisions[0]["message"]
+    assert "t = " in run.stderr and "[unreachable]" in run.stderr
+    assert "uni-l.yaml: valid (1 segment, feasible on talos)" not in run.stdout  # --json
+
+
+def test_unknown_robot_is_a_usage_error() -> None:
+    run = bimanual("--robot", "tallos", str(bundled_task_path("uni-l")))
+    assert run.returncode == 2
+    assert "unknown robot 'tallos'" in run.stderr and "Traceback" not in run.stderr

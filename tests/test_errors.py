@@ -15,6 +15,7 @@ def test_problem_json_and_line() -> None:
         "hand": "left",
         "code": "waypoints",
         "message": "no waypoints",
+        "time": None,
     }
     line = p.describe("task.yaml")
     assert line == "task.yaml: segment 2 'roll': hand left: [waypoints] no waypoints"
@@ -43,4 +44,10 @@ def test_codes_are_the_design_codes() -> None:
         "threshold",
         "waypoints",
         "temporal",
+        "unreachable",
+        "too-fast",
+        "collision",
+        "robot",
+        "config",
+        "diverged",
     }

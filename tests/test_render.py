@@ -59,6 +59,8 @@ def test_without_opengl_simulate_warns_and_writes_the_plots(
         out=str(tmp_path / "out"),
         json=False,
         video=str(tmp_path / "run.gif"),
+        robot=None,
+        no_feasibility=False,
     )
     assert simulate_command.run(args) == 0
     assert "no GL here" in capsys.readouterr().err

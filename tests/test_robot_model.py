@@ -91,8 +91,13 @@ def test_limits_come_from_the_model_with_the_profiles_overrides() -> None:
 
 def test_workspace_frame_moves_the_task_frame() -> None:
     p = load_profile("talos")
-    shifted = type(p)(**{**p.model_dump(), "name": "talos-shifted",
-                          "workspace": {"position": [0.1, 0.0, 0.2], "rpy": [0.0, 0.0, 0.3]}})
+    shifted = type(p)(
+        **{
+            **p.model_dump(),
+            "name": "talos-shifted",
+            "workspace": {"position": [0.1, 0.0, 0.2], "rpy": [0.0, 0.0, 0.3]},
+        }
+    )
     arm0, arm1 = load_arm_model(p), load_arm_model(shifted)
     ws = shifted.workspace.matrix()
     q = arm0.nominal_q
@@ -101,7 +106,9 @@ def test_workspace_frame_moves_the_task_frame() -> None:
     assert np.allclose(arm1.gravity(q), arm0.gravity(q), atol=1e-9)  # gravity turns with it
     robot = load_robot(shifted)
     data = robot.make_data(q)
-    assert np.allclose(data.site_xpos[robot.tcp_site_id(Hand.LEFT)], arm1.tcp_pose(q, Hand.LEFT)[:3, 3], atol=1e-6)
+    assert np.allclose(
+        data.site_xpos[robot.tcp_site_id(Hand.LEFT)], arm1.tcp_pose(q, Hand.LEFT)[:3, 3], atol=1e-6
+    )
     assert np.allclose(np.asarray(data.qfrc_bias), arm1.gravity(q), atol=1e-6)
 
 

@@ -13,6 +13,7 @@ from sim.experiments.robustness import RobustnessCase, invariant_violations, run
 from sim.perturbation import Perturbation
 from sim.runner import MODE_CODES, SimResult, simulate
 from spatial_graph.bundled import bundled_task_names, load_bundled
+from spatial_graph.errors import ConfigurationError
 from spatial_graph.vocabulary import Hand
 
 PAUSED = MODE_CODES[Mode.PAUSED]
@@ -87,7 +88,7 @@ def test_asym_l_dom_right_hand_stops_but_stays_on_its_path() -> None:
 
 
 def test_simulate_needs_a_validated_task() -> None:
-    with pytest.raises(TypeError, match="ValidatedTask"):
+    with pytest.raises(ConfigurationError, match="ValidatedTask"):
         simulate(load_bundled("uni-r"))  # type: ignore[arg-type]
 
 

@@ -198,14 +198,26 @@ def test_minimal_file_reports_exactly_its_problem(name: str) -> None:
     assert found(segment_yaml) == expected
 
 
+#: codes no spatial rule gives: feasibility needs a robot (tests/test_feasibility.py), the
+#: rest are not problems of a task file
+NOT_SPATIAL = {
+    ErrorCode.UNREACHABLE,
+    ErrorCode.TOO_FAST,
+    ErrorCode.COLLISION,
+    ErrorCode.ROBOT,
+    ErrorCode.CONFIG,
+    ErrorCode.DIVERGED,
+}
+
+
 def test_every_code_but_temporal_has_a_minimal_case() -> None:
     covered = {code for _, expected in CASES.values() for code, _, _ in expected}
-    assert covered == {c.value for c in ErrorCode} - {"temporal"}
+    assert covered == {c.value for c in ErrorCode} - {"temporal"} - {c.value for c in NOT_SPATIAL}
 
 
 def test_every_code_but_temporal_has_a_rule() -> None:
     codes = {r.code for r in SEGMENT_RULES} | {r.code for r in TASK_RULES}
-    assert codes == set(ErrorCode) - {ErrorCode.TEMPORAL}
+    assert codes == set(ErrorCode) - {ErrorCode.TEMPORAL} - NOT_SPATIAL
 
 
 def test_bad_version_is_schema() -> None:

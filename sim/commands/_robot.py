@@ -38,7 +38,9 @@ def add_robot_arguments(parser: argparse.ArgumentParser, *, gate: bool = True) -
         )
 
 
-def choose_robot(arg: str | None, task: Task | None = None, task_path: str | None = None) -> RobotProfile:
+def choose_robot(
+    arg: str | None, task: Task | None = None, task_path: str | None = None
+) -> RobotProfile:
     """The profile a command uses (module docs)."""
     if arg:
         return load_profile(arg)

@@ -251,6 +251,8 @@ def run(args: argparse.Namespace) -> int:
     ]
     report_path = write_text(out / "report.md", "\n".join(lines))
     print(f"report written to {report_path.resolve()}")
-    logic_ok = all(r.task is not None and not any(p.time is None for p in r.problems) for r in results)
+    logic_ok = all(
+        r.task is not None and not any(p.time is None for p in r.problems) for r in results
+    )
     ok = logic_ok and report.sound and result.completed and (demo.valid or args.no_feasibility)
     return 0 if ok else 1

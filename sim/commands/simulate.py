@@ -163,9 +163,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_dir(args.out) if args.out else None
     total = validated.task.duration
     with progress_bar(total, validated.task.name) as update:
-        result = simulate(
-            validated, perturbations, seed=args.seed, progress=update, robot=profile
-        )
+        result = simulate(validated, perturbations, seed=args.seed, progress=update, robot=profile)
     if args.json:
         json.dump(result.summary(), sys.stdout, indent=2)
         sys.stdout.write("\n")
