@@ -25,7 +25,7 @@ __all__ = ["ErrorCode", "Problem", "TaskError", "TaskInvalid", "TaskUnreadable"]
 
 
 class ErrorCode(str, Enum):
-    """Stable problem codes of DESIGN section 7."""
+    """Stable problem codes; ``docs/errors.md`` explains each with an example line."""
 
     SCHEMA = "schema"
     NUMERIC = "numeric"
@@ -38,6 +38,8 @@ class ErrorCode(str, Enum):
     THRESHOLD = "threshold"
     WAYPOINTS = "waypoints"
     TEMPORAL = "temporal"
+    UNITS = "units"
+    OBJECT = "object"
 
 
 @dataclass(frozen=True)
@@ -51,7 +53,7 @@ class Problem:
     hand: Hand | None = None
 
     def to_json(self) -> dict[str, object]:
-        """The ``--json`` shape of DESIGN section 7."""
+        """The shape of one entry of ``validate --json``'s ``errors`` list."""
         return {
             "segment": self.segment,
             "hand": self.hand.value if self.hand is not None else None,

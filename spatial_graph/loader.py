@@ -13,18 +13,27 @@ A task file is untrusted input. The loader
 * parses ``.json`` files with :mod:`json` (``NaN``/``Infinity`` are read and then reported
   as ``numeric``);
 * checks the shape with the strict pydantic models of :mod:`spatial_graph.schema`, one
-  segment at a time, so a broken segment does not hide the problems of the others;
+  segment at a time, so a broken segment does not hide the problems of the others; an
+  unknown key gets a did-you-mean (``catgory`` -> ``category``);
+* keeps checking past a ``schema`` problem: the broken value is set aside (a misspelt key
+  is read under the name it was probably meant to have), and every rule that does not read
+  the broken value still runs, so ``duration: "3.0"`` does not hide the file's other
+  problems;
 * fills in Table II defaults, the default ``sym`` grounding (``leader-switch``), segment
   names (the category's name) and thresholds (segment <- ``defaults`` <- built-in
   :class:`~spatial_graph.model.Thresholds`), then runs the rules of
-  :mod:`spatial_graph.validate` on every segment it could build.
+  :mod:`spatial_graph.validate` on every segment it could build, and the object rules of
+  :mod:`spatial_graph.objects`;
+* flags numbers that are probably in the wrong unit (code ``units``, see
+  :mod:`spatial_graph.units`), including what only the file shows: ``rpy`` angles beyond
+  2 pi and quaternions in x, y, z, w order.
 
 :func:`analyse` returns everything found. :func:`parse_task` and :func:`load_task` return the
-:class:`Task` when the file has no ``schema`` or ``numeric`` problem (the task may still be
-spatially inconsistent: :func:`spatial_graph.validate.spatial_problems` says how), and raise
-:class:`TaskInvalid` with *all* problems of the file otherwise.
+:class:`Task` when the file has no ``schema``, ``numeric`` or ``units`` problem (the task may
+still be spatially inconsistent: :func:`spatial_graph.validate.spatial_problems` says how),
+and raise :class:`TaskInvalid` with *all* problems of the file otherwise.
 
-Decisions where DESIGN leaves room:
+Decisions:
 
 * A hand block may give only one of ``trajectory`` / ``goal``; the other comes from the
   category's Table II default (so ``uni_l`` with ``right: {trajectory: global}`` is a
@@ -60,31 +69,57 @@ Examples
 
 from __future__ import annotations
 
+import copy
+import difflib
 import json
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 from yaml.constructor import SafeConstructor
 from yaml.events import AliasEvent, CollectionEndEvent, CollectionStartEvent, StreamEndEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
 from spatial_graph.errors import ErrorCode, Problem, TaskInvalid, TaskUnreadable
-from spatial_graph.model import HandSpec, Pose, Segment, Task, Thresholds, Waypoint
+from spatial_graph.model import (
+    HandSpec,
+    HeldObject,
+    Hold,
+    ObjectShape,
+    Pose,
+    Scene,
+    Segment,
+    Table,
+    Task,
+    Thresholds,
+    Waypoint,
+)
+from spatial_graph.objects import declared_object_problems, hold_problems, scene_problems
 from spatial_graph.schema import (
+    DefaultsSpec,
     HandBlock,
+    ObjectSpec,
     PoseSpec,
+    SceneSpec,
     SegmentSpec,
     TaskHeader,
     ThresholdsSpec,
 )
-from spatial_graph.validate import segment_problems, start_pose_findings, threshold_findings
+from spatial_graph.units import angles_finding, position_finding, quat_order_finding
+from spatial_graph.validate import (
+    TYPE_RULES,
+    RuleSkip,
+    segment_problems,
+    start_pose_findings,
+    threshold_findings,
+    threshold_unit_findings,
+)
 from spatial_graph.vocabulary import (
     DEFAULT_TYPES,
     Category,
@@ -358,21 +393,80 @@ def _hand_of(loc: Sequence[object]) -> Hand | None:
     return None
 
 
+def _inner_model(annotation: object) -> type[BaseModel] | None:
+    """The pydantic model an annotation holds (through ``list``, ``Optional``, ...)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in get_args(annotation):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _model_at(model: type[BaseModel] | None, loc: Sequence[object]) -> type[BaseModel] | None:
+    """The model that describes the mapping at ``loc`` below ``model`` (None if unknown)."""
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part) if model is not None else None  # type: ignore[arg-type]
+        if field is None:
+            return None
+        model = _inner_model(field.annotation)
+    return model
+
+
+def _suggestion(model: type[BaseModel] | None, loc: Sequence[object]) -> str | None:
+    """The known key the unknown key at ``loc`` was probably meant to be."""
+    known = _model_at(model, loc[:-1])
+    if known is None or not isinstance(loc[-1], str):
+        return None
+    close = difflib.get_close_matches(loc[-1], list(known.model_fields), n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
+def _misspellings(
+    error: ValidationError, model: type[BaseModel] | None
+) -> dict[tuple[object, ...], str]:
+    """Unknown keys (by location) whose probable meaning is a key reported missing in the
+    same mapping: ``catgory`` where ``category`` is missing."""
+    errors = error.errors(include_url=False)
+    missing = {tuple(e["loc"]) for e in errors if e["type"] == "missing"}
+    out = {}
+    for err in errors:
+        loc = tuple(err["loc"])
+        if err["type"] == "extra_forbidden":
+            meant = _suggestion(model, loc)
+            if meant is not None and loc[:-1] + (meant,) in missing:
+                out[loc] = meant
+    return out
+
+
 def _schema_problems(
     error: ValidationError,
     prefix: tuple[object, ...] = (),
     segment: int | None = None,
     segment_name: str | None = None,
+    model: type[BaseModel] | None = None,
 ) -> list[Problem]:
+    """One ``schema`` problem per pydantic error; unknown keys get a did-you-mean from
+    ``model`` (the model validated), and a key reported missing because it was misspelt is
+    not reported a second time."""
     out = []
+    misspelt = _misspellings(error, model)
+    explained = {loc[:-1] + (meant,) for loc, meant in misspelt.items()}
     for err in error.errors(include_url=False):
         loc = tuple(err["loc"])
         full = prefix + loc
         kind = err["type"]
         where = f" in {_path(full[:-1])}" if full[:-1] else ""
         if kind == "extra_forbidden":
-            message = f"unknown key {_short(loc[-1])}{where}"
+            meant = _suggestion(model, loc)
+            hint = f" (did you mean {meant!r}?)" if meant is not None else ""
+            message = f"unknown key {_short(loc[-1])}{where}{hint}"
         elif kind == "missing":
+            if loc in explained:
+                continue
             message = f"missing key {_short(loc[-1])}{where}"
         elif kind == "value_error":
             message = f"{_path(full)}: {err['msg'].removeprefix('Value error, ')}"
@@ -384,6 +478,81 @@ def _schema_problems(
             hand = _hand_of(loc)
         out.append(Problem(ErrorCode.SCHEMA, message, segment, segment_name, hand))
     return out
+
+
+def _delete(doc: Any, loc: Sequence[object]) -> None:
+    """Remove the value at ``loc`` from a nested dict/list document, if it is there."""
+    node = doc
+    for part in loc[:-1]:
+        try:
+            node = node[part]
+        except (KeyError, IndexError, TypeError):
+            return
+    if isinstance(node, dict):
+        node.pop(loc[-1], None)
+
+
+def _salvage_segment(
+    raw: object, error: ValidationError
+) -> tuple[SegmentSpec, frozenset[str | tuple[str, Hand]]] | None:
+    """A :class:`SegmentSpec` of what is still usable in a segment with schema problems,
+    and the rules that must not run on it because they would read a value set aside.
+
+    Unknown keys are dropped (a misspelt one is read under its probable name); a broken
+    ``duration`` becomes NaN with the duration rule skipped; broken ``thresholds``,
+    ``grounding``, ``sync`` or ``hold`` are dropped with their rules skipped; a broken hand
+    type skips the Table III rules, a broken waypoint list that hand's waypoint rules. A
+    broken or missing ``category`` leaves nothing to check (None).
+    """
+    if not isinstance(raw, dict):
+        return None
+    doc = copy.deepcopy(raw)
+    taint: set[str | tuple[str, Hand]] = set()
+    misspelt = _misspellings(error, SegmentSpec)
+    explained = {loc[:-1] + (meant,) for loc, meant in misspelt.items()}
+    for loc, meant in misspelt.items():
+        parent = doc
+        for part in loc[:-1]:
+            parent = parent[part]
+        parent[meant] = parent.pop(loc[-1])
+    for err in error.errors(include_url=False):
+        loc = tuple(err["loc"])
+        if loc in misspelt or loc in explained:
+            continue
+        if err["type"] == "extra_forbidden":
+            _delete(doc, loc)
+            continue
+        top = loc[0] if loc else None
+        if top == "category":
+            return None
+        if top == "duration":
+            doc["duration"] = math.nan
+            taint.add("duration")
+        elif top in ("thresholds",):
+            doc.pop("thresholds", None)
+            taint.update({"thresholds", "threshold-units"})
+        elif top in ("grounding", "sync", "name", "hold"):
+            doc.pop(top, None)
+            taint.add(str(top))
+        elif top in ("left", "right"):
+            hand = Hand(top)
+            if len(loc) >= 2 and loc[1] == "waypoints":
+                if isinstance(doc.get(top), dict):
+                    doc[top].pop("waypoints", None)
+                taint.update({(k, hand) for k in ("waypoint-numbers", "positions", "waypoints")})
+            elif len(loc) >= 2 and loc[1] in ("trajectory", "goal"):
+                doc[top].pop(loc[1], None)
+                taint.update(TYPE_RULES)
+            else:  # the block itself is not a mapping
+                doc.pop(top, None)
+                taint.update(TYPE_RULES)
+                taint.update({(k, hand) for k in ("waypoint-numbers", "positions")})
+        else:
+            return None
+    try:
+        return SegmentSpec.model_validate(doc), frozenset(taint)
+    except ValidationError:
+        return None
 
 
 # --- building the model ------------------------------------------------------------------
@@ -415,7 +584,11 @@ def _pose(spec: PoseSpec, what: str, hand: Hand | None, out: _Collector) -> Pose
         return None
     position = (spec.position[0], spec.position[1], spec.position[2])
     if spec.rpy is not None:
+        if (sentence := angles_finding(spec.rpy)) is not None:
+            out.add(ErrorCode.UNITS, f"{what}: {sentence}", hand)
         return Pose.from_rpy(position, spec.rpy)
+    if spec.quat is not None and (sentence := quat_order_finding(spec.quat)) is not None:
+        out.add(ErrorCode.UNITS, f"{what}: {sentence}", hand)
     numbers = (
         spec.quat if spec.quat is not None else [v for row in spec.rotation or [] for v in row]
     )
@@ -510,6 +683,7 @@ def _segment(spec: SegmentSpec, base: Thresholds, out: _Collector) -> Segment | 
             sync = Sync.NONE if category is Category.LOOSELY else None
     if left is None or right is None:
         return None
+    hold = Hold(spec.hold.left, spec.hold.right) if spec.hold is not None else Hold()
     return Segment(
         name=out.name,
         category=category,
@@ -519,6 +693,7 @@ def _segment(spec: SegmentSpec, base: Thresholds, out: _Collector) -> Segment | 
         thresholds=_merge(base, spec.thresholds),
         grounding=grounding,
         sync=sync,
+        hold=hold,
     )
 
 
@@ -540,10 +715,55 @@ class Analysis:
 
     @property
     def refused(self) -> bool:
-        """True when :func:`parse_task` refuses the document (schema or numeric problems)."""
-        return self.task is None or any(
-            p.code in (ErrorCode.SCHEMA, ErrorCode.NUMERIC) for p in self.problems
-        )
+        """True when :func:`parse_task` refuses the document (schema, numeric or units
+        problems: numbers that cannot be read as the format means them)."""
+        return self.task is None or any(p.code in _REFUSING for p in self.problems)
+
+
+_REFUSING = frozenset({ErrorCode.SCHEMA, ErrorCode.NUMERIC, ErrorCode.UNITS})
+
+
+def _part(model: type[BaseModel], value: object) -> Any:
+    """``value`` validated as ``model``, or None (its problems are reported elsewhere)."""
+    try:
+        return model.model_validate(value)
+    except ValidationError:
+        return None
+
+
+def _objects(raw: object) -> tuple[tuple[HeldObject, ...], list[str] | None]:
+    """The usable declared objects, and every declared name (None if a name is unknown)."""
+    if raw is None:
+        return (), []
+    if not isinstance(raw, list):
+        return (), None
+    objects = []
+    names: list[str] | None = []
+    for item in raw:
+        spec = _part(ObjectSpec, item)
+        if spec is not None:
+            shape = ObjectShape(spec.shape)
+            objects.append(HeldObject(spec.name, shape, tuple(spec.size), spec.mass, spec.max_force))
+        name = item.get("name") if isinstance(item, dict) else None
+        if isinstance(name, str) and names is not None:
+            names.append(name)
+        else:
+            names = None
+    return tuple(objects), names
+
+
+def _scene(raw: object) -> Scene | None:
+    spec = _part(SceneSpec, raw) if raw is not None else None
+    if spec is None:
+        return None
+    table = spec.table
+    if table is None:
+        return Scene()
+    return Scene(Table(_vec(table.position), _vec(table.size)))
+
+
+def _vec(v: Sequence[float]) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 def analyse(data: object) -> Analysis:
@@ -559,66 +779,98 @@ def analyse(data: object) -> Analysis:
     try:
         header = TaskHeader.model_validate(data)
     except ValidationError as exc:
-        problems.extend(_schema_problems(exc))
+        problems.extend(_schema_problems(exc, model=TaskHeader))
 
-    base = Thresholds()
-    skip_threshold = header is None  # unknown defaults: do not guess on inheriting segments
-    start: dict[Hand, Pose | None] = {}
+    # each part on its own, so that one broken part does not hide the others' problems
     top = _Collector()
-    if header is not None:
-        defaults = header.defaults.thresholds if header.defaults else None
-        base = _merge(base, defaults)
-        findings = threshold_findings(base) if defaults is not None else []
+    base = Thresholds()
+    inherit_skip: RuleSkip = frozenset()
+    raw_defaults = data.get("defaults")
+    defaults = _part(DefaultsSpec, raw_defaults) if raw_defaults is not None else None
+    if raw_defaults is not None and defaults is None:
+        inherit_skip = frozenset({"thresholds", "threshold-units"})  # unknown: do not guess
+    elif defaults is not None and defaults.thresholds is not None:
+        base = _merge(base, defaults.thresholds)
+        findings = threshold_findings(base)
         for sentence in findings:
             top.add(ErrorCode.THRESHOLD, f"defaults: {sentence}")
-        skip_threshold = bool(findings)
-        for hand in _HANDS:
-            pose = _pose(getattr(header.start, hand.value), "start pose", hand, top)
-            start[hand] = pose
-            for sentence in start_pose_findings(pose) if pose is not None else ():
-                top.add(ErrorCode.NUMERIC, sentence, hand)
+        units = threshold_unit_findings(base)
+        for sentence in units:
+            top.add(ErrorCode.UNITS, f"defaults: {sentence}")
+        inherit_skip = frozenset(
+            ({"thresholds"} if findings else set()) | ({"threshold-units"} if units else set())
+        )
+    start: dict[Hand, Pose | None] = {}
+    raw_start = data.get("start")
+    for hand in _HANDS:
+        raw_pose = raw_start.get(hand.value) if isinstance(raw_start, dict) else None
+        spec = _part(PoseSpec, raw_pose)
+        pose = _pose(spec, "start pose", hand, top) if spec is not None else None
+        start[hand] = pose
+        if pose is None:
+            continue
+        for sentence in start_pose_findings(pose):
+            top.add(ErrorCode.NUMERIC, sentence, hand)
+        if (sentence := position_finding(pose.position)) is not None:
+            top.add(ErrorCode.UNITS, f"start pose: {sentence}", hand)
+    objects, names = _objects(data.get("objects"))
+    scene = _scene(data.get("scene"))
     problems.extend(top.problems)
+    problems.extend(declared_object_problems(objects))
+    if scene is not None:
+        problems.extend(scene_problems(scene))
 
     raw_segments = data.get("segments")
-    segments: list[Segment] = []
-    built_all = isinstance(raw_segments, list)
+    segments: list[Segment | None] = []
     for index, raw in enumerate(raw_segments if isinstance(raw_segments, list) else (), 1):
-        segment = _analyse_segment(raw, index, base, skip_threshold, problems)
-        if segment is None:
-            built_all = False
-        else:
-            segments.append(segment)
+        segments.append(_analyse_segment(raw, index, base, inherit_skip, problems))
+    problems.extend(hold_problems(names, start, segments))
 
     left, right = start.get(Hand.LEFT), start.get(Hand.RIGHT)
     task = None
-    if header is not None and left is not None and right is not None and built_all:
-        task = Task(header.name, left, right, tuple(segments), header.version)
+    built = [s for s in segments if s is not None]
+    if header is not None and left is not None and right is not None and len(built) == len(
+        segments
+    ):
+        task = Task(
+            header.name,
+            left,
+            right,
+            tuple(built),
+            header.version,
+            scene=scene,
+            objects=objects,
+        )
     return Analysis(task, tuple(_ordered(problems)))
 
 
 def _analyse_segment(
-    raw: object, index: int, base: Thresholds, skip_threshold: bool, problems: list[Problem]
+    raw: object, index: int, base: Thresholds, inherit_skip: RuleSkip, problems: list[Problem]
 ) -> Segment | None:
     name = None
     if isinstance(raw, dict):  # best guess for messages: the name, else the category
         name = next((v for v in (raw.get("name"), raw.get("category")) if isinstance(v, str)), None)
+    skip_rules: set[str | tuple[str, Hand]] = set()
+    salvaged = False
     try:
         spec = SegmentSpec.model_validate(raw)
     except ValidationError as exc:
-        problems.extend(_schema_problems(exc, (), index, name))
-        return None
+        problems.extend(_schema_problems(exc, (), index, name, model=SegmentSpec))
+        rescued = _salvage_segment(raw, exc)
+        if rescued is None:
+            return None
+        spec, taint = rescued
+        skip_rules |= taint
+        salvaged = True
     out = _Collector(index, name)
     segment = _segment(spec, base, out)
     problems.extend(out.problems)
     if segment is None:
         return None
-    skip = (
-        frozenset({ErrorCode.THRESHOLD})
-        if skip_threshold and spec.thresholds is None
-        else frozenset()
-    )
-    problems.extend(segment_problems(segment, index, skip))
-    return segment
+    if spec.thresholds is None:
+        skip_rules |= inherit_skip
+    problems.extend(segment_problems(segment, index, skip_rules=frozenset(skip_rules)))
+    return None if salvaged else segment
 
 
 def _ordered(problems: Iterable[Problem]) -> list[Problem]:
@@ -655,15 +907,20 @@ def load_task(path: str | Path) -> Task:
 # --- writing ----------------------------------------------------------------------------
 
 
-def _pose_doc(pose: Pose) -> dict[str, list[float]]:
-    return {"position": list(pose.position), "quat": list(pose.quat)}
+def _pose_doc(pose: Pose) -> dict[str, object]:
+    """A pose as a quaternion, or as a rotation matrix where the quaternion would read as
+    one in x, y, z, w order (a turn near a half turn), so that the document reloads."""
+    if quat_order_finding(pose.quat) is None:
+        return {"position": list(pose.position), "quat": list(pose.quat)}
+    return {"position": list(pose.position), "rotation": pose.matrix()[:3, :3].tolist()}
 
 
 def dump_task(task: Task) -> dict[str, object]:
     """A format-version-1 document of ``task`` (orientations as quaternions).
 
     Spatial types, groundings, syncs and thresholds are written out in full, so
-    ``parse_task(dump_task(task))`` rebuilds the same task.
+    ``parse_task(dump_task(task))`` rebuilds the same task. The scene, the objects and the
+    holds are written only where the task has them.
     """
 
     def hand_doc(spec: HandSpec) -> dict[str, object]:
@@ -691,10 +948,29 @@ def dump_task(task: Task) -> dict[str, object]:
             doc["grounding"] = s.grounding.value
         if s.sync is not None:
             doc["sync"] = s.sync.value
+        if not s.hold.empty:
+            doc["hold"] = {h.value: s.hold.of(h) for h in _HANDS if s.hold.of(h) is not None}
         segments.append(doc)
-    return {
+    out: dict[str, object] = {
         "version": task.version,
         "name": task.name,
         "start": {"left": _pose_doc(task.start_left), "right": _pose_doc(task.start_right)},
-        "segments": segments,
     }
+    if task.scene is not None:
+        table = task.scene.table
+        out["scene"] = (
+            {} if table is None else {"table": {"position": list(table.position), "size": list(table.size)}}
+        )
+    if task.objects:
+        out["objects"] = [
+            {
+                "name": o.name,
+                "shape": o.shape.value,
+                "size": list(o.size),
+                "mass": o.mass,
+                "max_force": o.max_force,
+            }
+            for o in task.objects
+        ]
+    out["segments"] = segments
+    return out

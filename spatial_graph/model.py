@@ -3,7 +3,9 @@
 A :class:`Task` is what the loader builds from a file after the schema and numeric checks;
 it can still be spatially inconsistent (that is what :mod:`spatial_graph.validate` finds).
 Spatial types are always resolved: where a file leaves them out the category's Table II
-defaults were filled in by the loader.
+defaults were filled in by the loader. A task may also carry a :class:`Scene` (a table) and
+the :class:`HeldObject` s its segments' :class:`Hold` s name; a task without them is exactly
+the task it was before objects existed.
 
 Examples
 --------
@@ -12,12 +14,17 @@ Examples
 [0.35, 0.22, 0.05]
 >>> p.mirrored().position
 (0.35, -0.22, 0.05)
+>>> Hold(left="pin", right="pin").both
+'pin'
+>>> HeldObject("pin", ObjectShape.CYLINDER, (0.025, 0.3), 0.8, 40.0).mass
+0.8
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from enum import Enum
 
 import numpy as np
 
@@ -28,6 +35,11 @@ __all__ = [
     "Waypoint",
     "HandSpec",
     "Thresholds",
+    "Hold",
+    "ObjectShape",
+    "HeldObject",
+    "Table",
+    "Scene",
     "Segment",
     "Task",
     "rpy_to_quat",
@@ -166,8 +178,90 @@ class Thresholds:
 
 
 @dataclass(frozen=True)
+class Hold:
+    """The object each hand holds during a segment, by name (None: the hand holds nothing)."""
+
+    left: str | None = None
+    right: str | None = None
+
+    def of(self, hand: Hand) -> str | None:
+        """The name of the object ``hand`` holds, or None."""
+        return self.left if hand is Hand.LEFT else self.right
+
+    @property
+    def both(self) -> str | None:
+        """The name of the object both hands hold, or None when they hold no common one."""
+        return self.left if self.left is not None and self.left == self.right else None
+
+    @property
+    def empty(self) -> bool:
+        """True when neither hand holds anything."""
+        return self.left is None and self.right is None
+
+    def mirrored(self) -> Hold:
+        """The same hold with the hands swapped."""
+        return Hold(self.right, self.left)
+
+
+class ObjectShape(str, Enum):
+    """The shape of a held object; ``size`` means half-extents, (radius, half-length) or
+    radius."""
+
+    BOX = "box"
+    CYLINDER = "cylinder"
+    SPHERE = "sphere"
+
+    @property
+    def size_names(self) -> tuple[str, ...]:
+        """What each number of ``size`` is, in order."""
+        return _SIZE_NAMES[self]
+
+
+_SIZE_NAMES = {
+    ObjectShape.BOX: ("half-extent x", "half-extent y", "half-extent z"),
+    ObjectShape.CYLINDER: ("radius", "half-length"),
+    ObjectShape.SPHERE: ("radius",),
+}
+
+
+@dataclass(frozen=True)
+class HeldObject:
+    """An object the hands may hold: ``size`` [m] per :class:`ObjectShape`, ``mass`` [kg],
+    ``max_force`` [N] (the internal load a grasp withstands before it slips)."""
+
+    name: str
+    shape: ObjectShape
+    size: tuple[float, ...]
+    mass: float
+    max_force: float
+
+
+@dataclass(frozen=True)
+class Table:
+    """A static table: ``position`` its centre [m], ``size`` its half-extents [m]."""
+
+    position: Vec3
+    size: Vec3
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What stands around the robot in the world frame: at most one table."""
+
+    table: Table | None = None
+
+    def mirrored(self) -> Scene:
+        """The scene mirrored in the x-z plane (y -> -y)."""
+        if self.table is None:
+            return self
+        x, y, z = self.table.position
+        return Scene(Table((x, -y, z), self.table.size))
+
+
+@dataclass(frozen=True)
 class Segment:
-    """One segment of a task: a taxonomy category with both hands' specifications."""
+    """One segment of a task: a taxonomy category with both hands' specifications and,
+    optionally, the objects the hands hold (``hold``)."""
 
     name: str
     category: Category
@@ -177,6 +271,7 @@ class Segment:
     thresholds: Thresholds = field(default_factory=Thresholds)
     grounding: Grounding | None = None
     sync: Sync | None = None
+    hold: Hold = field(default_factory=Hold)
 
     def hand(self, hand: Hand) -> HandSpec:
         """The specification of ``hand``."""
@@ -185,13 +280,20 @@ class Segment:
 
 @dataclass(frozen=True)
 class Task:
-    """A bimanual task: start poses of both hands and a sequence of segments."""
+    """A bimanual task: start poses of both hands and a sequence of segments, optionally
+    with a ``scene`` and the ``objects`` the segments' holds name."""
 
     name: str
     start_left: Pose
     start_right: Pose
     segments: tuple[Segment, ...]
     version: int = 1
+    scene: Scene | None = None
+    objects: tuple[HeldObject, ...] = ()
+
+    def object(self, name: str) -> HeldObject | None:
+        """The declared object called ``name``, or None."""
+        return next((o for o in self.objects if o.name == name), None)
 
     def start(self, hand: Hand) -> Pose:
         """The initial pose of ``hand``."""
@@ -215,6 +317,7 @@ class Task:
                 category=s.category.mirrored(),
                 left=mirror_spec(s.right),
                 right=mirror_spec(s.left),
+                hold=s.hold.mirrored(),
             )
             for s in self.segments
         )
@@ -223,4 +326,5 @@ class Task:
             start_left=self.start_right.mirrored(),
             start_right=self.start_left.mirrored(),
             segments=segments,
+            scene=self.scene.mirrored() if self.scene is not None else None,
         )

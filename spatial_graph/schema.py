@@ -1,4 +1,4 @@
-"""Pydantic models of the task file format, version 1 (DESIGN section 6).
+"""Pydantic models of the task file format, version 1 (see ``docs/task-format.md``).
 
 These models describe the *shape* of a file: keys, types and the choices a key allows. They
 are strict (no string-to-number coercion, no booleans for numbers) and forbid unknown keys.
@@ -12,6 +12,9 @@ What they deliberately leave to later stages, so that the right error code is re
   problems inside a ``thresholds`` block), found by :mod:`spatial_graph.validate`.
 * "Exactly one of ``rpy`` / ``quat`` / ``rotation``" and the validity of a rotation are
   checked by the loader when it turns a :class:`PoseSpec` into a :class:`~spatial_graph.model.Pose`.
+* An object's ``size`` is one to three numbers here; how many a ``shape`` needs (box 3,
+  cylinder 2, sphere 1) is checked by the loader (``schema``), and whether a ``hold`` names a
+  declared object by :mod:`spatial_graph.objects` (code ``object``).
 
 Examples
 --------
@@ -38,6 +41,10 @@ __all__ = [
     "SegmentSpec",
     "StartSpec",
     "DefaultsSpec",
+    "HoldSpec",
+    "TableSpec",
+    "SceneSpec",
+    "ObjectSpec",
     "TaskHeader",
     "TaskFile",
 ]
@@ -97,11 +104,19 @@ class ThresholdsSpec(_Strict):
     margin: float | None = None
 
 
+class HoldSpec(_Strict):
+    """Which declared object each hand holds during a segment; a missing hand holds none."""
+
+    left: str | None = None
+    right: str | None = None
+
+
 class SegmentSpec(_Strict):
     """One segment: a taxonomy category, a duration [s] and both hands' blocks.
 
     A missing hand block is the same as an empty one (types from Table II, no waypoints).
-    A missing ``name`` defaults to the category's name.
+    A missing ``name`` defaults to the category's name; a missing ``hold``: no hand holds
+    an object.
     """
 
     name: str | None = None
@@ -112,6 +127,7 @@ class SegmentSpec(_Strict):
     thresholds: ThresholdsSpec | None = None
     grounding: str | None = None
     sync: str | None = None
+    hold: HoldSpec | None = None
 
 
 class StartSpec(_Strict):
@@ -127,6 +143,40 @@ class DefaultsSpec(_Strict):
     thresholds: ThresholdsSpec | None = None
 
 
+class TableSpec(_Strict):
+    """A table: a static box, ``position`` its centre [m] and ``size`` its half-extents [m]
+    along the world axes."""
+
+    position: Vector3
+    size: Vector3
+
+
+class SceneSpec(_Strict):
+    """What stands around the robot; currently at most one table."""
+
+    table: TableSpec | None = None
+
+
+ShapeName = Literal["box", "cylinder", "sphere"]
+#: One to three numbers: the dimensions of an object's shape [m].
+SizeVector = Annotated[list[float], Field(min_length=1, max_length=3)]
+
+
+class ObjectSpec(_Strict):
+    """An object the hands may hold.
+
+    ``size`` [m]: a box's three half-extents, a cylinder's radius and half-length (its axis
+    along the object's z), a sphere's radius. ``mass`` [kg]. ``max_force`` [N]: the internal
+    load (squeeze, stretch, twist) a grasp withstands before it slips.
+    """
+
+    name: str
+    shape: ShapeName
+    size: SizeVector
+    mass: float
+    max_force: float
+
+
 class TaskHeader(_Strict):
     """A task file with its segments left raw: the loader checks each segment on its own,
     so that one broken segment does not hide the problems of the others."""
@@ -135,6 +185,8 @@ class TaskHeader(_Strict):
     name: str
     start: StartSpec
     defaults: DefaultsSpec | None = None
+    scene: SceneSpec | None = None
+    objects: list[ObjectSpec] | None = None
     segments: Annotated[list[Any], Field(min_length=1)]
 
     @field_validator("version")
@@ -146,6 +198,6 @@ class TaskHeader(_Strict):
 
 
 class TaskFile(TaskHeader):
-    """A whole task file, format version 1 (DESIGN section 6)."""
+    """A whole task file, format version 1."""
 
     segments: Annotated[list[SegmentSpec], Field(min_length=1)]

@@ -1,11 +1,14 @@
-"""Spatial and numeric checks of a task: every rule of DESIGN section 7 except ``temporal``.
+"""Spatial and numeric checks of a task: every problem code except ``temporal``.
 
-The rules live in one table, :data:`SEGMENT_RULES` (plus :data:`TASK_RULES` for the few
+The rules live in one table, :data:`SEGMENT_RULES` (plus :data:`TASK_RULES` for the
 task-wide ones). Each rule has its stable :class:`~spatial_graph.errors.ErrorCode`, a one-line
-summary and a check that yields ``(hand, sentence)`` findings; :func:`spatial_problems` runs
-the whole table and returns every problem, not just the first.
+summary, a key (its name, so that a caller can skip it) and a check that yields
+``(hand, sentence)`` findings; :func:`spatial_problems` runs the whole table and returns
+every problem, not just the first. The object rules (code ``object``) live in
+:mod:`spatial_graph.objects`, the unit plausibility checks (code ``units``) in
+:mod:`spatial_graph.units`; both run from here too.
 
-Decisions where DESIGN leaves room:
+Decisions:
 
 * A hand whose (trajectory, goal) is contradictory is reported as ``contradiction`` only;
   the Table III rules (``no-action``, ``underspecified``, ``category-mismatch``) are skipped
@@ -20,6 +23,9 @@ Decisions where DESIGN leaves room:
   duration within :data:`TIME_TOLERANCE`.
 * ``threshold``: every threshold finite and > 0, and resume < pause (hysteresis). The margin
   has no ordering constraint against the other two.
+* ``units``: a waypoint or start position more than 3 m from the origin, a threshold above
+  0.1 m. (Angles beyond 2 pi and quaternions in x, y, z, w order are visible only in the file
+  as written, so the loader checks those.)
 
 Examples
 --------
@@ -41,6 +47,8 @@ from dataclasses import dataclass
 
 from spatial_graph.errors import ErrorCode, Problem
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Thresholds
+from spatial_graph.objects import declared_object_problems, hold_problems, scene_problems
+from spatial_graph.units import position_finding, threshold_finding
 from spatial_graph.vocabulary import (
     CONTRADICTORY,
     TABLE_III,
@@ -55,12 +63,14 @@ __all__ = [
     "QUAT_TOLERANCE",
     "Rule",
     "TaskRule",
+    "ProblemRule",
     "SEGMENT_RULES",
     "TASK_RULES",
     "spatial_problems",
     "segment_problems",
     "task_problems",
     "threshold_findings",
+    "threshold_unit_findings",
     "start_pose_findings",
     "pose_is_finite",
 ]
@@ -72,15 +82,19 @@ QUAT_TOLERANCE = 1e-6
 
 Finding = tuple[Hand | None, str]
 HANDS = (Hand.LEFT, Hand.RIGHT)
+#: What :func:`segment_problems` may skip beyond whole codes: a rule by key, or one hand's
+#: findings of a rule as ``(key, hand)``.
+RuleSkip = frozenset[str | tuple[str, Hand]]
 
 
 @dataclass(frozen=True)
 class Rule:
-    """One per-segment rule: its code, what it checks, and the check itself."""
+    """One per-segment rule: its code, what it checks, the check itself and its key."""
 
     code: ErrorCode
     summary: str
     check: Callable[[Segment], Iterable[Finding]]
+    key: str = ""
 
 
 @dataclass(frozen=True)
@@ -90,6 +104,16 @@ class TaskRule:
     code: ErrorCode
     summary: str
     check: Callable[[Task], Iterable[Finding]]
+
+
+@dataclass(frozen=True)
+class ProblemRule:
+    """A task-wide rule whose findings are located problems of their own (they name
+    segments); ``code`` is its main code, the problems may carry related ones."""
+
+    code: ErrorCode
+    summary: str
+    check: Callable[[Task], Iterable[Problem]]
 
 
 # --- helpers ---------------------------------------------------------------------------
@@ -130,6 +154,12 @@ def threshold_findings(th: Thresholds) -> list[str]:
             "so that pausing and resuming have hysteresis"
         )
     return out
+
+
+def threshold_unit_findings(th: Thresholds) -> list[str]:
+    """Sentences for thresholds probably not in metres (empty when plausible)."""
+    found = (threshold_finding(name, getattr(th, name)) for name in ("pause", "resume", "margin"))
+    return [sentence for sentence in found if sentence is not None]
 
 
 # --- per-segment checks ----------------------------------------------------------------
@@ -300,19 +330,59 @@ def _check_waypoints(seg: Segment) -> Iterator[Finding]:
             )
 
 
+def _check_positions(seg: Segment) -> Iterator[Finding]:
+    for hand in HANDS:
+        for i, wp in enumerate(seg.hand(hand).waypoints, start=1):
+            sentence = position_finding(wp.pose.position)
+            if sentence is not None:
+                yield hand, f"waypoint {i}: {sentence}"
+
+
+def _check_threshold_units(seg: Segment) -> Iterator[Finding]:
+    for sentence in threshold_unit_findings(seg.thresholds):
+        yield None, sentence
+
+
 #: Every per-segment rule, in the order its problems are reported.
 SEGMENT_RULES: tuple[Rule, ...] = (
-    Rule(ErrorCode.NUMERIC, "duration finite and > 0", _check_duration),
-    Rule(ErrorCode.NUMERIC, "waypoint times and poses finite and ordered", _check_waypoint_numbers),
-    Rule(ErrorCode.CONTRADICTION, "no contradictory (trajectory, goal)", _check_contradiction),
-    Rule(ErrorCode.NO_ACTION, "at least one hand acts", _check_no_action),
-    Rule(ErrorCode.UNDERSPECIFIED, "not both goals relative (except sym)", _check_underspecified),
-    Rule(ErrorCode.CATEGORY_MISMATCH, "category allowed by Table III", _check_category),
-    Rule(ErrorCode.GROUNDING, "grounding on sym and only there", _check_grounding),
-    Rule(ErrorCode.SYNC, "sync on loosely and only there", _check_sync),
-    Rule(ErrorCode.THRESHOLD, "thresholds positive, resume < pause", _check_thresholds),
-    Rule(ErrorCode.WAYPOINTS, "waypoints exactly on acting hands", _check_waypoints),
+    Rule(ErrorCode.NUMERIC, "duration finite and > 0", _check_duration, "duration"),
+    Rule(
+        ErrorCode.NUMERIC,
+        "waypoint times and poses finite and ordered",
+        _check_waypoint_numbers,
+        "waypoint-numbers",
+    ),
+    Rule(ErrorCode.UNITS, "waypoint positions in metres", _check_positions, "positions"),
+    Rule(
+        ErrorCode.CONTRADICTION,
+        "no contradictory (trajectory, goal)",
+        _check_contradiction,
+        "contradiction",
+    ),
+    Rule(ErrorCode.NO_ACTION, "at least one hand acts", _check_no_action, "no-action"),
+    Rule(
+        ErrorCode.UNDERSPECIFIED,
+        "not both goals relative (except sym)",
+        _check_underspecified,
+        "underspecified",
+    ),
+    Rule(ErrorCode.CATEGORY_MISMATCH, "category allowed by Table III", _check_category, "table"),
+    Rule(ErrorCode.GROUNDING, "grounding on sym and only there", _check_grounding, "grounding"),
+    Rule(ErrorCode.SYNC, "sync on loosely and only there", _check_sync, "sync"),
+    Rule(
+        ErrorCode.THRESHOLD,
+        "thresholds positive, resume < pause",
+        _check_thresholds,
+        "thresholds",
+    ),
+    Rule(
+        ErrorCode.UNITS, "thresholds in metres", _check_threshold_units, "threshold-units"
+    ),
+    Rule(ErrorCode.WAYPOINTS, "waypoints exactly on acting hands", _check_waypoints, "waypoints"),
 )
+
+#: Keys of the rules that read the hands' spatial types.
+TYPE_RULES = frozenset({"contradiction", "no-action", "underspecified", "table", "waypoints"})
 
 
 # --- task-wide checks ------------------------------------------------------------------
@@ -343,39 +413,77 @@ def _check_start(task: Task) -> Iterator[Finding]:
             yield hand, sentence
 
 
+def _check_start_units(task: Task) -> Iterator[Finding]:
+    for hand in HANDS:
+        sentence = position_finding(task.start(hand).position)
+        if sentence is not None:
+            yield hand, f"start pose: {sentence}"
+
+
+def _check_objects(task: Task) -> Iterator[Problem]:
+    yield from declared_object_problems(task.objects)
+    if task.scene is not None:
+        yield from scene_problems(task.scene)
+
+
+def _check_holds(task: Task) -> Iterator[Problem]:
+    start = {Hand.LEFT: task.start_left, Hand.RIGHT: task.start_right}
+    yield from hold_problems([o.name for o in task.objects], start, task.segments)
+
+
 #: Task-wide rules.
-TASK_RULES: tuple[TaskRule, ...] = (
+TASK_RULES: tuple[TaskRule | ProblemRule, ...] = (
     TaskRule(ErrorCode.SCHEMA, "format version 1", _check_version),
     TaskRule(ErrorCode.SCHEMA, "at least one segment", _check_has_segments),
     TaskRule(ErrorCode.NUMERIC, "start poses finite", _check_start),
+    TaskRule(ErrorCode.UNITS, "start positions in metres", _check_start_units),
+    ProblemRule(
+        ErrorCode.NUMERIC,
+        "objects and table: sizes fit the shape, finite, positive, in metres",
+        _check_objects,
+    ),
+    ProblemRule(
+        ErrorCode.OBJECT,
+        "holds name declared objects; one object in both hands only while they stay rigid",
+        _check_holds,
+    ),
 )
 
 
 def segment_problems(
-    segment: Segment, index: int, skip: frozenset[ErrorCode] = frozenset()
+    segment: Segment,
+    index: int,
+    skip: frozenset[ErrorCode] = frozenset(),
+    skip_rules: RuleSkip = frozenset(),
 ) -> tuple[Problem, ...]:
-    """Problems of one segment; ``index`` is its 1-based position, ``skip`` codes to omit."""
+    """Problems of one segment; ``index`` is its 1-based position, ``skip`` codes to omit,
+    ``skip_rules`` rule keys (or ``(key, hand)`` pairs) to omit."""
     return tuple(
         Problem(rule.code, message, index, segment.name, hand)
         for rule in SEGMENT_RULES
-        if rule.code not in skip
+        if rule.code not in skip and rule.key not in skip_rules
         for hand, message in rule.check(segment)
+        if hand is None or (rule.key, hand) not in skip_rules
     )
 
 
 def task_problems(task: Task, skip: frozenset[ErrorCode] = frozenset()) -> tuple[Problem, ...]:
-    """Problems of the task-wide rules (no segment); ``skip`` codes to omit."""
-    return tuple(
-        Problem(rule.code, message, None, None, hand)
-        for rule in TASK_RULES
-        if rule.code not in skip
-        for hand, message in rule.check(task)
-    )
+    """Problems of the task-wide rules (located where the rule says); ``skip`` codes to omit."""
+    out: list[Problem] = []
+    for rule in TASK_RULES:
+        if rule.code in skip:
+            continue
+        if isinstance(rule, ProblemRule):
+            out.extend(rule.check(task))
+        else:
+            out.extend(Problem(rule.code, m, None, None, hand) for hand, m in rule.check(task))
+    return tuple(out)
 
 
 def spatial_problems(task: Task) -> tuple[Problem, ...]:
-    """Every spatial, numeric and schema-level problem of ``task`` (all rules but temporal)."""
+    """Every spatial, numeric and schema-level problem of ``task`` (all rules but temporal),
+    task-wide ones first, then by segment."""
     problems = list(task_problems(task))
     for index, segment in enumerate(task.segments, start=1):
         problems.extend(segment_problems(segment, index))
-    return tuple(problems)
+    return tuple(sorted(problems, key=lambda p: 0 if p.segment is None else p.segment))

@@ -184,11 +184,14 @@ def test_spatially_inconsistent_task_still_loads() -> None:
 
 
 def test_parse_task_raises_all_problems() -> None:
+    """An unknown key in segment 1 does not hide its other problems, nor segment 2's."""
     bad = {"category": "uni_l", "duration": -2.0, "extra": 1}
     with pytest.raises(TaskInvalid) as info:
         parse_task(doc(bad, {"category": "uni_l", "duration": 0.0}))
     assert [(p.code.value, p.segment) for p in info.value.problems] == [
         ("schema", 1),
+        ("numeric", 1),
+        ("waypoints", 1),
         ("numeric", 2),
         ("waypoints", 2),
     ]

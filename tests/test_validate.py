@@ -183,6 +183,30 @@ CASES = {
         "position: [0.45, 0.2, 0.1], rpy: [0, 0, 0], quat: [1, 0, 0, 0]}]}\n",
         [("schema", 1, "left")],
     ),
+    "units position in millimetres": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [450, 220, 100], rpy: [0, 0, 0]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units rpy in degrees": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [0.45, 0.2, 0.1], rpy: [45, 0, 90]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units quaternion in x, y, z, w order": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [0.45, 0.2, 0.1], quat: [0, 0, 0, 1]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units threshold in millimetres": (
+        f"  - {{category: uni_l, duration: 2.0, thresholds: {{pause: 30, resume: 10}}, "
+        f"left: {{waypoints: [{WL}]}}}}",
+        [("units", 1, None), ("units", 1, None)],
+    ),
+    "object unknown name": (
+        f"  - {{category: uni_l, duration: 2.0, hold: {{left: pin}}, left: {{waypoints: [{WL}]}}}}",
+        [("object", 1, "left")],
+    ),
     "schema loosely without types": (
         "  - category: loosely\n    sync: both\n    duration: 2.0\n"
         f"    left: {{waypoints: [{WL}]}}\n"
@@ -214,7 +238,7 @@ def test_bad_version_is_schema() -> None:
 
 
 def test_bad_default_thresholds_reported_once() -> None:
-    header = HEADER.replace("segments:", "defaults:\n  thresholds: {resume: 0.5}\nsegments:")
+    header = HEADER.replace("segments:", "defaults:\n  thresholds: {resume: 0.05}\nsegments:")
     segment = f"  - {{category: uni_l, duration: 2.0, left: {{waypoints: [{WL}]}}}}\n"
     assert found(segment * 3, header) == [("threshold", None, None)]
 
@@ -230,6 +254,7 @@ def test_all_problems_of_all_segments_are_reported() -> None:
     )
     assert found(text) == [
         ("schema", 2, None),
+        ("waypoints", 2, "left"),
         ("waypoints", 3, "left"),
         ("numeric", 5, None),
         ("sync", 5, None),

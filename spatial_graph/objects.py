@@ -1,0 +1,288 @@
+"""The rules a held object imposes on a task (code ``object``), and the checks of the
+declared objects and scene themselves.
+
+A rigid object held by both hands fixes the pose of one hand relative to the other, so:
+
+* both hands may hold one object only in a segment whose category couples them
+  (``sym``, ``asym_l_dom``, ``asym_r_dom``, or a one-handed category where the other hand
+  follows along); in ``uncoord_bi`` and ``loosely`` the hands move independently and would
+  tear or crush it;
+* the demonstrated relative pose of the two hands must stay constant over the segment:
+  it may change by at most :data:`MAX_RELATIVE_SHIFT_M` (5 mm) and
+  :data:`MAX_RELATIVE_TURN_RAD` (0.05 rad) from the segment's first sample;
+* a hand that holds one object cannot hold another in the next segment without a release
+  (a segment where it holds nothing) in between;
+* every name a ``hold`` uses must be a declared object.
+
+The samples of a segment are its start (each hand's pose entering it: its last demonstrated
+pose before, or its start pose) and every waypoint time of either hand; a hand is
+interpolated between its own waypoints (linear in position, spherical in orientation) and
+rests at its entry pose when it has none. We compare every sample, not only the last, to
+the first: a rigid object forbids a change in the middle as much as one at the end.
+
+Examples
+--------
+>>> from spatial_graph.bundled import load_bundled
+>>> task = load_bundled("roll-dough-objects")
+>>> [o.name for o in task.objects], task.segments[2].hold.both
+(['rolling-pin', 'bowl'], 'rolling-pin')
+>>> task_object_problems(task)
+()
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from spatial_graph.errors import ErrorCode, Problem
+from spatial_graph.model import HeldObject, Pose, Scene, Segment, Task, Waypoint
+from spatial_graph.units import length_finding, mass_finding, position_finding
+from spatial_graph.vocabulary import Category, Hand
+
+__all__ = [
+    "MAX_RELATIVE_SHIFT_M",
+    "MAX_RELATIVE_TURN_RAD",
+    "INDEPENDENT_CATEGORIES",
+    "entry_poses",
+    "relative_pose_change",
+    "declared_object_problems",
+    "scene_problems",
+    "hold_problems",
+    "task_object_problems",
+]
+
+#: Largest change [m] of the hands' demonstrated relative position while both hold one object.
+MAX_RELATIVE_SHIFT_M = 0.005
+#: Largest change [rad] of the hands' demonstrated relative orientation while both hold one.
+MAX_RELATIVE_TURN_RAD = 0.05
+#: Categories whose hands move independently: both hands may not hold one object there.
+INDEPENDENT_CATEGORIES = frozenset({Category.UNCOORD_BI, Category.LOOSELY})
+
+_HANDS = (Hand.LEFT, Hand.RIGHT)
+
+
+def _finite(pose: Pose) -> bool:
+    return all(math.isfinite(v) for v in (*pose.position, *pose.quat))
+
+
+def entry_poses(
+    start: Mapping[Hand, Pose | None], segments: Sequence[Segment | None]
+) -> list[dict[Hand, Pose | None]]:
+    """Each hand's demonstrated pose entering each segment (None where unknown: a segment
+    before it could not be built)."""
+    current: dict[Hand, Pose | None] = {h: start.get(h) for h in _HANDS}
+    out = []
+    for seg in segments:
+        out.append(dict(current))
+        for hand in _HANDS:
+            if seg is None:
+                current[hand] = None
+            elif seg.hand(hand).waypoints:
+                current[hand] = seg.hand(hand).waypoints[-1].pose
+    return out
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
+    dot = float(np.dot(q0, q1))
+    if dot < 0:
+        q1, dot = -q1, -dot
+    if dot > 0.9995:
+        q = q0 + s * (q1 - q0)
+        return q / np.linalg.norm(q)
+    theta = math.acos(dot)
+    return (math.sin((1 - s) * theta) * q0 + math.sin(s * theta) * q1) / math.sin(theta)
+
+
+def _pose_at(entry: Pose, waypoints: Sequence[Waypoint], t: float) -> np.ndarray:
+    """The 4x4 pose at ``t`` of a hand that enters at ``entry`` and passes its waypoints."""
+    times = [0.0] + [w.t for w in waypoints]
+    poses = [entry] + [w.pose for w in waypoints]
+    if t >= times[-1]:
+        return poses[-1].matrix()
+    i = max(k for k in range(len(times)) if times[k] <= t)
+    s = (t - times[i]) / (times[i + 1] - times[i])
+    a, b = poses[i], poses[i + 1]
+    p = (1 - s) * np.asarray(a.position) + s * np.asarray(b.position)
+    q = _slerp(np.asarray(a.quat), np.asarray(b.quat), s)
+    return Pose((float(p[0]), float(p[1]), float(p[2])), tuple(float(v) for v in q)).matrix()  # type: ignore[arg-type]
+
+
+def relative_pose_change(
+    segment: Segment, entry_left: Pose, entry_right: Pose
+) -> tuple[float, float, float] | None:
+    """(largest shift [m], largest turn [rad], time [s] of the worst sample) of the right
+    hand in the left hand's frame, against the segment's first sample; None when the
+    segment's numbers are not usable (reported as ``numeric`` elsewhere)."""
+    wps = (*segment.left.waypoints, *segment.right.waypoints)
+    if not (math.isfinite(segment.duration) and _finite(entry_left) and _finite(entry_right)):
+        return None
+    if not all(math.isfinite(w.t) and _finite(w.pose) for w in wps):
+        return None
+    for spec in (segment.left, segment.right):
+        times = [w.t for w in spec.waypoints]
+        if any(b <= a for a, b in zip([0.0, *times], times, strict=False)):
+            return None  # times not increasing: a numeric problem
+
+    def relative(t: float) -> np.ndarray:
+        left = _pose_at(entry_left, segment.left.waypoints, t)
+        right = _pose_at(entry_right, segment.right.waypoints, t)
+        return np.linalg.inv(left) @ right
+
+    first = relative(0.0)
+    worst = (0.0, 0.0, 0.0)
+    for t in sorted({w.t for w in wps}):
+        rel = relative(t)
+        shift = float(np.linalg.norm(rel[:3, 3] - first[:3, 3]))
+        cos = (float(np.trace(first[:3, :3].T @ rel[:3, :3])) - 1.0) / 2.0
+        turn = math.acos(max(-1.0, min(1.0, cos)))
+        if shift / MAX_RELATIVE_SHIFT_M + turn / MAX_RELATIVE_TURN_RAD > (
+            worst[0] / MAX_RELATIVE_SHIFT_M + worst[1] / MAX_RELATIVE_TURN_RAD
+        ):
+            worst = (shift, turn, t)
+    return worst
+
+
+def declared_object_problems(objects: Sequence[HeldObject]) -> tuple[Problem, ...]:
+    """Problems of the declared objects themselves: a repeated name (``object``), a size
+    that does not fit the shape (``schema``), numbers not finite and positive
+    (``numeric``), numbers probably in the wrong unit (``units``)."""
+    out: list[Problem] = []
+    seen: set[str] = set()
+    for i, obj in enumerate(objects, start=1):
+        where = f"objects[{i}] {obj.name!r}"
+        if obj.name in seen:
+            out.append(Problem(ErrorCode.OBJECT, f"{where}: the name is declared twice"))
+        seen.add(obj.name)
+        names = obj.shape.size_names
+        if len(obj.size) != len(names):
+            out.append(
+                Problem(
+                    ErrorCode.SCHEMA,
+                    f"{where}: a {obj.shape.value}'s size is [{', '.join(names)}] "
+                    f"({len(names)} number{'s' if len(names) > 1 else ''}), got {len(obj.size)}",
+                )
+            )
+        else:
+            for name, value in zip(names, obj.size, strict=True):
+                if not math.isfinite(value) or value <= 0:
+                    out.append(
+                        Problem(
+                            ErrorCode.NUMERIC,
+                            f"{where}: {name} must be a finite length > 0 [m], got {value}",
+                        )
+                    )
+                elif (sentence := length_finding(f"{where}: {name}", value)) is not None:
+                    out.append(Problem(ErrorCode.UNITS, sentence))
+        for key, unit in (("mass", "kg"), ("max_force", "N")):
+            value = getattr(obj, key)
+            if not math.isfinite(value) or value <= 0:
+                out.append(
+                    Problem(
+                        ErrorCode.NUMERIC,
+                        f"{where}: {key} must be a finite number > 0 [{unit}], got {value}",
+                    )
+                )
+        if (sentence := mass_finding(obj.mass)) is not None:
+            out.append(Problem(ErrorCode.UNITS, f"{where}: {sentence}"))
+    return tuple(out)
+
+
+def scene_problems(scene: Scene) -> tuple[Problem, ...]:
+    """Problems of the scene's table: sizes finite and positive (``numeric``), position and
+    sizes plausible in metres (``units``)."""
+    table = scene.table
+    if table is None:
+        return ()
+    out: list[Problem] = []
+    if not all(math.isfinite(v) for v in table.position):
+        out.append(Problem(ErrorCode.NUMERIC, "scene.table: position holds a non-finite number"))
+    elif (sentence := position_finding(table.position)) is not None:
+        out.append(Problem(ErrorCode.UNITS, f"scene.table: {sentence}"))
+    for axis, value in zip("xyz", table.size, strict=True):
+        what = f"scene.table: half-extent {axis}"
+        if not math.isfinite(value) or value <= 0:
+            out.append(
+                Problem(ErrorCode.NUMERIC, f"{what} must be a finite length > 0 [m], got {value}")
+            )
+        elif (sentence := length_finding(what, value)) is not None:
+            out.append(Problem(ErrorCode.UNITS, sentence))
+    return tuple(out)
+
+
+def _fmt_mm(metres: float) -> str:
+    return f"{1e3 * metres:.1f} mm"
+
+
+def hold_problems(
+    names: Sequence[str] | None,
+    start: Mapping[Hand, Pose | None],
+    segments: Sequence[Segment | None],
+) -> tuple[Problem, ...]:
+    """Problems (code ``object``) of the segments' holds. ``names`` are the declared
+    objects' names (None when they are unknown, as in a broken ``objects`` block: that skips
+    the unknown-name rule); ``segments[k]`` is segment ``k + 1``, None where it could not be
+    built."""
+    out: list[Problem] = []
+    entries = entry_poses(start, segments)
+    for k, seg in enumerate(segments, start=1):
+        if seg is None:
+            continue
+
+        def add(message: str, hand: Hand | None = None, seg: Segment = seg, k: int = k) -> None:
+            out.append(Problem(ErrorCode.OBJECT, message, k, seg.name, hand))
+
+        for hand in _HANDS:
+            held = seg.hold.of(hand)
+            if held is None or names is None or held in names:
+                continue
+            known = f"declared objects: {', '.join(names)}" if names else "none are declared"
+            add(f"holds unknown object {held!r} ({known})", hand)
+        both = seg.hold.both
+        if both is not None:
+            if seg.category in INDEPENDENT_CATEGORIES:
+                add(
+                    f"both hands hold {both!r} in a {seg.category.value} segment, where the "
+                    "hands move independently and would tear or crush it; make the segment "
+                    "sym or asym_*, or let one hand hold it"
+                )
+            else:
+                left, right = entries[k - 1][Hand.LEFT], entries[k - 1][Hand.RIGHT]
+                change = None
+                if left is not None and right is not None:
+                    change = relative_pose_change(seg, left, right)
+                if change is not None and (
+                    change[0] > MAX_RELATIVE_SHIFT_M or change[1] > MAX_RELATIVE_TURN_RAD
+                ):
+                    shift, turn, t = change
+                    add(
+                        f"both hands hold {both!r}, but their demonstrated relative pose "
+                        f"changes by {_fmt_mm(shift)} and {turn:.3f} rad between the "
+                        f"segment's first sample and t = {t:g} s (a rigid object allows at "
+                        f"most {_fmt_mm(MAX_RELATIVE_SHIFT_M)} and {MAX_RELATIVE_TURN_RAD} rad)"
+                    )
+        previous = segments[k - 2] if k >= 2 else None
+        if previous is None:
+            continue
+        for hand in _HANDS:
+            before, now = previous.hold.of(hand), seg.hold.of(hand)
+            if before is not None and now is not None and before != now:
+                add(
+                    f"holds {now!r} right after holding {before!r} in segment {k - 1} "
+                    f"{previous.name!r}, without a release; add a segment where the hand "
+                    "holds nothing in between",
+                    hand,
+                )
+    return tuple(out)
+
+
+def task_object_problems(task: Task) -> tuple[Problem, ...]:
+    """Every object and scene problem of ``task`` (declared objects, scene, holds)."""
+    out = list(declared_object_problems(task.objects))
+    if task.scene is not None:
+        out.extend(scene_problems(task.scene))
+    start = {Hand.LEFT: task.start_left, Hand.RIGHT: task.start_right}
+    out.extend(hold_problems([o.name for o in task.objects], start, task.segments))
+    return tuple(out)
