@@ -3,6 +3,8 @@
 Left hand on the upper row, right hand on the lower one, one column per segment boundary.
 Colours give the spatial type (grey unspecified, blue global, orange relative) of nodes
 (goals) and trajectory edges; dashed purple arrows are the couplings between the hands.
+A held object is named in green next to the trajectory of each hand that holds it; where
+both hands hold the same object a green band joins their trajectories.
 The drawing uses :class:`matplotlib.figure.Figure` with an Agg canvas directly, so it never
 touches pyplot's global state or needs a display.
 
@@ -24,9 +26,9 @@ from pathlib import Path
 import networkx as nx
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
-from spatial_graph.graph import coupling_edges, spatial_graph, trajectory_edges
+from spatial_graph.graph import coupling_edges, held_objects, spatial_graph, trajectory_edges
 from spatial_graph.model import Task
 
 __all__ = ["TYPE_COLOURS", "draw_spatial_graph"]
@@ -34,6 +36,7 @@ __all__ = ["TYPE_COLOURS", "draw_spatial_graph"]
 #: Colour of each spatial type.
 TYPE_COLOURS = {"unspecified": "#9e9e9e", "global": "#1f77b4", "relative": "#ff7f0e"}
 _COUPLING = "#7b3294"
+_HELD = "#2e7d32"
 _ROW = {"left": 1.0, "right": -1.0}
 _STEP = 2.0  # horizontal distance between boundaries [drawing units]
 _MAX_WIDTH_IN = 60.0
@@ -75,6 +78,16 @@ def draw_spatial_graph(task_or_graph: Task | nx.DiGraph, path: str | Path, dpi: 
             xytext=(x0 + dx, y0 * 0.82),
             arrowprops={"arrowstyle": "-|>", "color": _COUPLING, "lw": 1.2, "ls": "--"},
         )
+    for k, holds in held_objects(g).items():
+        x0, x1 = (k - 1) * _STEP, k * _STEP
+        if holds.get("left") is not None and holds.get("left") == holds.get("right"):
+            band = Rectangle((x0 + 0.3, -1.0), x1 - x0 - 0.6, 2.0, color=_HELD, alpha=0.12)
+            ax.add_patch(band)
+        for hand, name in holds.items():
+            y = _ROW[hand] + (0.28 if hand == "left" else -0.28)
+            ax.text(
+                (x0 + x1) / 2, y, f"holds {name}", ha="center", va="center", fontsize=7, color=_HELD
+            )
     for node, data in g.nodes(data=True):
         x, y = _xy(node)
         ax.scatter([x], [y], s=160, color=TYPE_COLOURS[data["type"]], zorder=3)
@@ -82,15 +95,17 @@ def draw_spatial_graph(task_or_graph: Task | nx.DiGraph, path: str | Path, dpi: 
     ax.set_xticks([k * _STEP for k in range(n + 1)], [str(k) for k in range(n + 1)])
     ax.set_xlabel("segment boundary (0 = start)")
     ax.set_xlim(-0.6, n * _STEP + 0.6)
-    ax.set_ylim(-1.6, 1.6)
+    ax.set_ylim(-1.7, 1.7)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     handles = [Patch(color=c, label=t) for t, c in TYPE_COLOURS.items()]
     handles.append(Patch(color=_COUPLING, label="coupling (relative)"))
+    if held_objects(g):
+        handles.append(Patch(color=_HELD, alpha=0.4, label="held object"))
     ax.legend(
         handles=handles,
         loc="upper center",
-        ncol=4,
+        ncol=len(handles),
         fontsize=8,
         frameon=False,
         bbox_to_anchor=(0.5, 1.18),

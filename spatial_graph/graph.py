@@ -10,7 +10,9 @@ demonstrated pose, None for a hand without waypoints).
 Each hand and segment gives one ``kind="trajectory"`` edge ``(hand, k-1) -> (hand, k)`` with
 ``type`` (the trajectory's spatial type), ``segment``, ``name``, ``category`` and, for
 ``sym``, ``grounding`` (the global grounding that, with the relative constraints, describes
-the symmetric segment: "a combination of relative and global", Sec. III-C).
+the symmetric segment: "a combination of relative and global", Sec. III-C) and ``holds``
+(the name of the object the hand holds during the segment, or None). The graph attribute
+``objects`` lists the names of the task's declared objects.
 
 Where a hand's trajectory or goal is relative, a ``kind="coupling"`` edge runs from the
 reference hand's node to the constrained hand's node of that boundary, ``(other, k) ->
@@ -25,6 +27,9 @@ Examples
 (10, 8, 2)
 >>> g.edges[("left", 2), ("left", 3)]["category"], g.nodes[("right", 3)]["type"]
 ('sym', 'relative')
+>>> g = spatial_graph(load_bundled("roll-dough-objects"))
+>>> g.graph["objects"], g.edges[("right", 2), ("right", 3)]["holds"]
+(('rolling-pin', 'bowl'), 'rolling-pin')
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ import networkx as nx
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Hand, SpatialType
 
-__all__ = ["node_id", "spatial_graph", "trajectory_edges", "coupling_edges"]
+__all__ = ["node_id", "spatial_graph", "trajectory_edges", "coupling_edges", "held_objects"]
 
 
 def node_id(hand: Hand, boundary: int) -> tuple[str, int]:
@@ -44,7 +49,11 @@ def node_id(hand: Hand, boundary: int) -> tuple[str, int]:
 
 def spatial_graph(task: Task) -> nx.DiGraph:
     """The spatial graph of ``task`` (Fig. 6): hand states, trajectories and couplings."""
-    g = nx.DiGraph(name=task.name, segments=len(task.segments))
+    g = nx.DiGraph(
+        name=task.name,
+        segments=len(task.segments),
+        objects=tuple(o.name for o in task.objects),
+    )
     for hand in Hand:
         g.add_node(
             node_id(hand, 0),
@@ -71,6 +80,7 @@ def spatial_graph(task: Task) -> nx.DiGraph:
                 "segment": k,
                 "name": seg.name,
                 "category": seg.category.value,
+                "holds": seg.hold.of(hand),
             }
             if seg.grounding is not None:
                 attrs["grounding"] = seg.grounding.value
@@ -104,3 +114,13 @@ def coupling_edges(g: nx.DiGraph) -> list[tuple[object, object]]:
     """The coupling edges (a relative constraint between the hands), in segment order."""
     edges = [(u, v) for u, v, kind in g.edges(data="kind") if kind == "coupling"]
     return sorted(edges, key=lambda e: (g.edges[e]["segment"], str(e[0])))
+
+
+def held_objects(g: nx.DiGraph) -> dict[int, dict[str, str]]:
+    """Per segment (1-based) that holds anything: hand value -> the object it holds."""
+    out: dict[int, dict[str, str]] = {}
+    for u, v in trajectory_edges(g):
+        held = g.edges[u, v].get("holds")
+        if held is not None:
+            out.setdefault(g.edges[u, v]["segment"], {})[u[0]] = held
+    return out

@@ -387,7 +387,9 @@ def _path(loc: Sequence[object]) -> str:
 
 
 def _hand_of(loc: Sequence[object]) -> Hand | None:
-    """The hand a location's first key names, if it names one."""
+    """The hand a location's first key names (or the key after ``hold``), if it names one."""
+    if loc[:1] == ("hold",):
+        loc = loc[1:]
     if loc and isinstance(loc[0], str) and loc[0] in ("left", "right"):
         return Hand(loc[0])
     return None
@@ -743,7 +745,9 @@ def _objects(raw: object) -> tuple[tuple[HeldObject, ...], list[str] | None]:
         spec = _part(ObjectSpec, item)
         if spec is not None:
             shape = ObjectShape(spec.shape)
-            objects.append(HeldObject(spec.name, shape, tuple(spec.size), spec.mass, spec.max_force))
+            objects.append(
+                HeldObject(spec.name, shape, tuple(spec.size), spec.mass, spec.max_force)
+            )
         name = item.get("name") if isinstance(item, dict) else None
         if isinstance(name, str) and names is not None:
             names.append(name)
@@ -829,8 +833,11 @@ def analyse(data: object) -> Analysis:
     left, right = start.get(Hand.LEFT), start.get(Hand.RIGHT)
     task = None
     built = [s for s in segments if s is not None]
-    if header is not None and left is not None and right is not None and len(built) == len(
-        segments
+    if (
+        header is not None
+        and left is not None
+        and right is not None
+        and len(built) == len(segments)
     ):
         task = Task(
             header.name,
@@ -959,7 +966,9 @@ def dump_task(task: Task) -> dict[str, object]:
     if task.scene is not None:
         table = task.scene.table
         out["scene"] = (
-            {} if table is None else {"table": {"position": list(table.position), "size": list(table.size)}}
+            {}
+            if table is None
+            else {"table": {"position": list(table.position), "size": list(table.size)}}
         )
     if task.objects:
         out["objects"] = [

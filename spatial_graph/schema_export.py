@@ -26,6 +26,7 @@ import json
 import sys
 from pathlib import Path
 
+from spatial_graph.model import ObjectShape
 from spatial_graph.schema import FORMAT_VERSION, TaskFile
 from spatial_graph.vocabulary import Category, Grounding, SpatialType, Sync
 
@@ -40,8 +41,8 @@ def task_json_schema() -> dict[str, object]:
 
     Generated from the pydantic model :class:`~spatial_graph.schema.TaskFile`; on top of
     it the schema names the valid categories, groundings and sync modes (the model keeps
-    them as strings so the loader can report them with their own codes) and pins
-    ``version`` to 1.
+    them as strings so the loader can report them with their own codes), says how many
+    numbers each object shape's ``size`` has, and pins ``version`` to 1.
     """
     schema = TaskFile.model_json_schema(mode="validation")
     defs = schema["$defs"]
@@ -73,6 +74,25 @@ def task_json_schema() -> dict[str, object]:
             f"Spatial type of the hand's {key} ({', '.join(t.value for t in SpatialType)}); "
             "omitted: the category's Table II default (required for loosely)."
         )
+    segment["hold"]["description"] = (
+        "Which declared object each hand holds during the segment (by name); a missing "
+        "hand holds nothing."
+    )
+    defs["ObjectSpec"]["allOf"] = [
+        {
+            "if": {"properties": {"shape": {"const": shape.value}}},
+            "then": {
+                "properties": {
+                    "size": {
+                        "minItems": len(shape.size_names),
+                        "maxItems": len(shape.size_names),
+                        "description": f"{shape.value}: [{', '.join(shape.size_names)}] [m]",
+                    }
+                }
+            },
+        }
+        for shape in ObjectShape
+    ]
     schema["properties"]["version"] = {
         "title": "Version",
         "description": "Task file format version.",

@@ -375,9 +375,7 @@ SEGMENT_RULES: tuple[Rule, ...] = (
         _check_thresholds,
         "thresholds",
     ),
-    Rule(
-        ErrorCode.UNITS, "thresholds in metres", _check_threshold_units, "threshold-units"
-    ),
+    Rule(ErrorCode.UNITS, "thresholds in metres", _check_threshold_units, "threshold-units"),
     Rule(ErrorCode.WAYPOINTS, "waypoints exactly on acting hands", _check_waypoints, "waypoints"),
 )
 

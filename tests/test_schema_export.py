@@ -61,6 +61,7 @@ def test_bundled_tasks_satisfy_the_schema(name: str) -> None:
         (lambda d: d["segments"][0].update(duration="3 s"), "is not of type 'number'"),
         (lambda d: d["segments"][0]["left"].update(goal="upwards"), "is not valid under any"),
         (lambda d: d.update(segments=[]), "should be non-empty"),
+        (lambda d: d["segments"][0].update(hold={"left": 3}), "is not valid under any"),
     ],
 )
 def test_broken_documents_are_rejected(edit: Any, words: str) -> None:
@@ -68,6 +69,16 @@ def test_broken_documents_are_rejected(edit: Any, words: str) -> None:
     edit(doc)
     errors = _errors(doc)
     assert errors and any(words in e for e in errors), errors
+
+
+@pytest.mark.parametrize(("shape", "numbers"), [("box", 3), ("cylinder", 2), ("sphere", 1)])
+def test_object_size_has_as_many_numbers_as_its_shape_needs(shape: str, numbers: int) -> None:
+    doc = yaml.safe_load(bundled_task_path("roll-dough-objects").read_text(encoding="utf-8"))
+    for n in (1, 2, 3):
+        doc["objects"] = [
+            {"name": "o", "shape": shape, "size": [0.1] * n, "mass": 1.0, "max_force": 10.0}
+        ]
+        assert (_errors(doc) == []) is (n == numbers), (shape, n)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
