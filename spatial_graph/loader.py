@@ -784,6 +784,9 @@ def analyse(data: object) -> Analysis:
         header = TaskHeader.model_validate(data)
     except ValidationError as exc:
         problems.extend(_schema_problems(exc, model=TaskHeader))
+        # a misspelt top-level key (``segmnts``) is read under its probable name
+        renames = {loc[0]: meant for loc, meant in _misspellings(exc, TaskHeader).items()}
+        data = {renames.get(k, k): v for k, v in data.items()}
 
     # each part on its own, so that one broken part does not hide the others' problems
     top = _Collector()

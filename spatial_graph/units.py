@@ -19,16 +19,20 @@ flags a quaternion that turns by more than :data:`HALF_TURN_RAD` as written but 
 
 Examples
 --------
->>> position_finding((450.0, 150.0, 0.0))
-'position [450, 150, 0] is 474 m from the origin; positions are in metres, so this looks like millimetres ([0.45, 0.15, 0] m)'
+>>> print(position_finding((450.0, 150.0, 0.0)))  # doctest: +NORMALIZE_WHITESPACE
+position [450, 150, 0] is 474 m from the origin; positions are in metres, so this looks
+like millimetres ([0.45, 0.15, 0] m)
 >>> position_finding((0.45, 0.15, 0.0)) is None
 True
->>> angles_finding((45.0, 0.0, 90.0))
-'rpy [45, 0, 90] has an angle beyond 2 pi; angles are in radians, so this looks like degrees ([0.785, 0, 1.57] rad)'
->>> threshold_finding("pause", 30.0)
-'threshold pause 30 m is above 0.1 m; thresholds are in metres, so this looks like millimetres (0.03 m)'
->>> quat_order_finding((0.0, 0.0, 0.0, 1.0))
-'quat [0, 0, 0, 1] is read as (w, x, y, z), a turn of 180 deg; it looks like (x, y, z, w) order, which is [1, 0, 0, 0] as (w, x, y, z)'
+>>> print(angles_finding((45.0, 0.0, 90.0)))  # doctest: +NORMALIZE_WHITESPACE
+rpy [45, 0, 90] has an angle beyond 2 pi; angles are in radians, so this looks like
+degrees ([0.785, 0, 1.57] rad)
+>>> print(threshold_finding("pause", 30.0))  # doctest: +NORMALIZE_WHITESPACE
+threshold pause 30 m is above 0.1 m; thresholds are in metres, so this looks like
+millimetres (0.03 m)
+>>> print(quat_order_finding((0.0, 0.0, 0.0, 1.0)))  # doctest: +NORMALIZE_WHITESPACE
+quat [0, 0, 0, 1] is read as (w, x, y, z), a turn of 180 deg; it looks like (x, y, z, w)
+order, which is [1, 0, 0, 0] as (w, x, y, z)
 """
 
 from __future__ import annotations

@@ -331,3 +331,120 @@ def test_pure_python_parser_has_the_same_guards(monkeypatch) -> None:
     ]:
         with pytest.raises(TaskInvalid, match=match):
             parse_text(bad)
+
+
+# --- a schema problem hides nothing else; did-you-mean ---------------------------------------
+
+
+def _found(document: dict) -> list[tuple[str, int | None, str | None]]:
+    from spatial_graph.loader import analyse
+
+    return [
+        (p.code.value, p.segment, p.hand.value if p.hand else None)
+        for p in analyse(document).problems
+    ]
+
+
+def _messages(document: dict) -> list[str]:
+    from spatial_graph.loader import analyse
+
+    return [p.message for p in analyse(document).problems]
+
+
+def test_duration_as_text_hides_no_other_problem() -> None:
+    late = {**WL, "t": 1.0}
+    early = {**WL, "t": 0.5}
+    seg = {
+        "category": "uni_l",
+        "duration": "3.0",
+        "left": {"waypoints": [late, early]},  # times must increase
+        "right": {"trajectory": "relative", "goal": "global"},  # contradictory
+    }
+    assert _found(doc(seg)) == [
+        ("schema", 1, None),
+        ("numeric", 1, "left"),
+        ("contradiction", 1, "right"),
+        ("waypoints", 1, "right"),
+    ]
+    assert _messages(doc(seg))[0] == "duration: Input should be a valid number"
+
+
+def test_misspelt_key_gets_a_did_you_mean_and_is_read_as_meant() -> None:
+    seg = {"catgory": "uni_l", "duration": 2.0}  # and the acting left hand has no waypoints
+    assert _found(doc(seg)) == [("schema", 1, None), ("waypoints", 1, "left")]
+    assert _messages(doc(seg))[0] == "unknown key 'catgory' (did you mean 'category'?)"
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (
+            lambda d: d["segments"][0]["left"]["waypoints"][0].update(postion=[0.4, 0.2, 0.1]),
+            "unknown key 'postion' in left.waypoints[1] (did you mean 'position'?)",
+        ),
+        (
+            lambda d: d["segments"][0].update(thresholds={"pasue": 0.03}),
+            "unknown key 'pasue' in thresholds (did you mean 'pause'?)",
+        ),
+        (
+            lambda d: d["segments"][0].update(hodl={"left": "pin"}),
+            "unknown key 'hodl' (did you mean 'hold'?)",
+        ),
+        (lambda d: d.update(defualts={}), "unknown key 'defualts' (did you mean 'defaults'?)"),
+        (lambda d: d["segments"][0].update(colour="red"), "unknown key 'colour'"),
+    ],
+)
+def test_did_you_mean(edit, expected: str) -> None:  # type: ignore[no-untyped-def]
+    document = doc({"category": "uni_l", "duration": 2.0, "left": {"waypoints": [dict(WL)]}})
+    edit(document)
+    assert expected in _messages(document)
+
+
+def test_misspelt_segments_key_still_checks_the_segments() -> None:
+    document = doc({"category": "uni_l", "duration": -1.0, "left": {"waypoints": [dict(WL)]}})
+    document["segmnts"] = document.pop("segments")
+    assert _found(document) == [("schema", None, None), ("numeric", 1, None)]
+    assert _messages(document)[0] == "unknown key 'segmnts' (did you mean 'segments'?)"
+
+
+def test_bad_task_name_does_not_hide_start_or_segment_problems() -> None:
+    document = doc({"category": "uni_l", "duration": 2.0}, name=5)
+    document["start"]["left"]["position"] = [float("nan"), 0.2, 0.1]
+    assert _found(document) == [
+        ("schema", None, None),
+        ("numeric", None, "left"),
+        ("waypoints", 1, "left"),
+    ]
+
+
+def test_broken_waypoint_keeps_the_other_hand_and_the_types_checked() -> None:
+    seg = {
+        "category": "uncoord_bi",
+        "duration": 2.0,
+        "left": {"waypoints": [{**WL, "t": "2.0"}]},
+        "right": {"waypoints": [{**WR, "t": 1.0}]},  # last waypoint not at the duration
+    }
+    assert _found(doc(seg)) == [("schema", 1, "left"), ("numeric", 1, "right")]
+    seg["category"] = "sym"  # both global: a category mismatch, found despite the bad waypoint
+    for hand in ("left", "right"):
+        seg[hand].update(trajectory="global", goal="global")
+    assert ("category-mismatch", 1, None) in _found(doc(seg))
+
+
+def test_broken_thresholds_skip_only_the_threshold_rules() -> None:
+    seg = {"category": "uni_l", "duration": -2.0, "thresholds": {"pause": "big"}}
+    assert _found(doc(seg)) == [
+        ("schema", 1, None),
+        ("numeric", 1, None),
+        ("waypoints", 1, "left"),
+    ]
+
+
+def test_unknown_category_still_stops_that_segment_only() -> None:
+    bad = {"category": 7, "duration": "x"}
+    good = {"category": "uni_l", "duration": 2.0}
+    assert _found(doc(bad, good)) == [
+        ("schema", 1, None),
+        ("schema", 1, None),
+        ("waypoints", 2, "left"),
+    ]
