@@ -473,13 +473,24 @@ def _schema_problems(
         elif kind == "value_error":
             message = f"{_path(full)}: {err['msg'].removeprefix('Value error, ')}"
         else:
-            message = f"{_path(full)}: {err['msg']}"
+            message = f"{_path(full)}: {err['msg']}{_quoted_number_hint(err.get('input'))}"
         if segment is None:
             hand = _hand_of(loc[1:]) if loc[:1] == ("start",) else None
         else:
             hand = _hand_of(loc)
         out.append(Problem(ErrorCode.SCHEMA, message, segment, segment_name, hand))
     return out
+
+
+def _quoted_number_hint(value: object) -> str:
+    """A hint for a number written as text (``duration: "3.0"``)."""
+    if not isinstance(value, str):
+        return ""
+    try:
+        float(value)
+    except ValueError:
+        return ""
+    return f" (got the text {_short(value)}: write the number without quotes)"
 
 
 def _delete(doc: Any, loc: Sequence[object]) -> None:

@@ -184,3 +184,50 @@ def test_temporal_check_skipped_when_spatial_checks_fail(monkeypatch, tmp_path, 
     assert calls == []
     assert cli.main(["validate", str(bundled_task_path("uni-l"))]) == 0
     assert calls == ["uni-l"]
+
+
+def test_newcomer_mistakes_each_get_their_own_line(tmp_path: Path) -> None:
+    """Millimetres, degrees, x-y-z-w quaternions, mm thresholds, a misspelt key and a quoted
+    number, all in one file: every one reported, none hiding another."""
+    text = (
+        ROLL.replace("left:  {position: [0.40, 0.22, 0.10]", "left:  {position: [400, 220, 100]")
+        .replace("thresholds: {pause: 0.03,", "thresholds: {pause: 30,")
+        .replace("category: uni_l", "catgory: uni_l")
+        .replace("duration: 6.0", 'duration: "6.0"')
+        .replace(
+            "- {t: 3.0, position: [0.44, 0.25, 0.08], rpy: [0, 0, 0]}",
+            "- {t: 3.0, position: [0.44, 0.25, 0.08], rpy: [0, 0, 90]}",
+        )
+        .replace(
+            "- {t: 3.0, position: [0.42, 0.20, 0.05], rpy: [0, 0, 0]}",
+            "- {t: 3.0, position: [0.42, 0.20, 0.05], quat: [0, 0, 0, 1]}",
+        )
+    )
+    run = bimanual("--json", write(tmp_path, "mistakes.yaml", text))
+    assert run.returncode == 1
+    errors = json.loads(run.stdout)[0]["errors"]
+    got = [(e["code"], e["segment"], e["hand"]) for e in errors]
+    assert got == [
+        ("units", None, None),  # pause 30
+        ("units", None, "left"),  # start in mm
+        ("schema", 1, None),  # catgory
+        ("units", 1, "left"),  # rpy in degrees
+        ("units", 2, "left"),  # x, y, z, w quaternion
+        ("schema", 3, None),  # duration as text
+    ]
+    text_of = {e["segment"]: e["message"] for e in errors if e["code"] == "schema"}
+    assert "did you mean 'category'?" in text_of[1] and "without quotes" in text_of[3]
+    assert "millimetres" in errors[1]["message"] and "degrees" in errors[3]["message"]
+
+
+def test_simulate_refuses_a_millimetre_task_with_units(tmp_path: Path) -> None:
+    text = ROLL.replace("left:  {position: [0.40, 0.22, 0.10]", "left:  {position: [400, 220, 100]")
+    run = subprocess.run(
+        [sys.executable, "-m", "sim.cli", "simulate", write(tmp_path, "mm.yaml", text)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 1
+    assert "[units] start pose: position [400, 220, 100]" in run.stderr
+    assert "millimetres" in run.stderr and "Traceback" not in run.stderr

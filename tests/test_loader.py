@@ -366,7 +366,10 @@ def test_duration_as_text_hides_no_other_problem() -> None:
         ("contradiction", 1, "right"),
         ("waypoints", 1, "right"),
     ]
-    assert _messages(doc(seg))[0] == "duration: Input should be a valid number"
+    assert _messages(doc(seg))[0] == (
+        "duration: Input should be a valid number (got the text '3.0': write the number "
+        "without quotes)"
+    )
 
 
 def test_misspelt_key_gets_a_did_you_mean_and_is_read_as_meant() -> None:
