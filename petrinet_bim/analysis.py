@@ -9,7 +9,7 @@ state has the least depth). :func:`require` turns a failed result into a
 assertion. A verdict of ``None`` means "not applicable" (no final marking, no hand places)
 or "not checked" (the net is unbounded, so the explored part is incomplete).
 
-The checks (DESIGN section 5):
+The checks (``docs/nets.md`` explains them):
 
 - ``bounded``: the Karp-Miller covering test of the explorer found no pumping sequence;
 - ``safe``: no reachable marking has two tokens on a place;
@@ -371,7 +371,7 @@ def check_invariants(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckRes
 
 
 def category_formulas(net: PetriNet) -> list[tuple[int, str, Formula]]:
-    """The category properties of DESIGN section 5 for each segment of a composed net, as
+    """The category properties (``docs/nets.md``) for each segment of a composed net, as
     ``(segment, description, formula)``.
 
     - ``sym``: ``AG (L3 <-> R3)``; with leader switch also ``EF lead_R`` (the role can pass);

@@ -1,4 +1,4 @@
-"""One Petri-net template per category (paper Fig. 5, DESIGN section 5).
+"""One Petri-net template per category (paper Fig. 5; ``docs/nets.md`` describes each).
 
 Each template is a small net for one segment ``k`` with places ``s{k}.L1..L4`` and
 ``s{k}.R1..R4`` (ready, active, paused, completed), plus ``s{k}.L5``/``R5`` (phase done,

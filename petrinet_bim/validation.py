@@ -1,7 +1,7 @@
 """Full validation of a task (spatial and temporal) and the :class:`ValidatedTask` proof.
 
 The scheduler accepts only a :class:`ValidatedTask`, and only :func:`validate_task` makes
-one: so a task that reached the robot passed every check of DESIGN section 7.
+one: so a task that reached the robot passed every check (``docs/errors.md`` lists them).
 
 Examples
 --------

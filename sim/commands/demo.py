@@ -45,7 +45,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser = subparsers.add_parser(
         "demo",
         help="validate, verify and simulate the bundled rolling-dough task; write a report",
-        description=__doc__.splitlines()[0] if __doc__ else None,
+        description="Run the whole chain on the bundled rolling-dough task: validate every "
+        "bundled task, verify the task net, simulate it on TALOS with a 100 N push on the "
+        "left wrist, and write a report with the plots.",
     )
     parser.add_argument("--out", metavar="DIR", default="bimanual-demo", help="report folder")
     parser.set_defaults(func=run)

@@ -4,7 +4,7 @@ FILE is a task file (``.yaml``/``.yml``/``.json``: its composed task net is veri
 ISO PNML place/transition net (``.pnml``: verified as it is; without our final marking,
 ``completes`` and the category checks are ``null``).
 
-Output (DESIGN section 7): the verdict of each check, state and edge counts, the method
+Output (see ``docs/cli.md``): the verdict of each check, state and edge counts, the method
 (``explicit`` or ``compositional``: the latter for composed nets whose estimated state
 space exceeds :data:`EXPLICIT_LIMIT`), the time, and the counterexample (marking and firing
 sequence) of every failed check. ``--json`` prints exactly one object on stdout.
@@ -48,7 +48,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser = subparsers.add_parser(
         "net",
         help="build or import a Petri net and verify it (safeness, deadlocks, soundness...)",
-        description=__doc__.splitlines()[0] if __doc__ else None,
+        description="Verify the Petri net of a task file (its composed task net) or of a "
+        "foreign .pnml place/transition net: boundedness, safeness, deadlocks, completion, "
+        "dead transitions, invariants and the category properties.",
     )
     parser.add_argument("file", metavar="FILE", help="task file (.yaml/.yml/.json) or .pnml net")
     parser.add_argument("--pnml", metavar="OUT", help="write the net as ISO PNML")

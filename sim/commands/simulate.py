@@ -2,7 +2,8 @@
 [--video OUT.gif]``.
 
 Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
-pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
+pushes on the wrists, and prints a summary (``--json``: the object described in
+``docs/cli.md``).
 With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms control
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
@@ -42,7 +43,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         action="append",
         default=[],
         metavar="HAND,T0,T1,FX,FY,FZ",
-        help="force [N] on a wrist for T0 <= t < T1 [s], world axes; repeatable",
+        help="push a wrist: HAND is left or right, force (FX, FY, FZ) [N] in world axes "
+        "(x forward, y left, z up) for T0 <= t < T1 [s]; repeatable",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of noise and initial state")
     parser.add_argument("--out", metavar="DIR", help="write trace, event log and plots here")

@@ -4,7 +4,7 @@ For every file: the schema, numeric and spatial rules (:mod:`spatial_graph.loade
 :mod:`spatial_graph.validate`) and, when those found nothing, the temporal soundness check
 of the composed Petri net (:func:`petrinet_bim.validation.temporal_problems`).
 
-Output (DESIGN section 7): one line per problem on stderr naming file, segment (1-based
+Output (see ``docs/cli.md``): one line per problem on stderr naming file, segment (1-based
 index and name), hand and code, followed by a sentence; without ``--json`` one verdict line
 per file on stdout; with ``--json`` stdout holds only the JSON list
 ``[{"file", "valid", "errors": [{"segment", "hand", "code", "message"}]}]``.
@@ -58,8 +58,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser = subparsers.add_parser(
         "validate",
         help="check task files (schema, spatial and temporal consistency)",
-        description="Check task files: schema, numbers, spatial types (Tables II, III) and "
-        "the temporal soundness of the composed Petri net.",
+        description="Check task files: schema, numbers and their units, spatial types "
+        "(Tables II, III), held objects, and the temporal soundness of the composed Petri net.",
     )
     parser.add_argument("files", nargs="+", metavar="FILE", help="task file (.yaml, .yml, .json)")
     parser.add_argument("--json", action="store_true", help="print the verdicts as JSON")
@@ -94,7 +94,7 @@ def check_file(path: str) -> FileResult:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate every FILE; the exit code of DESIGN section 7."""
+    """Validate every FILE; exit 0 all valid, 1 some invalid, 2 unreadable or usage."""
     if args.draw is not None and len(args.files) != 1:
         print("bimanual validate: error: --draw takes exactly one FILE", file=sys.stderr)
         return 2
