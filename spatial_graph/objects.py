@@ -243,8 +243,10 @@ def hold_problems(
         both = seg.hold.both
         if both is not None:
             if seg.category in INDEPENDENT_CATEGORIES:
+                cat = seg.category.value
+                article = "an" if cat[0] in "aeiou" else "a"
                 add(
-                    f"both hands hold {both!r} in a {seg.category.value} segment, where the "
+                    f"both hands hold {both!r} in {article} {cat} segment, where the "
                     "hands move independently and would tear or crush it; make the segment "
                     "sym or asym_*, or let one hand hold it"
                 )

@@ -14,7 +14,8 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 
 Independent simulations run in ``--jobs`` processes (default: the machine's cores); the
 numbers do not depend on it. Files go to ``--out`` (default ``out/experiment-<name>``),
-and the command prints where. ``--json`` prints the object described in ``docs/cli.md`` on stdout.
+and the command prints where. ``--json`` prints the object described in ``docs/cli.md``
+on stdout.
 
 Exit codes: 0 done, 1 a run failed, 2 usage error (bad argument, output path not a folder).
 """
