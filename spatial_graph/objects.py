@@ -16,8 +16,9 @@ A rigid object held by both hands fixes the pose of one hand relative to the oth
 
 The samples of a segment are its start (each hand's pose entering it: its last demonstrated
 pose before, or its start pose) and every waypoint time of either hand; a hand is
-interpolated between its own waypoints (linear in position, spherical in orientation) and
-rests at its entry pose when it has none. We compare every sample, not only the last, to
+interpolated between its own waypoints as the controller moves it (straight line in
+position, geodesic in orientation, minimum-jerk timing) and rests at its entry pose when
+it has none. We compare every sample, not only the last, to
 the first: a rigid object forbids a change in the middle as much as one at the end.
 
 Examples
@@ -103,7 +104,8 @@ def _pose_at(entry: Pose, waypoints: Sequence[Waypoint], t: float) -> np.ndarray
     if t >= times[-1]:
         return poses[-1].matrix()
     i = max(k for k in range(len(times)) if times[k] <= t)
-    s = (t - times[i]) / (times[i + 1] - times[i])
+    u = (t - times[i]) / (times[i + 1] - times[i])
+    s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)  # the controller's minimum-jerk timing
     a, b = poses[i], poses[i + 1]
     p = (1 - s) * np.asarray(a.position) + s * np.asarray(b.position)
     q = _slerp(np.asarray(a.quat), np.asarray(b.quat), s)

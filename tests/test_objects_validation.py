@@ -142,7 +142,7 @@ def test_one_object_in_both_hands_of_an_independent_category(category: str) -> N
         seg["left"].update(trajectory="global", goal="global")
         seg["right"].update(trajectory="global", goal="relative")
     assert found(doc) == [("object", 2, None)]
-    assert any(f"in a {category} segment" in m and "'rolling-pin'" in m for m in messages(doc))
+    assert any(f" {category} segment, where" in m and "'rolling-pin'" in m for m in messages(doc))
 
 
 def test_uncoord_bi_roll_dough_is_rejected_with_object() -> None:
