@@ -462,8 +462,9 @@ def task_document(task: Task, digits: int = 6) -> dict[str, object]:
 def write_task(task: Task, path: str | Path, digits: int = 6) -> Path:
     """Write ``task`` as a format-version-1 YAML (or, for a ``.json`` path, JSON) file.
 
-    Orientations are written as quaternions (w, x, y, z); the file loads back with
-    :func:`spatial_graph.loader.load_task`. Returns the path.
+    Orientations are written as quaternions (w, x, y, z), or as rotation matrices where
+    the quaternion of a near half turn would look (x, y, z, w) ordered; the file loads back
+    with :func:`spatial_graph.loader.load_task`. Returns the path.
     """
     import json
 

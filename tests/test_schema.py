@@ -7,7 +7,16 @@ import yaml
 from pydantic import ValidationError
 
 from spatial_graph.bundled import bundled_task_names, bundled_task_path
-from spatial_graph.schema import HandBlock, PoseSpec, SegmentSpec, TaskFile, WaypointSpec
+from spatial_graph.schema import (
+    HandBlock,
+    HoldSpec,
+    ObjectSpec,
+    PoseSpec,
+    SceneSpec,
+    SegmentSpec,
+    TaskFile,
+    WaypointSpec,
+)
 
 
 @pytest.mark.parametrize("name", bundled_task_names())
@@ -65,3 +74,45 @@ def test_a_task_needs_segments() -> None:
     data = yaml.safe_load(bundled_task_path("uni-l").read_text())
     data["segments"] = []
     assert _errors(TaskFile, data) == [("too_short", ("segments",))]
+
+
+def test_hold_names_either_hand_and_nothing_else() -> None:
+    assert (
+        SegmentSpec.model_validate(
+            {"category": "uni_l", "duration": 1.0, "hold": {"left": "bowl"}}
+        ).hold.right
+        is None
+    )  # type: ignore[union-attr]
+    assert _errors(HoldSpec, {"left": "bowl", "both": "pin"}) == [("extra_forbidden", ("both",))]
+    assert _errors(HoldSpec, {"left": 3})[0][1] == ("left",)
+
+
+def test_objects_are_strict() -> None:
+    pin = {"name": "pin", "shape": "cylinder", "size": [0.025, 0.3], "mass": 0.8, "max_force": 40}
+    assert ObjectSpec.model_validate(pin).size == [0.025, 0.3]
+    assert _errors(ObjectSpec, {**pin, "shape": "cone"})[0] == ("literal_error", ("shape",))
+    assert _errors(ObjectSpec, {**pin, "mass": "0.8"})[0][1] == ("mass",)
+    assert _errors(ObjectSpec, {**pin, "size": []})[0][1] == ("size",)
+    assert sorted(e[1] for e in _errors(ObjectSpec, {"name": "pin"})) == [
+        ("mass",),
+        ("max_force",),
+        ("shape",),
+        ("size",),
+    ]
+
+
+def test_scene_table_needs_position_and_size() -> None:
+    assert SceneSpec.model_validate({}).table is None
+    table = {"position": [0.5, 0, 0], "size": [0.2, 0.3, 0.02]}
+    assert SceneSpec.model_validate({"table": table}).table.size == [0.2, 0.3, 0.02]  # type: ignore[union-attr]
+    assert _errors(SceneSpec, {"table": {"position": [0.5, 0, 0]}}) == [
+        ("missing", ("table", "size"))
+    ]
+    assert _errors(SceneSpec, {"chair": {}}) == [("extra_forbidden", ("chair",))]
+
+
+def test_task_file_takes_scene_and_objects() -> None:
+    data = yaml.safe_load(bundled_task_path("roll-dough-objects").read_text())
+    model = TaskFile.model_validate(data)
+    assert [o.name for o in model.objects or []] == ["rolling-pin", "bowl"]
+    assert model.segments[2].hold == HoldSpec(left="rolling-pin", right="rolling-pin")
