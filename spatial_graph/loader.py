@@ -482,6 +482,17 @@ def _schema_problems(
     return out
 
 
+def _renamed(doc: Any, renames: dict[tuple[object, ...], str]) -> Any:
+    """A deep copy of ``doc`` with each misspelt key (by location) renamed as meant."""
+    doc = copy.deepcopy(doc)
+    for loc, meant in renames.items():
+        parent = doc
+        for part in loc[:-1]:
+            parent = parent[part]
+        parent[meant] = parent.pop(loc[-1])
+    return doc
+
+
 def _quoted_number_hint(value: object) -> str:
     """A hint for a number written as text (``duration: "3.0"``)."""
     if not isinstance(value, str):
@@ -523,11 +534,7 @@ def _salvage_segment(
     taint: set[str | tuple[str, Hand]] = set()
     misspelt = _misspellings(error, SegmentSpec)
     explained = {loc[:-1] + (meant,) for loc, meant in misspelt.items()}
-    for loc, meant in misspelt.items():
-        parent = doc
-        for part in loc[:-1]:
-            parent = parent[part]
-        parent[meant] = parent.pop(loc[-1])
+    doc = _renamed(doc, misspelt)
     for err in error.errors(include_url=False):
         loc = tuple(err["loc"])
         if loc in misspelt or loc in explained:
@@ -795,9 +802,8 @@ def analyse(data: object) -> Analysis:
         header = TaskHeader.model_validate(data)
     except ValidationError as exc:
         problems.extend(_schema_problems(exc, model=TaskHeader))
-        # a misspelt top-level key (``segmnts``) is read under its probable name
-        renames = {loc[0]: meant for loc, meant in _misspellings(exc, TaskHeader).items()}
-        data = {renames.get(k, k): v for k, v in data.items()}
+        # a misspelt key (``segmnts``, ``start.left.postion``) is read under its probable name
+        data = _renamed(data, _misspellings(exc, TaskHeader))
 
     # each part on its own, so that one broken part does not hide the others' problems
     top = _Collector()

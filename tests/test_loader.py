@@ -451,3 +451,12 @@ def test_unknown_category_still_stops_that_segment_only() -> None:
         ("schema", 1, None),
         ("waypoints", 2, "left"),
     ]
+
+
+def test_misspelt_key_in_a_start_pose_is_read_as_meant() -> None:
+    document = doc({"category": "uni_l", "duration": 2.0, "left": {"waypoints": [dict(WL)]}})
+    document["start"]["left"] = {"postion": [400, 220, 100], "rpy": [0, 0, 0]}
+    assert _found(document) == [("schema", None, "left"), ("units", None, "left")]
+    assert _messages(document)[0] == (
+        "unknown key 'postion' in start.left (did you mean 'position'?)"
+    )
