@@ -7,9 +7,12 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from spatial_graph.bundled import bundled_task_names, bundled_task_path, load_bundled
 from spatial_graph.errors import ErrorCode, TaskError, TaskInvalid, TaskUnreadable
+from spatial_graph.hypothesis import task_documents
 from spatial_graph.loader import (
     MAX_DEPTH,
     MAX_FILE_BYTES,
@@ -460,3 +463,27 @@ def test_misspelt_key_in_a_start_pose_is_read_as_meant() -> None:
     assert _messages(document)[0] == (
         "unknown key 'postion' in start.left (did you mean 'position'?)"
     )
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(task_documents(max_segments=3), st.data())
+def test_one_schema_mistake_in_a_valid_file_is_its_only_problem(document, data) -> None:  # type: ignore[no-untyped-def]
+    """Setting a broken value aside never invents a problem elsewhere."""
+    k = data.draw(st.integers(0, len(document["segments"]) - 1))
+    seg = document["segments"][k]
+    hands = [h for h in ("left", "right") if seg[h]["waypoints"]]
+    mistakes = ["duration", "thresholds", "unknown", "misspelt"] + (["waypoint"] if hands else [])
+    mistake = data.draw(st.sampled_from(mistakes))
+    hand = None
+    if mistake == "duration":
+        seg["duration"] = str(seg["duration"])
+    elif mistake == "thresholds":
+        seg["thresholds"]["pause"] = "0.03"
+    elif mistake == "unknown":
+        seg["colour"] = "red"
+    elif mistake == "misspelt":
+        seg["categroy"] = seg.pop("category")
+    else:
+        hand = data.draw(st.sampled_from(hands))
+        seg[hand]["waypoints"][-1]["t"] = str(seg[hand]["waypoints"][-1]["t"])
+    assert _found(document) == [("schema", k + 1, hand)]
