@@ -35,11 +35,11 @@ class ErrorCode(str, Enum):
     NO_ACTION = "no-action"
     GROUNDING = "grounding"
     SYNC = "sync"
+    UNITS = "units"
+    OBJECT = "object"
     THRESHOLD = "threshold"
     WAYPOINTS = "waypoints"
     TEMPORAL = "temporal"
-    UNITS = "units"
-    OBJECT = "object"
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ class Problem:
     hand: Hand | None = None
 
     def to_json(self) -> dict[str, object]:
-        """The shape of one entry of ``validate --json``'s ``errors`` list."""
+        """The ``--json`` shape of DESIGN section 7."""
         return {
             "segment": self.segment,
             "hand": self.hand.value if self.hand is not None else None,
