@@ -53,7 +53,7 @@ class Problem:
     hand: Hand | None = None
 
     def to_json(self) -> dict[str, object]:
-        """The ``--json`` shape of DESIGN section 7."""
+        """The ``validate --json`` shape of one problem."""
         return {
             "segment": self.segment,
             "hand": self.hand.value if self.hand is not None else None,
