@@ -222,14 +222,19 @@ def test_minimal_file_reports_exactly_its_problem(name: str) -> None:
     assert found(segment_yaml) == expected
 
 
-def test_every_code_but_temporal_has_a_minimal_case() -> None:
+#: Codes found elsewhere than in these rules: the net check (``temporal``), the robot's
+#: feasibility check, and errors that are not problems of a task file.
+NOT_HERE = {"temporal", "unreachable", "too-fast", "collision", "robot", "config", "diverged"}
+
+
+def test_every_task_file_code_has_a_minimal_case() -> None:
     covered = {code for _, expected in CASES.values() for code, _, _ in expected}
-    assert covered == {c.value for c in ErrorCode} - {"temporal"}
+    assert covered == {c.value for c in ErrorCode} - NOT_HERE
 
 
-def test_every_code_but_temporal_has_a_rule() -> None:
+def test_every_task_file_code_has_a_rule() -> None:
     codes = {r.code for r in SEGMENT_RULES} | {r.code for r in TASK_RULES}
-    assert codes == set(ErrorCode) - {ErrorCode.TEMPORAL}
+    assert codes == {c for c in ErrorCode if c.value not in NOT_HERE}
 
 
 def test_bad_version_is_schema() -> None:
