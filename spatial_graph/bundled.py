@@ -1,8 +1,12 @@
 """The example tasks shipped with the package (``spatial_graph/tasks/*.yaml``).
 
 ``roll-dough`` is the paper's rolling-dough sequence (Sec. III-C, Fig. 6: uni_l,
-uncoord_bi, sym, uncoord_bi); the others hold one segment of one category each. All poses
-are in the TALOS ``base_link`` frame, within reach of both arms.
+uncoord_bi, sym, uncoord_bi); the ``scenario-*`` tasks are the paper's robot scenarios; the
+others hold one segment of one category each. ``roll-dough-objects`` and
+``scenario-symmetric-objects`` are the same tasks as ``roll-dough`` and
+``scenario-symmetric`` with their held objects and a table; the experiments run the
+object-free ones. All poses are in the TALOS ``base_link`` frame, within reach of both
+arms.
 
 Examples
 --------
