@@ -127,6 +127,7 @@ from spatial_graph.vocabulary import (
     Hand,
     SpatialType,
     Sync,
+    did_you_mean,
 )
 
 __all__ = [
@@ -691,7 +692,9 @@ def _segment(spec: SegmentSpec, base: Thresholds, out: _Collector) -> Segment | 
         except ValueError:
             valid = ", ".join(g.value for g in Grounding)
             out.add(
-                ErrorCode.GROUNDING, f"unknown grounding {_short(spec.grounding)}; valid: {valid}"
+                ErrorCode.GROUNDING,
+                f"unknown grounding {_short(spec.grounding)}"
+                f"{did_you_mean(spec.grounding, [g.value for g in Grounding])}; valid: {valid}",
             )
     sync: Sync | None = None
     if spec.sync is not None:
@@ -699,7 +702,8 @@ def _segment(spec: SegmentSpec, base: Thresholds, out: _Collector) -> Segment | 
             sync = Sync(spec.sync)
         except ValueError:
             valid = ", ".join(s.value for s in Sync)
-            out.add(ErrorCode.SYNC, f"unknown sync {_short(spec.sync)}; valid: {valid}")
+            hint = did_you_mean(spec.sync, [s.value for s in Sync])
+            out.add(ErrorCode.SYNC, f"unknown sync {_short(spec.sync)}{hint}; valid: {valid}")
             sync = Sync.NONE if category is Category.LOOSELY else None
     if left is None or right is None:
         return None

@@ -15,6 +15,8 @@ True
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Sequence
 from enum import Enum
 
 __all__ = [
@@ -33,7 +35,22 @@ __all__ = [
     "allowed_categories",
     "leader_of",
     "is_tightly_coupled",
+    "did_you_mean",
 ]
+
+
+def did_you_mean(text: object, choices: Sequence[str]) -> str:
+    """`` (did you mean 'X'?)`` for the choice closest to a misspelt ``text``, else ``""``.
+
+    >>> did_you_mean("catgory", ["category", "duration"])
+    " (did you mean 'category'?)"
+    >>> did_you_mean("colour", ["category", "duration"])
+    ''
+    """
+    if not isinstance(text, str):
+        return ""
+    close = difflib.get_close_matches(text, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class Hand(str, Enum):
@@ -68,7 +85,13 @@ class Category(str, Enum):
     def parse(cls, text: str) -> Category:
         """The category named ``text``; accepts the paper's alias ``uncoord_bim``.
 
-        Raises ``ValueError`` listing the valid names for anything else.
+        Raises ``ValueError`` listing the valid names for anything else, led by the closest
+        one when the text looks like a misspelling (``uncord_bi``).
+
+        >>> Category.parse("asym_r_dmo")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: unknown category 'asym_r_dmo' (did you mean 'asym_r_dom'?); valid: uni_l, ...
         """
         if text == "uncoord_bim":
             return cls.UNCOORD_BI
@@ -77,7 +100,8 @@ class Category(str, Enum):
         except ValueError:
             names = ", ".join(c.value for c in cls)
             raise ValueError(
-                f"unknown category {text!r}; valid: {names} (or uncoord_bim)"
+                f"unknown category {text!r}{did_you_mean(text, [c.value for c in cls])}; "
+                f"valid: {names} (or uncoord_bim)"
             ) from None
 
     def mirrored(self) -> Category:

@@ -487,3 +487,16 @@ def test_one_schema_mistake_in_a_valid_file_is_its_only_problem(document, data) 
         hand = data.draw(st.sampled_from(hands))
         seg[hand]["waypoints"][-1]["t"] = str(seg[hand]["waypoints"][-1]["t"])
     assert _found(document) == [("schema", k + 1, hand)]
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "expected"),
+    [
+        ("category", "uncord_bi", "(did you mean 'uncoord_bi'?)"),
+        ("grounding", "leader_switch", "(did you mean 'leader-switch'?)"),
+        ("sync", "boht", "(did you mean 'both'?)"),
+    ],
+)
+def test_misspelt_choices_get_a_did_you_mean(key: str, value: str, expected: str) -> None:
+    seg = {"category": "sym", "duration": 2.0, key: value}
+    assert any(expected in m for m in _messages(doc(seg)))
