@@ -35,7 +35,7 @@ __all__ = [
 
 
 class ErrorCode(str, Enum):
-    """Stable problem codes of DESIGN section 7."""
+    """Stable problem codes; ``docs/errors.md`` explains each with an example line."""
 
     SCHEMA = "schema"
     NUMERIC = "numeric"
@@ -45,6 +45,8 @@ class ErrorCode(str, Enum):
     NO_ACTION = "no-action"
     GROUNDING = "grounding"
     SYNC = "sync"
+    UNITS = "units"
+    OBJECT = "object"
     THRESHOLD = "threshold"
     WAYPOINTS = "waypoints"
     TEMPORAL = "temporal"

@@ -7,9 +7,12 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from spatial_graph.bundled import bundled_task_names, bundled_task_path, load_bundled
 from spatial_graph.errors import ErrorCode, TaskError, TaskInvalid, TaskUnreadable
+from spatial_graph.hypothesis import task_documents
 from spatial_graph.loader import (
     MAX_DEPTH,
     MAX_FILE_BYTES,
@@ -184,11 +187,14 @@ def test_spatially_inconsistent_task_still_loads() -> None:
 
 
 def test_parse_task_raises_all_problems() -> None:
+    """An unknown key in segment 1 does not hide its other problems, nor segment 2's."""
     bad = {"category": "uni_l", "duration": -2.0, "extra": 1}
     with pytest.raises(TaskInvalid) as info:
         parse_task(doc(bad, {"category": "uni_l", "duration": 0.0}))
     assert [(p.code.value, p.segment) for p in info.value.problems] == [
         ("schema", 1),
+        ("numeric", 1),
+        ("waypoints", 1),
         ("numeric", 2),
         ("waypoints", 2),
     ]
@@ -328,3 +334,169 @@ def test_pure_python_parser_has_the_same_guards(monkeypatch) -> None:
     ]:
         with pytest.raises(TaskInvalid, match=match):
             parse_text(bad)
+
+
+# --- a schema problem hides nothing else; did-you-mean ---------------------------------------
+
+
+def _found(document: dict) -> list[tuple[str, int | None, str | None]]:
+    from spatial_graph.loader import analyse
+
+    return [
+        (p.code.value, p.segment, p.hand.value if p.hand else None)
+        for p in analyse(document).problems
+    ]
+
+
+def _messages(document: dict) -> list[str]:
+    from spatial_graph.loader import analyse
+
+    return [p.message for p in analyse(document).problems]
+
+
+def test_duration_as_text_hides_no_other_problem() -> None:
+    late = {**WL, "t": 1.0}
+    early = {**WL, "t": 0.5}
+    seg = {
+        "category": "uni_l",
+        "duration": "3.0",
+        "left": {"waypoints": [late, early]},  # times must increase
+        "right": {"trajectory": "relative", "goal": "global"},  # contradictory
+    }
+    assert _found(doc(seg)) == [
+        ("schema", 1, None),
+        ("numeric", 1, "left"),
+        ("contradiction", 1, "right"),
+        ("waypoints", 1, "right"),
+    ]
+    assert _messages(doc(seg))[0] == (
+        "duration: Input should be a valid number (got the text '3.0': write the number "
+        "without quotes)"
+    )
+
+
+def test_misspelt_key_gets_a_did_you_mean_and_is_read_as_meant() -> None:
+    seg = {"catgory": "uni_l", "duration": 2.0}  # and the acting left hand has no waypoints
+    assert _found(doc(seg)) == [("schema", 1, None), ("waypoints", 1, "left")]
+    assert _messages(doc(seg))[0] == "unknown key 'catgory' (did you mean 'category'?)"
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (
+            lambda d: d["segments"][0]["left"]["waypoints"][0].update(postion=[0.4, 0.2, 0.1]),
+            "unknown key 'postion' in left.waypoints[1] (did you mean 'position'?)",
+        ),
+        (
+            lambda d: d["segments"][0].update(thresholds={"pasue": 0.03}),
+            "unknown key 'pasue' in thresholds (did you mean 'pause'?)",
+        ),
+        (
+            lambda d: d["segments"][0].update(hodl={"left": "pin"}),
+            "unknown key 'hodl' (did you mean 'hold'?)",
+        ),
+        (lambda d: d.update(defualts={}), "unknown key 'defualts' (did you mean 'defaults'?)"),
+        (lambda d: d["segments"][0].update(colour="red"), "unknown key 'colour'"),
+    ],
+)
+def test_did_you_mean(edit, expected: str) -> None:  # type: ignore[no-untyped-def]
+    document = doc({"category": "uni_l", "duration": 2.0, "left": {"waypoints": [dict(WL)]}})
+    edit(document)
+    assert expected in _messages(document)
+
+
+def test_misspelt_segments_key_still_checks_the_segments() -> None:
+    document = doc({"category": "uni_l", "duration": -1.0, "left": {"waypoints": [dict(WL)]}})
+    document["segmnts"] = document.pop("segments")
+    assert _found(document) == [("schema", None, None), ("numeric", 1, None)]
+    assert _messages(document)[0] == "unknown key 'segmnts' (did you mean 'segments'?)"
+
+
+def test_bad_task_name_does_not_hide_start_or_segment_problems() -> None:
+    document = doc({"category": "uni_l", "duration": 2.0}, name=5)
+    document["start"]["left"]["position"] = [float("nan"), 0.2, 0.1]
+    assert _found(document) == [
+        ("schema", None, None),
+        ("numeric", None, "left"),
+        ("waypoints", 1, "left"),
+    ]
+
+
+def test_broken_waypoint_keeps_the_other_hand_and_the_types_checked() -> None:
+    seg = {
+        "category": "uncoord_bi",
+        "duration": 2.0,
+        "left": {"waypoints": [{**WL, "t": "2.0"}]},
+        "right": {"waypoints": [{**WR, "t": 1.0}]},  # last waypoint not at the duration
+    }
+    assert _found(doc(seg)) == [("schema", 1, "left"), ("numeric", 1, "right")]
+    seg["category"] = "sym"  # both global: a category mismatch, found despite the bad waypoint
+    for hand in ("left", "right"):
+        seg[hand].update(trajectory="global", goal="global")
+    assert ("category-mismatch", 1, None) in _found(doc(seg))
+
+
+def test_broken_thresholds_skip_only_the_threshold_rules() -> None:
+    seg = {"category": "uni_l", "duration": -2.0, "thresholds": {"pause": "big"}}
+    assert _found(doc(seg)) == [
+        ("schema", 1, None),
+        ("numeric", 1, None),
+        ("waypoints", 1, "left"),
+    ]
+
+
+def test_unknown_category_still_stops_that_segment_only() -> None:
+    bad = {"category": 7, "duration": "x"}
+    good = {"category": "uni_l", "duration": 2.0}
+    assert _found(doc(bad, good)) == [
+        ("schema", 1, None),
+        ("schema", 1, None),
+        ("waypoints", 2, "left"),
+    ]
+
+
+def test_misspelt_key_in_a_start_pose_is_read_as_meant() -> None:
+    document = doc({"category": "uni_l", "duration": 2.0, "left": {"waypoints": [dict(WL)]}})
+    document["start"]["left"] = {"postion": [400, 220, 100], "rpy": [0, 0, 0]}
+    assert _found(document) == [("schema", None, "left"), ("units", None, "left")]
+    assert _messages(document)[0] == (
+        "unknown key 'postion' in start.left (did you mean 'position'?)"
+    )
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(task_documents(max_segments=3), st.data())
+def test_one_schema_mistake_in_a_valid_file_is_its_only_problem(document, data) -> None:  # type: ignore[no-untyped-def]
+    """Setting a broken value aside never invents a problem elsewhere."""
+    k = data.draw(st.integers(0, len(document["segments"]) - 1))
+    seg = document["segments"][k]
+    hands = [h for h in ("left", "right") if seg[h]["waypoints"]]
+    mistakes = ["duration", "thresholds", "unknown", "misspelt"] + (["waypoint"] if hands else [])
+    mistake = data.draw(st.sampled_from(mistakes))
+    hand = None
+    if mistake == "duration":
+        seg["duration"] = str(seg["duration"])
+    elif mistake == "thresholds":
+        seg["thresholds"]["pause"] = "0.03"
+    elif mistake == "unknown":
+        seg["colour"] = "red"
+    elif mistake == "misspelt":
+        seg["categroy"] = seg.pop("category")
+    else:
+        hand = data.draw(st.sampled_from(hands))
+        seg[hand]["waypoints"][-1]["t"] = str(seg[hand]["waypoints"][-1]["t"])
+    assert _found(document) == [("schema", k + 1, hand)]
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "expected"),
+    [
+        ("category", "uncord_bi", "(did you mean 'uncoord_bi'?)"),
+        ("grounding", "leader_switch", "(did you mean 'leader-switch'?)"),
+        ("sync", "boht", "(did you mean 'both'?)"),
+    ],
+)
+def test_misspelt_choices_get_a_did_you_mean(key: str, value: str, expected: str) -> None:
+    seg = {"category": "sym", "duration": 2.0, key: value}
+    assert any(expected in m for m in _messages(doc(seg)))

@@ -183,6 +183,30 @@ CASES = {
         "position: [0.45, 0.2, 0.1], rpy: [0, 0, 0], quat: [1, 0, 0, 0]}]}\n",
         [("schema", 1, "left")],
     ),
+    "units position in millimetres": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [450, 220, 100], rpy: [0, 0, 0]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units rpy in degrees": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [0.45, 0.2, 0.1], rpy: [45, 0, 90]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units quaternion in x, y, z, w order": (
+        "  - category: uni_l\n    duration: 2.0\n"
+        "    left: {waypoints: [{t: 2.0, position: [0.45, 0.2, 0.1], quat: [0, 0, 0, 1]}]}\n",
+        [("units", 1, "left")],
+    ),
+    "units threshold in millimetres": (
+        f"  - {{category: uni_l, duration: 2.0, thresholds: {{pause: 30, resume: 10}}, "
+        f"left: {{waypoints: [{WL}]}}}}",
+        [("units", 1, None), ("units", 1, None)],
+    ),
+    "object unknown name": (
+        f"  - {{category: uni_l, duration: 2.0, hold: {{left: pin}}, left: {{waypoints: [{WL}]}}}}",
+        [("object", 1, "left")],
+    ),
     "schema loosely without types": (
         "  - category: loosely\n    sync: both\n    duration: 2.0\n"
         f"    left: {{waypoints: [{WL}]}}\n"
@@ -198,26 +222,19 @@ def test_minimal_file_reports_exactly_its_problem(name: str) -> None:
     assert found(segment_yaml) == expected
 
 
-#: codes no spatial rule gives: feasibility needs a robot (tests/test_feasibility.py), the
-#: rest are not problems of a task file
-NOT_SPATIAL = {
-    ErrorCode.UNREACHABLE,
-    ErrorCode.TOO_FAST,
-    ErrorCode.COLLISION,
-    ErrorCode.ROBOT,
-    ErrorCode.CONFIG,
-    ErrorCode.DIVERGED,
-}
+#: Codes found elsewhere than in these rules: the net check (``temporal``), the robot's
+#: feasibility check, and errors that are not problems of a task file.
+NOT_HERE = {"temporal", "unreachable", "too-fast", "collision", "robot", "config", "diverged"}
 
 
-def test_every_code_but_temporal_has_a_minimal_case() -> None:
+def test_every_task_file_code_has_a_minimal_case() -> None:
     covered = {code for _, expected in CASES.values() for code, _, _ in expected}
-    assert covered == {c.value for c in ErrorCode} - {"temporal"} - {c.value for c in NOT_SPATIAL}
+    assert covered == {c.value for c in ErrorCode} - NOT_HERE
 
 
-def test_every_code_but_temporal_has_a_rule() -> None:
+def test_every_task_file_code_has_a_rule() -> None:
     codes = {r.code for r in SEGMENT_RULES} | {r.code for r in TASK_RULES}
-    assert codes == set(ErrorCode) - {ErrorCode.TEMPORAL} - NOT_SPATIAL
+    assert codes == {c for c in ErrorCode if c.value not in NOT_HERE}
 
 
 def test_bad_version_is_schema() -> None:
@@ -226,7 +243,7 @@ def test_bad_version_is_schema() -> None:
 
 
 def test_bad_default_thresholds_reported_once() -> None:
-    header = HEADER.replace("segments:", "defaults:\n  thresholds: {resume: 0.5}\nsegments:")
+    header = HEADER.replace("segments:", "defaults:\n  thresholds: {resume: 0.05}\nsegments:")
     segment = f"  - {{category: uni_l, duration: 2.0, left: {{waypoints: [{WL}]}}}}\n"
     assert found(segment * 3, header) == [("threshold", None, None)]
 
@@ -242,6 +259,7 @@ def test_all_problems_of_all_segments_are_reported() -> None:
     )
     assert found(text) == [
         ("schema", 2, None),
+        ("waypoints", 2, "left"),
         ("waypoints", 3, "left"),
         ("numeric", 5, None),
         ("sync", 5, None),

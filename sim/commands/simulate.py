@@ -52,7 +52,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         action="append",
         default=[],
         metavar="HAND,T0,T1,FX,FY,FZ",
-        help="force [N] on a wrist for T0 <= t < T1 [s], world axes; repeatable",
+        help="push a wrist: HAND is left or right, force (FX, FY, FZ) [N] in world axes "
+        "(x forward, y left, z up) for T0 <= t < T1 [s]; repeatable",
     )
     parser.add_argument(
         "--seed", type=_seed, default=0, help="seed of noise and initial state (integer >= 0)"

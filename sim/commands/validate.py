@@ -74,8 +74,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser = subparsers.add_parser(
         "validate",
         help="check task files (schema, spatial and temporal consistency)",
-        description="Check task files: schema, numbers, spatial types (Tables II, III) and "
-        "the temporal soundness of the composed Petri net.",
+        description="Check task files: schema, numbers and their units, spatial types "
+        "(Tables II, III), held objects, and the temporal soundness of the composed Petri net.",
     )
     parser.add_argument("files", nargs="+", metavar="FILE", help="task file (.yaml, .yml, .json)")
     parser.add_argument("--json", action="store_true", help="print the verdicts as JSON")
@@ -121,7 +121,7 @@ def check_file(path: str, robot: str | None = None) -> FileResult:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate every FILE; the exit code of DESIGN section 7."""
+    """Validate every FILE; exit 0 all valid, 1 some invalid, 2 unreadable or usage."""
     if args.draw is not None and len(args.files) != 1:
         print("bimanual validate: error: --draw takes exactly one FILE", file=sys.stderr)
         return 2
