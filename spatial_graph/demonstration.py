@@ -24,7 +24,9 @@ and hand where they apply.
 
 The CSV form (:func:`read_demonstration`) has a header row with the columns of
 :data:`CSV_COLUMNS`: ``t`` [s], then ``left_x left_y left_z`` [m] ``left_roll left_pitch
-left_yaw`` [rad, XYZ extrinsic], then the same for ``right``.
+left_yaw`` [rad, XYZ extrinsic], then the same for ``right``. Two optional columns,
+:data:`OBJECT_COLUMNS` (``left_object``, ``right_object``), name the object each hand holds
+at each sample (an empty field for nothing); they end up in :attr:`Demonstration.objects`.
 
 Examples
 --------
@@ -83,6 +85,7 @@ from spatial_graph.vocabulary import (
 
 __all__ = [
     "CSV_COLUMNS",
+    "OBJECT_COLUMNS",
     "Demonstration",
     "SegmentCut",
     "read_demonstration",
@@ -98,6 +101,8 @@ CSV_COLUMNS: tuple[str, ...] = (
     *(f"left_{f}" for f in _POSE_FIELDS),
     *(f"right_{f}" for f in _POSE_FIELDS),
 )
+#: Optional columns of a demonstration CSV: what each hand holds (empty: nothing).
+OBJECT_COLUMNS: tuple[str, ...] = ("left_object", "right_object")
 _HANDS = (Hand.LEFT, Hand.RIGHT)
 _TIME_EPS = 1e-9  # [s] waypoint times closer than this to the segment end are merged into it
 
@@ -116,13 +121,17 @@ class Demonstration:
 
     ``t`` (N,) [s], strictly increasing; ``left`` and ``right`` (N, 6): x, y, z [m], roll,
     pitch, yaw [rad] (XYZ extrinsic) of each hand's tool centre point in the world frame.
-    The constructor copies and checks its inputs (:class:`TaskError`: ``schema`` for
-    shapes, ``numeric`` for non-finite values or times that do not increase).
+    ``objects`` optionally names what each hand holds at each sample: ``{Hand: (N,) tuple
+    of names, None for nothing}``, ``None`` when the recording does not say (a hand left
+    out of the mapping holds nothing). The constructor copies and checks its inputs
+    (:class:`TaskError`: ``schema`` for shapes, ``numeric`` for non-finite values or times
+    that do not increase).
     """
 
     t: np.ndarray
     left: np.ndarray
     right: np.ndarray
+    objects: Mapping[Hand, Sequence[str | None]] | None = None
     _quats: dict[Hand, np.ndarray] = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
@@ -157,6 +166,21 @@ class Demonstration:
                 "demonstration times must increase strictly; "
                 f"row {row + 1} has t={t[row]:g} after t={t[row - 1]:g}"
             )
+        if self.objects is not None:
+            held: dict[Hand, tuple[str | None, ...]] = {}
+            for hand in _HANDS:
+                names = tuple(
+                    (str(n).strip() or None) if n is not None else None
+                    for n in self.objects.get(hand, (None,) * len(t))
+                )
+                if len(names) != len(t):
+                    raise _schema(
+                        f"{hand.value} objects must name one object (or None) per sample: "
+                        f"{len(t)} expected, got {len(names)}",
+                        hand,
+                    )
+                held[hand] = names
+            object.__setattr__(self, "objects", held)
         quats = {}
         for hand, a in arrays.items():
             q = np.array([rpy_to_quat(r) for r in a[:, 3:]])
@@ -216,8 +240,9 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, u: float) -> np.ndarray:
 def read_demonstration(path: str | Path) -> Demonstration:
     """The :class:`Demonstration` in the CSV file at ``path`` (columns :data:`CSV_COLUMNS`).
 
-    The header must name exactly those columns (in any order); every other row holds
-    numbers. Raises :class:`TaskError` (``schema`` for a missing file, wrong columns or
+    The header must name exactly those columns (in any order), optionally with the
+    :data:`OBJECT_COLUMNS` (object names, empty for nothing); every other field holds a
+    number. Raises :class:`TaskError` (``schema`` for a missing file, wrong columns or
     text that is not a number, ``numeric`` for NaN/inf or times that do not increase).
     """
     p = Path(path)
@@ -230,7 +255,7 @@ def read_demonstration(path: str | Path) -> Demonstration:
         raise _schema(f"demonstration {p} is empty; expected a header {', '.join(CSV_COLUMNS)}")
     header = [c.strip() for c in rows[0]]
     missing = [c for c in CSV_COLUMNS if c not in header]
-    unknown = [c for c in header if c not in CSV_COLUMNS]
+    unknown = [c for c in header if c not in CSV_COLUMNS and c not in OBJECT_COLUMNS]
     if missing or unknown or len(header) != len(set(header)):
         parts = []
         if missing:
@@ -241,9 +266,12 @@ def read_demonstration(path: str | Path) -> Demonstration:
             parts.append("duplicate column names")
         raise _schema(
             f"demonstration {p}: wrong columns ({'; '.join(parts)}); "
-            f"expected {', '.join(CSV_COLUMNS)}"
+            f"expected {', '.join(CSV_COLUMNS)} (and optionally {', '.join(OBJECT_COLUMNS)})"
         )
     order = [header.index(c) for c in CSV_COLUMNS]
+    object_index = {
+        hand: header.index(c) for hand, c in zip(_HANDS, OBJECT_COLUMNS, strict=True) if c in header
+    }
     values = np.empty((len(rows) - 1, len(CSV_COLUMNS)))
     for i, row in enumerate(rows[1:]):
         if len(row) != len(header):
@@ -258,7 +286,13 @@ def read_demonstration(path: str | Path) -> Demonstration:
                     f"demonstration {p}: row {i + 1}, column {CSV_COLUMNS[j]}: "
                     f"{row[k]!r} is not a number"
                 ) from None
-    return Demonstration(values[:, 0], values[:, 1:7], values[:, 7:13])
+    objects = None
+    if object_index:
+        objects = {
+            hand: tuple(row[k].strip() or None for row in rows[1:])
+            for hand, k in object_index.items()
+        }
+    return Demonstration(values[:, 0], values[:, 1:7], values[:, 7:13], objects)
 
 
 @dataclass(frozen=True)

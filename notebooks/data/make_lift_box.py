@@ -9,7 +9,9 @@ into segments:
   hand keeps its offset in the left hand's frame);
 * 7-10 s: both hands release the box and return to rest (``uncoord_bi``).
 
-Hand-held demonstrations are noisy: a seeded 1 mm position noise is added.
+Hand-held demonstrations are noisy: a seeded 1 mm position noise is added. The last two
+columns, ``left_object`` and ``right_object``, name what each hand holds (``box`` from 3 s
+until 7 s, empty otherwise); readers that only want the poses may ignore them.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ RATE_HZ = 25.0
 REST = {"left": np.array([0.40, 0.22, 0.10]), "right": np.array([0.40, -0.22, 0.10])}
 GRASP = {"left": np.array([0.44, 0.18, 0.05]), "right": np.array([0.44, -0.18, 0.05])}
 LIFT = np.array([0.05, 0.0, 0.08])  # box displacement while carried [m]
+HELD = (3.0, 7.0)  # the box is in both hands for HELD[0] <= t < HELD[1] [s]
 
 
 def _smooth(u: np.ndarray) -> np.ndarray:
@@ -51,12 +54,14 @@ def main() -> None:
     header = ["t"] + [
         f"{h}_{f}" for h in ("left", "right") for f in ("x", "y", "z", "roll", "pitch", "yaw")
     ]
+    header += ["left_object", "right_object"]
     out = Path(__file__).with_name("lift-box.csv")
     with out.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow(header)
         for row in np.column_stack(rows):
-            writer.writerow([f"{row[0]:.2f}"] + [f"{v:.5f}" for v in row[1:]])
+            held = "box" if HELD[0] <= row[0] < HELD[1] else ""
+            writer.writerow([f"{row[0]:.2f}"] + [f"{v:.5f}" for v in row[1:]] + [held, held])
 
 
 if __name__ == "__main__":

@@ -1,0 +1,268 @@
+"""Per segment: the category, its confidence, the alternatives and the evidence in numbers.
+
+A segment's **confidence** in a category is the mean of the per-sample posteriors
+(:func:`~spatial_graph.infer.evidence.category_posteriors`) over the segment, each sample
+weighted by its duration and by the probability that some hand moves in it (a sample where
+both hands rest says nothing about the category).
+Categories within ``ambiguity_ratio`` of the best are **close**; where kinematics alone
+cannot decide, more are added:
+
+* hands moving as one (the coupled motion class dominates) while the recording names no
+  objects may be ``sym`` or just two free hands moving in parallel: ``uncoord_bi`` is added.
+
+A segment with more than one close category is **ambiguous**. Then ``prefer`` picks:
+``"free"`` (default) the least coupled close category (:data:`COUPLING_LEVEL`),
+``"coupled"`` the most coupled; ties go to the higher confidence. Otherwise the best one
+is taken. Every category with a confidence of at least ``report_min`` is listed among the
+alternatives.
+
+Spatial types follow from the category (its Table II defaults); ``loosely``, which has
+none, gets ``(global, relative)`` for the hand whose motion is better explained in the
+other hand's frame and ``(global, global)`` for the other, so a written task is spatially
+valid by construction. ``sym`` gets the grounding ``leader-switch`` (a demonstration does
+not show how a pushed pair should react). ``loosely`` gets its sync mode from when the
+hands start and stop moving within the segment (together: within ``sync_tolerance_s``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from spatial_graph.infer.evidence import (
+    CATEGORIES,
+    COUPLING_LEVEL,
+    HOLD_PATTERNS,
+    MOTION_CLASSES,
+    EvidenceModel,
+    hold_patterns,
+    motion_probabilities,
+)
+from spatial_graph.infer.features import Features
+from spatial_graph.vocabulary import (
+    DEFAULT_TYPES,
+    Category,
+    Grounding,
+    Hand,
+    SpatialType,
+    Sync,
+)
+
+__all__ = ["Prefer", "DecisionParams", "InferredSegment", "decide_segment"]
+
+Prefer = Literal["free", "coupled"]
+Types = tuple[SpatialType, SpatialType]
+
+
+@dataclass(frozen=True)
+class DecisionParams:
+    """``ambiguity_ratio``: a category whose confidence is at least this share of the
+    best one's is close; ``report_min``: the least confidence listed as an alternative;
+    ``sync_tolerance_s`` [s]: hands starting (stopping) within this of each other start
+    (stop) together."""
+
+    ambiguity_ratio: float = 0.5
+    report_min: float = 0.05
+    sync_tolerance_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.ambiguity_ratio <= 1.0:
+            raise ValueError(f"ambiguity_ratio must be in (0, 1], got {self.ambiguity_ratio!r}")
+        if not 0.0 <= self.report_min < 1.0:
+            raise ValueError(f"report_min must be in [0, 1), got {self.report_min!r}")
+
+
+@dataclass(frozen=True)
+class InferredSegment:
+    """One inferred segment: times [s] (``start_s`` exclusive as in a task's cut, except
+    for the first), category, each hand's (trajectory, goal) types, grounding/sync, what
+    each hand holds (``None``: nothing or not recorded), confidence, alternatives
+    ``((category, confidence), ...)`` (best first, the chosen one excluded), whether the
+    kinematics left the choice open, and the evidence (plain numbers, JSON-ready)."""
+
+    start_s: float
+    end_s: float
+    category: Category
+    left: Types
+    right: Types
+    grounding: Grounding | None
+    sync: Sync | None
+    hold: Mapping[Hand, str | None]
+    confidence: float
+    alternatives: tuple[tuple[Category, float], ...]
+    ambiguous: bool
+    evidence: Mapping[str, object]
+
+    @property
+    def duration(self) -> float:
+        """``end_s - start_s`` [s]."""
+        return self.end_s - self.start_s
+
+    def to_json(self) -> dict[str, object]:
+        """The segment entry of ``bimanual infer --json``."""
+        out: dict[str, object] = {
+            "start_s": round(self.start_s, 4),
+            "end_s": round(self.end_s, 4),
+            "category": self.category.value,
+            "left": {"trajectory": self.left[0].value, "goal": self.left[1].value},
+            "right": {"trajectory": self.right[0].value, "goal": self.right[1].value},
+        }
+        if self.grounding is not None:
+            out["grounding"] = self.grounding.value
+        if self.sync is not None:
+            out["sync"] = self.sync.value
+        out["hold"] = {h.value: self.hold.get(h) for h in (Hand.LEFT, Hand.RIGHT)}
+        out["confidence"] = round(self.confidence, 3)
+        out["ambiguous"] = self.ambiguous
+        out["alternatives"] = [
+            {"category": c.value, "confidence": round(p, 3)} for c, p in self.alternatives
+        ]
+        out["evidence"] = dict(self.evidence)
+        return out
+
+
+def _majority(names: tuple[str | None, ...], weights: np.ndarray) -> str | None:
+    totals: dict[str | None, float] = {}
+    for name, w in zip(names, weights, strict=True):
+        totals[name] = totals.get(name, 0.0) + float(w)
+    best = max(totals.items(), key=lambda kv: (kv[1], kv[0] is not None))
+    return best[0]
+
+
+def _relative_variation(features: Features, a: int, b: int) -> dict[str, float]:
+    """Largest deviation of the smoothed relative pose from its segment mean."""
+    p = features.relative_position[a:b]
+    q = features.relative_quat[a:b]
+    position = float(np.max(np.linalg.norm(p - p.mean(axis=0), axis=1)))
+    mean_q = q.mean(axis=0)
+    mean_q /= np.linalg.norm(mean_q)
+    dots = np.clip(np.abs(q @ mean_q), 0.0, 1.0)
+    angle = float(np.max(2.0 * np.arccos(dots)))
+    return {"position_mm": round(1e3 * position, 2), "angle_deg": round(np.degrees(angle), 2)}
+
+
+def _moving_span(moving: np.ndarray, t: np.ndarray) -> tuple[float, float] | None:
+    idx = np.flatnonzero(moving > 0.5)
+    if len(idx) == 0:
+        return None
+    return float(t[idx[0]]), float(t[idx[-1]])
+
+
+def _sync(spans: dict[Hand, tuple[float, float] | None], tolerance: float) -> tuple[Sync, dict]:
+    left, right = spans[Hand.LEFT], spans[Hand.RIGHT]
+    if left is None or right is None:
+        return Sync.NONE, {"onset_gap_s": None, "offset_gap_s": None}
+    onset = abs(left[0] - right[0])
+    offset = abs(left[1] - right[1])
+    start, end = onset <= tolerance, offset <= tolerance
+    sync = Sync.BOTH if start and end else Sync.START if start else Sync.END if end else Sync.NONE
+    return sync, {"onset_gap_s": round(onset, 3), "offset_gap_s": round(offset, 3)}
+
+
+def decide_segment(
+    features: Features,
+    posteriors: np.ndarray,
+    model: EvidenceModel,
+    a: int,
+    b: int,
+    *,
+    start_s: float,
+    end_s: float,
+    prefer: Prefer = "free",
+    params: DecisionParams | None = None,
+) -> InferredSegment:
+    """The :class:`InferredSegment` of samples ``a:b`` (module docstring)."""
+    params = params or DecisionParams()
+    classes = motion_probabilities(features, model)[a:b]
+    w = features.dt[a:b]
+    w = w / w.sum()
+    motion = w @ classes
+    # still samples say nothing about the category: weigh the samples by P(moving)
+    wc = features.dt[a:b] * (1.0 - classes[:, 0] + 1e-3)
+    conf = (wc / wc.sum()) @ posteriors[a:b]
+    order = [int(i) for i in np.argsort(-conf)]
+    best = order[0]
+    close = [i for i in order if conf[i] >= params.ambiguity_ratio * conf[best]]
+    dominant = MOTION_CLASSES[int(np.argmax(motion))]
+    parallel_note = None
+    uncoord = CATEGORIES.index(Category.UNCOORD_BI)
+    if features.objects is None and dominant == "coupled" and uncoord not in close:
+        close.append(uncoord)
+        parallel_note = (
+            "the hands moved as one, but the recording names no objects: "
+            "two free hands moving in parallel look the same"
+        )
+    ambiguous = len(close) > 1
+    if ambiguous:
+        sign = -1 if prefer == "free" else 1
+        chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
+    else:
+        chosen = best
+    category = CATEGORIES[chosen]
+    # confidence of a category added for ambiguity is its own posterior mass
+    alternatives = tuple(
+        (CATEGORIES[i], float(conf[i]))
+        for i in order
+        if i != chosen and (conf[i] >= params.report_min or i in close)
+    )
+    t = features.t[a:b]
+    speed = {h: features.speed[h][a:b] for h in (Hand.LEFT, Hand.RIGHT)}
+    both = classes[:, 3:].sum(axis=1)
+    moving = {Hand.LEFT: classes[:, 1] + both, Hand.RIGHT: classes[:, 2] + both}
+    spans = {h: _moving_span(moving[h], t) for h in (Hand.LEFT, Hand.RIGHT)}
+    sync_mode, sync_evidence = _sync(spans, params.sync_tolerance_s)
+    in_other = {h: features.speed_in_other[h][a:b] for h in (Hand.LEFT, Hand.RIGHT)}
+    if category is Category.LOOSELY:
+        # the hand better explained in the other's frame aims at a relative goal
+        ratio = {h: float(w @ in_other[h]) / (float(w @ speed[h]) + 1e-6) for h in speed}
+        relative = Hand.RIGHT if ratio[Hand.RIGHT] <= ratio[Hand.LEFT] else Hand.LEFT
+        types = {
+            relative: (SpatialType.GLOBAL, SpatialType.RELATIVE),
+            relative.other: (SpatialType.GLOBAL, SpatialType.GLOBAL),
+        }
+    else:
+        types = dict(DEFAULT_TYPES[category])
+    hold: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
+    patterns = hold_patterns(features)
+    if features.objects is not None:
+        for h in (Hand.LEFT, Hand.RIGHT):
+            hold[h] = _majority(features.objects[h][a:b], w)
+    evidence: dict[str, object] = {
+        "left_speed_mps": round(float(w @ speed[Hand.LEFT]), 4),
+        "right_speed_mps": round(float(w @ speed[Hand.RIGHT]), 4),
+        "coupling_speed_mps": round(float(w @ features.coupling_speed[a:b]), 4),
+        "relative_pose_variation": _relative_variation(features, a, b),
+        "left_in_right_frame_speed_mps": round(float(w @ in_other[Hand.LEFT]), 4),
+        "right_in_left_frame_speed_mps": round(float(w @ in_other[Hand.RIGHT]), 4),
+        "motion": {name: round(float(m), 3) for name, m in zip(MOTION_CLASSES, motion, strict=True)},
+        "objects_given": features.objects is not None,
+        **sync_evidence,
+    }
+    if patterns is not None:
+        share = {p: 0.0 for p in HOLD_PATTERNS}
+        for p, wi in zip(patterns[a:b], w, strict=True):
+            share[p] += float(wi)
+        evidence["hold_patterns"] = {p: round(v, 3) for p, v in share.items() if v > 0}
+    if ambiguous:
+        evidence["ambiguity"] = parallel_note or (
+            "kinematics fit several categories: "
+            + ", ".join(f"{CATEGORIES[i].value} {conf[i]:.2f}" for i in close)
+        )
+        evidence["chosen_by"] = f"prefer {prefer}"
+    return InferredSegment(
+        start_s=start_s,
+        end_s=end_s,
+        category=category,
+        left=types[Hand.LEFT],
+        right=types[Hand.RIGHT],
+        grounding=Grounding.LEADER_SWITCH if category is Category.SYM else None,
+        sync=sync_mode if category is Category.LOOSELY else None,
+        hold=hold,
+        confidence=float(conf[chosen]),
+        alternatives=alternatives,
+        ambiguous=ambiguous,
+        evidence=evidence,
+    )
