@@ -28,7 +28,7 @@ __all__ = ["main", "build_parser"]
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 #: Sub-command modules, each exposing ``register(subparsers)`` that sets ``func``.
-COMMANDS: tuple[str, ...] = ("validate", "net", "simulate", "experiment", "demo")
+COMMANDS: tuple[str, ...] = ("validate", "net", "simulate", "experiment", "demo", "infer")
 
 
 class _Parser(argparse.ArgumentParser):

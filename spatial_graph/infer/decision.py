@@ -10,10 +10,12 @@ cannot decide, more are added:
 * hands moving as one (the coupled motion class dominates) while the recording names no
   objects may be ``sym`` or just two free hands moving in parallel: ``uncoord_bi`` is added.
 
-A segment with more than one close category is **ambiguous**. Then ``prefer`` picks:
-``"free"`` (default) the least coupled close category (:data:`COUPLING_LEVEL`),
-``"coupled"`` the most coupled; ties go to the higher confidence. Otherwise the best one
-is taken. Every category with a confidence of at least ``report_min`` is listed among the
+A segment with more than one close category is **ambiguous**. Where the recording names no
+objects, the kinematics alone cannot decide, and ``prefer`` picks: ``"free"`` (default)
+the least coupled close category (:data:`COUPLING_LEVEL`), ``"coupled"`` the most coupled;
+ties go to the higher confidence. Where objects are named, what the hands hold is part of
+the evidence and the best category is taken (the segment is still flagged and the close
+categories listed). A segment that is not ambiguous takes the best one. Every category with a confidence of at least ``report_min`` is listed among the
 alternatives.
 
 Spatial types follow from the category (its Table II defaults); ``loosely``, which has
@@ -196,7 +198,7 @@ def decide_segment(
             "two free hands moving in parallel look the same"
         )
     ambiguous = len(close) > 1
-    if ambiguous:
+    if ambiguous and features.objects is None:
         sign = -1 if prefer == "free" else 1
         chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
     else:
@@ -251,7 +253,7 @@ def decide_segment(
             "kinematics fit several categories: "
             + ", ".join(f"{CATEGORIES[i].value} {conf[i]:.2f}" for i in close)
         )
-        evidence["chosen_by"] = f"prefer {prefer}"
+        evidence["chosen_by"] = f"prefer {prefer}" if features.objects is None else "objects"
     return InferredSegment(
         start_s=start_s,
         end_s=end_s,

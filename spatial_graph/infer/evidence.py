@@ -94,19 +94,20 @@ _MOTION: dict[Category, tuple[float, ...]] = {
     Category.UNI_R: (0.15, 0.01, 0.80, 0.02, 0.02),
     Category.UNCOORD_BI: (0.10, 0.15, 0.15, 0.10, 0.50),
     Category.LOOSELY: (0.10, 0.15, 0.15, 0.10, 0.50),
-    # asym_l_dom: the right hand leads (holds the reference), the left follows
-    Category.ASYM_L_DOM: (0.10, 0.35, 0.05, 0.25, 0.25),
-    Category.ASYM_R_DOM: (0.10, 0.05, 0.35, 0.25, 0.25),
+    # asym_l_dom: the right hand leads (holds the reference), the left follows; the leader
+    # rests (only the follower moves) or moves too (both move, coupled or not)
+    Category.ASYM_L_DOM: (0.10, 0.40, 0.03, 0.12, 0.35),
+    Category.ASYM_R_DOM: (0.10, 0.03, 0.40, 0.12, 0.35),
     Category.SYM: (0.15, 0.02, 0.02, 0.79, 0.02),
 }
 #: P(hold pattern | category), columns :data:`HOLD_PATTERNS`.
 _HOLD: dict[Category, tuple[float, ...]] = {
     Category.UNI_L: (0.50, 0.45, 0.02, 0.01, 0.02),
     Category.UNI_R: (0.50, 0.02, 0.45, 0.01, 0.02),
-    Category.UNCOORD_BI: (0.40, 0.20, 0.20, 0.02, 0.18),
-    Category.LOOSELY: (0.40, 0.20, 0.20, 0.02, 0.18),
-    Category.ASYM_L_DOM: (0.05, 0.02, 0.45, 0.03, 0.45),
-    Category.ASYM_R_DOM: (0.05, 0.45, 0.02, 0.03, 0.45),
+    Category.UNCOORD_BI: (0.44, 0.22, 0.22, 0.01, 0.11),
+    Category.LOOSELY: (0.44, 0.22, 0.22, 0.01, 0.11),
+    Category.ASYM_L_DOM: (0.01, 0.01, 0.50, 0.01, 0.47),
+    Category.ASYM_R_DOM: (0.01, 0.50, 0.01, 0.01, 0.47),
     Category.SYM: (0.05, 0.02, 0.02, 0.90, 0.01),
 }
 #: Prior weight per category: loosely and uncoord_bi look alike in the kinematics, so
@@ -129,7 +130,7 @@ class EvidenceModel:
     couple_width: float = 0.003
     #: Weight of the "explained in the leader's frame" factor for asymmetric categories,
     #: in [0, 1] (0: ignore it).
-    follower_weight: float = 0.5
+    follower_weight: float = 0.3
     motion: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_MOTION))
     hold: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_HOLD))
     prior: Mapping[Category, float] = field(default_factory=lambda: MappingProxyType(_PRIOR))

@@ -1,0 +1,430 @@
+"""Accuracy of ``bimanual infer`` on demonstrations made from known tasks, against baselines.
+
+    python benchmarks/infer.py [--json] [--random N] [--seed S]
+
+Demonstrations: every bundled task and ``N`` (default 100) randomly composed tasks of 3-8
+segments (categories drawn uniformly from all seven, 1.5-4 s each, random motions that fit
+the category: ``sym`` moves the pair rigidly, an asymmetric follower moves in its leader's
+frame while the leader rests or moves, ``uni_*`` moves one hand). Each task's motion plan
+(:class:`controller.trajectory.TaskPlan`: piecewise minimum-jerk through the waypoints) is
+sampled at 50 Hz and 2 mm (per axis) / 1 degree (per axis) Gaussian noise is added. The
+objects the hands hold are derived from the categories where the task has none: ``sym``
+holds one object in both hands, an asymmetric leader holds the reference object and its
+follower a tool half of the time, an acting hand of another category holds something a
+third of the time; a hand keeps its object into the next segment where it holds one there.
+
+Each demonstration is inferred with the object columns (``frame_accuracy_objects``) and
+without (``frame_accuracy``, default ``prefer free``; ``frame_accuracy_prefer_coupled``).
+Reported: frame-wise category accuracy, boundary errors [s] (each true boundary between two
+*different* categories, to the nearest inferred boundary; boundaries between two segments of
+one category cannot be seen and are not scored), the accuracy of each hand's (trajectory,
+goal) types per frame, and the confusion matrix (rows: truth, columns: inferred; frames, with
+objects). Baselines from the same run: the per-sample most probable category without the
+segmentation (``baseline_framewise``, with its segment count per demonstration) and the
+majority category (``baseline_majority``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from controller.trajectory import TaskPlan  # noqa: E402
+from spatial_graph.bundled import bundled_task_names, load_bundled  # noqa: E402
+from spatial_graph.demonstration import Demonstration  # noqa: E402
+from spatial_graph.infer import CATEGORIES, infer  # noqa: E402
+from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint  # noqa: E402
+from spatial_graph.validate import spatial_problems  # noqa: E402
+from spatial_graph.vocabulary import (  # noqa: E402
+    DEFAULT_TYPES,
+    Category,
+    Grounding,
+    Hand,
+    SpatialType,
+    Sync,
+)
+
+RATE_HZ = 50.0
+NOISE_POS_M = 0.002
+NOISE_ROT_RAD = math.radians(1.0)
+GOALS = {"frame_accuracy_objects": 0.95, "frame_accuracy": 0.85, "boundary_median_s": 0.15}
+S = SpatialType
+LO = np.array([0.28, -0.40, -0.10])  # workspace box [m]
+HI = np.array([0.65, 0.40, 0.30])
+
+
+def _rot(axis_angle: np.ndarray) -> np.ndarray:
+    theta = float(np.linalg.norm(axis_angle))
+    if theta < 1e-12:
+        return np.eye(3)
+    k = axis_angle / theta
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(theta) * kx + (1 - math.cos(theta)) * kx @ kx
+
+
+def _rpy(r: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (XYZ extrinsic, R = Rz Ry Rx) of rotation matrices (N, 3, 3)."""
+    pitch = -np.arcsin(np.clip(r[:, 2, 0], -1.0, 1.0))
+    roll = np.arctan2(r[:, 2, 1], r[:, 2, 2])
+    yaw = np.arctan2(r[:, 1, 0], r[:, 0, 0])
+    return np.column_stack([roll, pitch, yaw])
+
+
+def _pose(m: np.ndarray) -> Pose:
+    return Pose.from_matrix(m)
+
+
+def _matrix(p: np.ndarray, r: np.ndarray) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3] = r
+    m[:3, 3] = p
+    return m
+
+
+def _random_step(rng: np.random.Generator, m: np.ndarray, reach: float) -> np.ndarray:
+    """``m`` moved by a random displacement of ``reach``-ish metres and up to 20 degrees."""
+    d = rng.normal(size=3)
+    d *= rng.uniform(0.5, 1.0) * reach / np.linalg.norm(d)
+    p = np.clip(m[:3, 3] + d, LO, HI)
+    r = _rot(rng.normal(size=3) * math.radians(8.0)) @ m[:3, :3]
+    return _matrix(p, r)
+
+
+def random_task(rng: np.random.Generator, index: int) -> Task:
+    """A task of 3-8 random segments whose motions fit their categories."""
+    pose = {
+        Hand.LEFT: _matrix(np.array([0.42, 0.22, 0.10]), np.eye(3)),
+        Hand.RIGHT: _matrix(np.array([0.42, -0.22, 0.10]), np.eye(3)),
+    }
+    start = (_pose(pose[Hand.LEFT]), _pose(pose[Hand.RIGHT]))
+    segments = []
+    for k in range(int(rng.integers(3, 9))):
+        category = CATEGORIES[int(rng.integers(len(CATEGORIES)))]
+        duration = round(float(rng.uniform(1.5, 4.0)), 2)
+        n_wp = int(rng.integers(1, 4))
+        times = [round(duration * (i + 1) / n_wp, 6) for i in range(n_wp)]
+        wps: dict[Hand, list[np.ndarray]] = {Hand.LEFT: [], Hand.RIGHT: []}
+        types = dict(DEFAULT_TYPES.get(category, {}))
+        grounding = sync = None
+        if category in (Category.UNI_L, Category.UNI_R):
+            hand = Hand.LEFT if category is Category.UNI_L else Hand.RIGHT
+            m = pose[hand]
+            for _ in times:
+                m = _random_step(rng, m, 0.10)
+                wps[hand].append(m)
+        elif category in (Category.UNCOORD_BI, Category.LOOSELY):
+            for hand in (Hand.LEFT, Hand.RIGHT):
+                m = pose[hand]
+                for _ in times:
+                    m = _random_step(rng, m, 0.10)
+                    wps[hand].append(m)
+            if category is Category.LOOSELY:
+                rel = Hand.RIGHT if rng.random() < 0.5 else Hand.LEFT
+                types = {rel: (S.GLOBAL, S.RELATIVE), rel.other: (S.GLOBAL, S.GLOBAL)}
+                sync = Sync(("none", "start", "end", "both")[int(rng.integers(4))])
+        elif category is Category.SYM:
+            grounding = Grounding.LEADER_SWITCH
+            centre = 0.5 * (pose[Hand.LEFT][:3, 3] + pose[Hand.RIGHT][:3, 3])
+            g = _matrix(centre, np.eye(3))
+            g_inv = np.linalg.inv(g)
+            for _ in times:
+                g = _random_step(rng, g, 0.10)
+                for hand in (Hand.LEFT, Hand.RIGHT):
+                    wps[hand].append(g @ g_inv @ pose[hand])
+        else:  # asymmetric: the leader holds the reference, the follower acts relative to it
+            leader = Hand.LEFT if category is Category.ASYM_R_DOM else Hand.RIGHT
+            follower = leader.other
+            rel = np.linalg.inv(pose[leader]) @ pose[follower]
+            lead = pose[leader]
+            moves = rng.random() < 0.5
+            for _ in times:
+                if moves:
+                    lead = _random_step(rng, lead, 0.06)
+                wps[leader].append(lead)
+                step = rng.normal(size=3)
+                step *= rng.uniform(0.04, 0.08) / np.linalg.norm(step)
+                rel = rel.copy()
+                rel[:3, 3] += step
+                follow = lead @ rel
+                follow[:3, 3] = np.clip(follow[:3, 3], LO, HI)
+                rel = np.linalg.inv(lead) @ follow
+                wps[follower].append(follow)
+        specs = {}
+        for hand in (Hand.LEFT, Hand.RIGHT):
+            trajectory, goal = types[hand]
+            waypoints = tuple(Waypoint(t, _pose(m)) for t, m in zip(times, wps[hand], strict=False))
+            specs[hand] = HandSpec(trajectory, goal, waypoints)
+            if wps[hand]:
+                pose[hand] = _pose(wps[hand][-1]).matrix()
+        segments.append(
+            Segment(
+                f"{category.value} {k + 1}",
+                category,
+                duration,
+                specs[Hand.LEFT],
+                specs[Hand.RIGHT],
+                grounding=grounding,
+                sync=sync,
+            )
+        )
+    task = Task(f"random-{index}", start[0], start[1], tuple(segments))
+    problems = spatial_problems(task)
+    if problems:
+        raise RuntimeError(f"generated an invalid task: {problems[0].describe()}")
+    return task
+
+
+def _holds(task: Task, rng: np.random.Generator) -> list[dict[Hand, str | None]]:
+    """What each hand holds per segment: the task's own ``hold`` where it has one, else
+    derived from the categories (module docstring)."""
+    out: list[dict[Hand, str | None]] = []
+    previous: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
+    counter = 0
+
+    def new(prefix: str) -> str:
+        nonlocal counter
+        counter += 1
+        return f"{prefix}{counter}"
+
+    for seg in task.segments:
+        own = getattr(seg, "hold", None)
+        if own is not None:
+            held = {h: own.get(h) if hasattr(own, "get") else None for h in (Hand.LEFT, Hand.RIGHT)}
+            out.append(held)
+            previous = held
+            continue
+        c = seg.category
+        held = {Hand.LEFT: None, Hand.RIGHT: None}
+        if c is Category.SYM:
+            shared = previous[Hand.LEFT] if previous[Hand.LEFT] == previous[Hand.RIGHT] else None
+            name = shared or new("object")
+            held = {Hand.LEFT: name, Hand.RIGHT: name}
+        elif c in (Category.ASYM_L_DOM, Category.ASYM_R_DOM):
+            leader = Hand.LEFT if c is Category.ASYM_R_DOM else Hand.RIGHT
+            held[leader] = previous[leader] or new("reference")
+            if rng.random() < 0.5:
+                held[leader.other] = new("tool")
+        else:
+            for hand in (Hand.LEFT, Hand.RIGHT):
+                if seg.hand(hand).acts and rng.random() < 1 / 3:
+                    keep = previous[hand] is not None and previous[hand] != previous[hand.other]
+                    held[hand] = previous[hand] if keep else new("item")
+        out.append(held)
+        previous = held
+    return out
+
+
+def demonstrate(
+    task: Task, rng: np.random.Generator
+) -> tuple[Demonstration, np.ndarray, list[Segment]]:
+    """A noisy 50 Hz demonstration of ``task``'s plan, with object columns; also the true
+    segment index per sample and the segments."""
+    plan = TaskPlan(task)
+    holds = _holds(task, rng)
+    rows: dict[Hand, list[np.ndarray]] = {Hand.LEFT: [], Hand.RIGHT: []}
+    names: dict[Hand, list[str | None]] = {Hand.LEFT: [], Hand.RIGHT: []}
+    truth = []
+    times = []
+    t0 = 0.0
+    dt = 1.0 / RATE_HZ
+    for k, seg in enumerate(task.segments):
+        n = int(round(seg.duration * RATE_HZ))
+        first = 0 if k == 0 else 1
+        for i in range(first, n + 1):
+            phi = i / n
+            times.append(t0 + i * dt)
+            truth.append(k)
+            for hand in (Hand.LEFT, Hand.RIGHT):
+                rows[hand].append(plan.desired(k, hand, phi))
+                names[hand].append(holds[k][hand])
+        t0 += n * dt
+    t = np.array(times)
+    arrays = {}
+    for hand in (Hand.LEFT, Hand.RIGHT):
+        m = np.array(rows[hand])
+        p = m[:, :3, 3] + rng.normal(0.0, NOISE_POS_M, (len(t), 3))
+        noise = rng.normal(0.0, NOISE_ROT_RAD, (len(t), 3))
+        r = np.array([_rot(n) @ mi[:3, :3] for n, mi in zip(noise, m, strict=True)])
+        arrays[hand] = np.column_stack([p, _rpy(r)])
+    objects = {hand: tuple(names[hand]) for hand in (Hand.LEFT, Hand.RIGHT)}
+    demo = Demonstration(t, arrays[Hand.LEFT], arrays[Hand.RIGHT], objects)
+    return demo, np.array(truth), list(task.segments)
+
+
+def _without_objects(demo: Demonstration) -> Demonstration:
+    return Demonstration(demo.t, demo.left, demo.right)
+
+
+def _boundary_errors(truth: np.ndarray, segs: list[Segment], t: np.ndarray, ends: list[float]) -> list[float]:
+    errors = []
+    inferred = np.array(ends[:-1]) if len(ends) > 1 else np.array([])
+    for k in range(1, len(segs)):
+        if segs[k].category is segs[k - 1].category:
+            continue
+        tb = float(t[np.flatnonzero(truth == k)[0]])
+        errors.append(float(np.min(np.abs(inferred - tb))) if len(inferred) else float("inf"))
+    return errors
+
+
+def _types_of(seg: Segment) -> dict[Hand, tuple[SpatialType, SpatialType]]:
+    return {h: (seg.hand(h).trajectory, seg.hand(h).goal) for h in (Hand.LEFT, Hand.RIGHT)}
+
+
+def _median(values: list[float]) -> float | None:
+    """Median of ``values``, a missed boundary (no inferred one at all) counting as infinite."""
+    return round(statistics.median(values), 4) if values else None
+
+
+def _finite_max(values: list[float]) -> float | None:
+    finite = [v for v in values if math.isfinite(v)]
+    return round(max(finite), 4) if finite else None
+
+
+def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
+    """Run every demonstration three ways and the baselines; the JSON of the module docstring."""
+    rng = np.random.default_rng(seed)
+    k = len(CATEGORIES)
+    confusion = np.zeros((k, k), dtype=np.int64)
+    confusion_no = np.zeros((k, k), dtype=np.int64)
+    hits = {"objects": 0, "free": 0, "coupled": 0, "framewise": 0, "majority": 0}
+    type_hits = 0
+    frames = 0
+    boundaries: list[float] = []
+    boundaries_no: list[float] = []
+    framewise_segments = []
+    inferred_segments = []
+    true_segments = []
+    seconds = 0.0
+    failures = []
+    for name, task in tasks:
+        demo, truth, segs = demonstrate(task, rng)
+        true_cat = np.array([CATEGORIES.index(segs[i].category) for i in truth])
+        n = len(truth)
+        frames += n
+        start = time.perf_counter()
+        with_obj = infer(demo)
+        seconds += time.perf_counter() - start
+        bare = _without_objects(demo)
+        free = infer(bare)
+        coupled = infer(bare, prefer="coupled")
+        for key, result in (("objects", with_obj), ("free", free), ("coupled", coupled)):
+            pred = np.array([CATEGORIES.index(c) for c in result.category_at(demo.t)])
+            hits[key] += int(np.sum(pred == true_cat))
+            if key == "objects":
+                np.add.at(confusion, (true_cat, pred), 1)
+                acc = float(np.mean(pred == true_cat))
+                if acc < 0.8:
+                    failures.append({"demo": name, "frame_accuracy": round(acc, 3)})
+                ends = [s.end_s for s in result.segments]
+                boundaries += _boundary_errors(truth, segs, demo.t, ends)
+                seg_of = np.clip(np.searchsorted(ends, demo.t, side="left"), 0, len(ends) - 1)
+                for i in range(n):
+                    inferred = result.segments[int(seg_of[i])]
+                    want = _types_of(segs[truth[i]])
+                    type_hits += int(inferred.left == want[Hand.LEFT])
+                    type_hits += int(inferred.right == want[Hand.RIGHT])
+                inferred_segments.append(len(result.segments))
+                true_segments.append(len(segs))
+            if key == "free":
+                np.add.at(confusion_no, (true_cat, pred), 1)
+                ends = [s.end_s for s in result.segments]
+                boundaries_no += _boundary_errors(truth, segs, demo.t, ends)
+        framewise = np.argmax(with_obj.posteriors, axis=1)
+        hits["framewise"] += int(np.sum(framewise == true_cat))
+        framewise_segments.append(int(np.count_nonzero(np.diff(framewise))) + 1)
+        hits["majority"] += int(np.sum(true_cat == CATEGORIES.index(Category.UNCOORD_BI)))
+    finite = [b for b in boundaries if math.isfinite(b)]
+    return {
+        "demos": len(tasks),
+        "frames": frames,
+        "frame_accuracy": round(hits["free"] / frames, 4),
+        "frame_accuracy_prefer_coupled": round(hits["coupled"] / frames, 4),
+        "frame_accuracy_objects": round(hits["objects"] / frames, 4),
+        "boundary_median_s": round(statistics.median(finite), 4) if finite else None,
+        "boundary_p90_s": round(float(np.percentile(finite, 90)), 4) if finite else None,
+        "boundary_max_s": round(max(finite), 4) if finite else None,
+        "boundaries": len(boundaries),
+        "boundary_median_s_without_objects": _median(boundaries_no),
+        "boundary_max_s_without_objects": _finite_max(boundaries_no),
+        "boundaries_missed": len(boundaries) - len(finite),
+        "type_accuracy": round(type_hits / (2 * frames), 4),
+        "segments_true_mean": round(statistics.mean(true_segments), 2),
+        "segments_inferred_mean": round(statistics.mean(inferred_segments), 2),
+        "baseline_framewise": round(hits["framewise"] / frames, 4),
+        "baseline_framewise_segments_mean": round(statistics.mean(framewise_segments), 1),
+        "baseline_majority": round(hits["majority"] / frames, 4),
+        "infer_seconds_per_demo": round(seconds / len(tasks), 4),
+        "categories": [c.value for c in CATEGORIES],
+        "confusion": confusion.tolist(),
+        "confusion_without_objects": confusion_no.tolist(),
+        "per_category_accuracy_objects": {
+            c.value: round(float(confusion[i, i] / max(confusion[i].sum(), 1)), 3)
+            for i, c in enumerate(CATEGORIES)
+        },
+        "per_category_accuracy": {
+            c.value: round(float(confusion_no[i, i] / max(confusion_no[i].sum(), 1)), 3)
+            for i, c in enumerate(CATEGORIES)
+        },
+        "worst": sorted(failures, key=lambda f: f["frame_accuracy"])[:10],
+    }
+
+
+def main() -> None:
+    """Run the benchmark; print a table or (``--json``) one JSON object."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--random", type=int, default=100, help="randomly composed tasks")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed + 1)
+    bundled = [(name, load_bundled(name)) for name in bundled_task_names()]
+    random = [(f"random-{i}", random_task(rng, i)) for i in range(args.random)]
+    out = {
+        "seed": args.seed,
+        "all": evaluate(bundled + random, args.seed),
+        "bundled": evaluate(bundled, args.seed),
+        "random": evaluate(random, args.seed),
+        "goals": GOALS,
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    print(f"{'set':8} {'demos':>5} {'acc obj':>8} {'acc':>6} {'acc cpl':>8} {'bnd med':>8} "
+          f"{'bnd max':>8} {'types':>6} {'frmwise':>8} {'majority':>8}")
+    for key in ("all", "bundled", "random"):
+        r = out[key]
+        print(
+            f"{key:8} {r['demos']:5d} {r['frame_accuracy_objects']:8.3f} {r['frame_accuracy']:6.3f} "
+            f"{r['frame_accuracy_prefer_coupled']:8.3f} {r['boundary_median_s']:8.3f} "
+            f"{r['boundary_max_s']:8.3f} {r['type_accuracy']:6.3f} {r['baseline_framewise']:8.3f} "
+            f"{r['baseline_majority']:8.3f}"
+        )
+    r = out["all"]
+    print(
+        f"\nboundaries (all): {r['boundaries']} scored, median {r['boundary_median_s']} s, "
+        f"p90 {r['boundary_p90_s']} s with objects; median {r['boundary_median_s_without_objects']} s, "
+        f"max {r['boundary_max_s_without_objects']} s without"
+    )
+    print(f"segments per demo: true {r['segments_true_mean']}, inferred {r['segments_inferred_mean']}, "
+          f"framewise baseline {r['baseline_framewise_segments_mean']}")
+    print("\nconfusion (all, objects given; rows truth, columns inferred):")
+    names = [c[:10] for c in r["categories"]]
+    print(" " * 11 + " ".join(f"{n:>10}" for n in names))
+    for n, row in zip(names, r["confusion"], strict=True):
+        print(f"{n:>10} " + " ".join(f"{v:10d}" for v in row))
+    print("per-category accuracy with objects:", r["per_category_accuracy_objects"])
+    print("per-category accuracy without objects:", r["per_category_accuracy"])
+    print("worst demos:", r["worst"])
+
+
+if __name__ == "__main__":
+    main()

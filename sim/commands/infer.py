@@ -1,0 +1,168 @@
+"""``bimanual infer DEMO.csv [--out TASK.yaml] [--json] [--min-segment S] [--prefer free|coupled]``.
+
+Reads a demonstration (the CSV form of :mod:`spatial_graph.demonstration`, optionally with
+``left_object`` / ``right_object`` columns), proposes segments with their categories,
+spatial types, grounding or sync, held objects, confidence, alternatives and evidence
+(:mod:`spatial_graph.infer`), builds the task, and runs the checks of ``bimanual validate``
+on it (spatial, then temporal). ``--out`` writes the task file (atomically, and only when
+it is valid).
+
+Output: a table of the segments on stdout and the verdict; with ``--json`` stdout holds only
+``{"file", "segments": [...], "objects_given", "prefer", "valid", "problems": [...],
+"out", "notes"}``. Exit code 0 when the task is valid (and written), 1 when it is not, 2 on
+bad input (a demonstration that cannot be read or inferred from: one line naming the row or
+hand and a code) or a usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from sim.outputs import write_text
+from spatial_graph.demonstration import read_demonstration
+from spatial_graph.errors import Problem, TaskError, TaskInvalid
+from spatial_graph.infer import Inference, infer
+from spatial_graph.infer.decision import InferredSegment
+from spatial_graph.infer.task_file import document_text, inferred_document
+from spatial_graph.loader import parse_task
+from spatial_graph.validate import spatial_problems
+from spatial_graph.vocabulary import Hand
+
+__all__ = ["register", "run", "check_document"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``infer`` sub-command."""
+    parser = subparsers.add_parser(
+        "infer",
+        help="infer segments, categories and spatial types from a demonstration CSV",
+        description="Cut a two-handed demonstration into segments and propose each one's "
+        "category, spatial types and held objects, with confidences, alternatives and the "
+        "evidence; the task is validated and can be written with --out.",
+    )
+    parser.add_argument("demo", metavar="DEMO.csv", help="demonstration CSV")
+    parser.add_argument("--out", metavar="TASK.yaml", help="write the task file (.yaml or .json)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument(
+        "--min-segment",
+        type=float,
+        default=0.5,
+        metavar="SECONDS",
+        help="shortest segment kept [s] (default 0.5)",
+    )
+    parser.add_argument(
+        "--prefer",
+        choices=("free", "coupled"),
+        default="free",
+        help="what an ambiguous segment becomes: the least coupled category (free, default) "
+        "or the most coupled one (coupled)",
+    )
+    parser.add_argument(
+        "--step", type=float, default=0.5, metavar="SECONDS", help="waypoint spacing [s]"
+    )
+    parser.add_argument("--name", help="task name (default: the file's stem)")
+    parser.set_defaults(func=run)
+
+
+def _temporal(task: object) -> tuple[Problem, ...]:
+    from petrinet_bim.validation import temporal_problems
+
+    try:
+        return tuple(temporal_problems(task))  # type: ignore[arg-type]
+    except TaskInvalid as exc:
+        return exc.problems
+    except TaskError as exc:
+        return (exc.as_problem(),)
+
+
+def check_document(doc: dict[str, object]) -> tuple[Problem, ...]:
+    """Every problem ``bimanual validate`` would report on a file holding ``doc``."""
+    try:
+        task = parse_task(doc)
+    except TaskInvalid as exc:
+        return exc.problems
+    problems = spatial_problems(task)
+    return problems if problems else _temporal(task)
+
+
+def _types(pair: tuple[object, object]) -> str:
+    return f"({pair[0].value}, {pair[1].value})"  # type: ignore[attr-defined]
+
+
+def _line(k: int, seg: InferredSegment) -> str:
+    extra = ""
+    if seg.grounding is not None:
+        extra = f" [{seg.grounding.value}]"
+    elif seg.sync is not None:
+        extra = f" [sync {seg.sync.value}]"
+    hold = ""
+    if any(v is not None for v in seg.hold.values()):
+        hold = f"  hold {seg.hold.get(Hand.LEFT) or '-'}/{seg.hold.get(Hand.RIGHT) or '-'}"
+    text = (
+        f"{k:3d}  {seg.start_s:6.2f}-{seg.end_s:6.2f} s  {seg.category.value + extra:24s} "
+        f"{seg.confidence:4.2f}  left {_types(seg.left)} right {_types(seg.right)}{hold}"
+    )
+    alts = ", ".join(f"{c.value} {p:.2f}" for c, p in seg.alternatives[:3])
+    if seg.ambiguous:
+        text += f"\n       ambiguous: {seg.evidence.get('ambiguity')}; chosen by --{seg.evidence.get('chosen_by')}"
+    if alts:
+        text += f"\n       alternatives: {alts}"
+    e = seg.evidence
+    rel = e["relative_pose_variation"]
+    text += (
+        f"\n       speed left {e['left_speed_mps']:.3f} right {e['right_speed_mps']:.3f} m/s, "
+        f"coupling {e['coupling_speed_mps']:.3f} m/s, relative pose varies "
+        f"{rel['position_mm']:.1f} mm / {rel['angle_deg']:.1f} deg"  # type: ignore[index]
+    )
+    return text
+
+
+def _report(path: str, inference: Inference) -> None:
+    n = len(inference.segments)
+    given = "objects given" if inference.objects_given else "no objects in the recording"
+    print(f"{path}: {n} segment{'s' if n != 1 else ''} ({given}, prefer {inference.prefer})")
+    print("  #   time                  category                 conf  spatial types")
+    for k, seg in enumerate(inference.segments, 1):
+        print(_line(k, seg))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Infer, validate and (with ``--out``) write; the exit code of the module docstring."""
+    demo = read_demonstration(args.demo)
+    inference = infer(demo, min_segment_s=args.min_segment, prefer=args.prefer)
+    name = args.name or Path(args.demo).stem
+    doc, notes = inferred_document(inference, name=name, step=args.step)
+    problems = check_document(doc)
+    valid = not problems
+    written = None
+    if args.out is not None and valid:
+        out = Path(args.out)
+        header = (f"task {name!r} inferred by bimanual infer from {Path(args.demo).name}", *notes)
+        written = str(write_text(out, document_text(doc, out.suffix, header)))
+    for problem in problems:
+        print(problem.describe(args.out or name), file=sys.stderr)
+    if args.json:
+        result = {
+            "file": args.demo,
+            **inference.to_json(),
+            "valid": valid,
+            "problems": [p.to_json() for p in problems],
+            "out": written,
+            "notes": list(notes),
+        }
+        json.dump(result, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        _report(args.demo, inference)
+        for note in notes:
+            print(f"note: {note}")
+        verdict = "valid (spatial and temporal checks)" if valid else f"invalid ({len(problems)} problems)"
+        print(f"task: {verdict}")
+        if written:
+            print(f"wrote {written}")
+        elif args.out is not None:
+            print(f"not written: {args.out} (the task is invalid)")
+    return 0 if valid else 1
