@@ -1,0 +1,270 @@
+"""Inference of categories and spatial types from demonstrations (spatial_graph.infer)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from spatial_graph.demonstration import Demonstration
+from spatial_graph.errors import ErrorCode, TaskError
+from spatial_graph.infer import CATEGORIES, EvidenceModel, compute_features, infer
+from spatial_graph.infer.features import local_linear
+from spatial_graph.validate import spatial_problems
+from spatial_graph.vocabulary import Category, Grounding, Hand, SpatialType
+from tests._demos import demonstration, phase
+
+S = SpatialType
+
+
+def categories(result) -> list[str]:  # type: ignore[no-untyped-def]
+    return [s.category.value for s in result.segments]
+
+
+# --- each category on a short clean demonstration -----------------------------------------
+
+
+def test_uni_l_left_moves_alone() -> None:
+    demo, _ = demonstration([phase(2.0, left=[0.08, 0.0, -0.05])])
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.UNI_L
+    assert (seg.left, seg.right) == ((S.GLOBAL, S.GLOBAL), (S.UNSPECIFIED, S.UNSPECIFIED))
+
+
+def test_uni_r_right_moves_alone() -> None:
+    demo, _ = demonstration([phase(2.0, right=[0.05, -0.05, 0.05])], objects=False)
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.UNI_R
+    assert not seg.ambiguous or seg.alternatives[0][0] is not Category.SYM
+
+
+def test_uncoord_bi_both_move_their_own_ways() -> None:
+    demo, _ = demonstration([phase(2.5, left=[0.08, 0.0, -0.04], right=[0.0, -0.06, 0.06])])
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.UNCOORD_BI
+    assert seg.evidence["motion"]["independent"] > 0.5  # type: ignore[index]
+
+
+def test_sym_one_object_in_both_hands_moved_as_one() -> None:
+    demo, _ = demonstration(
+        [phase(3.0, left=[0.05, 0.0, 0.08], right=[0.05, 0.0, 0.08], hold=("box", "box"))]
+    )
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.SYM
+    assert seg.grounding is Grounding.LEADER_SWITCH
+    assert seg.hold == {Hand.LEFT: "box", Hand.RIGHT: "box"}
+    assert seg.confidence > 0.8
+    assert seg.evidence["relative_pose_variation"]["position_mm"] < 5  # type: ignore[index]
+
+
+@pytest.mark.parametrize(
+    ("category", "leader"), [(Category.ASYM_R_DOM, Hand.LEFT), (Category.ASYM_L_DOM, Hand.RIGHT)]
+)
+def test_asymmetric_leader_holds_the_reference_follower_acts(
+    category: Category, leader: Hand
+) -> None:
+    move = [0.0, 0.05, 0.06] if leader is Hand.RIGHT else [0.0, -0.05, 0.06]
+    hold = ("bowl", None) if leader is Hand.LEFT else (None, "bowl")
+    kwargs = {leader.other.value: move}
+    demo, _ = demonstration([phase(2.5, hold=hold, **kwargs)])
+    (seg,) = infer(demo).segments
+    assert seg.category is category
+    follower = seg.right if leader is Hand.LEFT else seg.left
+    assert follower == (S.RELATIVE, S.RELATIVE)
+
+
+def test_loosely_is_listed_beside_uncoord_bi_and_gets_valid_types_and_sync() -> None:
+    demo, _ = demonstration([phase(2.5, left=[0.08, 0.0, -0.04], right=[0.0, -0.06, 0.06])])
+    (seg,) = infer(demo).segments
+    assert Category.LOOSELY in [c for c, _ in seg.alternatives]
+    # a researcher who knows loosely segments are common raises its prior
+    prior = {c: (5.0 if c is Category.LOOSELY else 1.0) for c in CATEGORIES}
+    result = infer(demo, model=EvidenceModel(prior=prior))
+    (seg,) = result.segments
+    assert seg.category is Category.LOOSELY
+    assert {seg.left, seg.right} == {(S.GLOBAL, S.GLOBAL), (S.GLOBAL, S.RELATIVE)}
+    assert seg.sync is not None and seg.sync.value == "both"  # both hands start and stop together
+    assert spatial_problems(result.task()) == ()
+
+
+# --- segmentation ----------------------------------------------------------------------
+
+
+def test_three_phases_give_three_segments_with_boundaries_in_place() -> None:
+    demo, ends = demonstration(
+        [
+            phase(2.0, left=[0.06, -0.04, -0.04]),
+            phase(3.0, left=[0.04, 0.0, 0.08], right=[0.04, 0.0, 0.08], hold=("box", "box")),
+            phase(2.0, right=[0.0, -0.06, 0.0]),
+        ]
+    )
+    result = infer(demo)
+    assert categories(result) == ["uni_l", "sym", "uni_r"]
+    for inferred, true in zip([s.end_s for s in result.segments], ends, strict=True):
+        assert abs(inferred - true) <= 0.15
+    task = result.task("three")
+    assert spatial_problems(task) == ()
+    assert [s.category for s in task.segments] == [s.category for s in result.segments]
+
+
+def test_min_segment_merges_short_segments() -> None:
+    demo, _ = demonstration(
+        [
+            phase(2.0, left=[0.06, 0.0, -0.04]),
+            phase(1.0, right=[0.0, -0.05, 0.0]),
+            phase(2.0, left=[-0.06, 0.0, 0.04]),
+        ]
+    )
+    assert categories(infer(demo, min_segment_s=0.3)) == ["uni_l", "uni_r", "uni_l"]
+    assert len(infer(demo, min_segment_s=1.5).segments) == 1
+
+
+# --- the ambiguity report --------------------------------------------------------------
+
+
+def test_parallel_motion_without_objects_is_ambiguous_and_prefer_decides() -> None:
+    demo, _ = demonstration(
+        [phase(3.0, left=[0.05, 0.0, 0.08], right=[0.05, 0.0, 0.08])], objects=False
+    )
+    (free,) = infer(demo).segments
+    assert free.ambiguous
+    assert free.category is Category.UNCOORD_BI
+    alternatives = dict(free.alternatives)
+    assert alternatives[Category.SYM] > free.confidence  # sym explains the kinematics better
+    assert "no objects" in str(free.evidence["ambiguity"])
+    (coupled,) = infer(demo, prefer="coupled").segments
+    assert coupled.ambiguous and coupled.category is Category.SYM
+    assert Category.UNCOORD_BI in dict(coupled.alternatives)
+
+
+def test_shared_object_settles_the_ambiguity() -> None:
+    demo, _ = demonstration(
+        [phase(3.0, left=[0.05, 0.0, 0.08], right=[0.05, 0.0, 0.08], hold=("pin", "pin"))]
+    )
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.SYM and not seg.ambiguous
+
+
+def test_json_entry_has_the_documented_keys() -> None:
+    demo, _ = demonstration([phase(2.0, left=[0.08, 0.0, -0.05])])
+    entry = infer(demo).to_json()["segments"][0]  # type: ignore[index]
+    assert {"start_s", "end_s", "category", "left", "right", "hold", "confidence"} <= set(entry)
+    assert {"alternatives", "evidence"} <= set(entry)
+    assert set(entry["left"]) == {"trajectory", "goal"}
+    assert {"left_speed_mps", "right_speed_mps", "coupling_speed_mps"} <= set(entry["evidence"])
+
+
+# --- bad input -------------------------------------------------------------------------
+
+
+def _still_and_moving(n: int = 100) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    demo, _ = demonstration([phase(n / 50.0, left=[0.08, 0.0, 0.0])], noise_m=3e-4)
+    return demo.t, demo.left, demo.right
+
+
+def test_too_short_is_an_error() -> None:
+    t, left, right = _still_and_moving()
+    with pytest.raises(TaskError, match="too short") as exc:
+        infer(Demonstration(t[:8], left[:8], right[:8]))
+    assert exc.value.code is ErrorCode.NUMERIC
+
+
+def test_a_hand_with_one_pose_in_every_row_is_an_error() -> None:
+    t, left, right = _still_and_moving()
+    frozen = np.tile(right[0], (len(t), 1))
+    with pytest.raises(TaskError, match="identical in all 101 rows") as exc:
+        infer(Demonstration(t, left, frozen))
+    assert exc.value.hand is Hand.RIGHT
+
+
+def test_no_motion_at_all_is_no_action() -> None:
+    demo, _ = demonstration([phase(2.0)], noise_m=3e-4)
+    with pytest.raises(TaskError, match="neither hand moves") as exc:
+        infer(demo)
+    assert exc.value.code is ErrorCode.NO_ACTION
+
+
+def test_non_finite_and_backwards_times_name_the_row() -> None:
+    t, left, right = _still_and_moving()
+    bad = left.copy()
+    bad[40, 2] = np.nan
+    with pytest.raises(TaskError, match="row 41"):
+        Demonstration(t, bad, right)
+    back = t.copy()
+    back[30] = back[29]
+    with pytest.raises(TaskError, match="row 31"):
+        Demonstration(back, left, right)
+
+
+@pytest.mark.parametrize("value", [-1.0, float("nan")])
+def test_bad_min_segment_is_a_numeric_error(value: float) -> None:
+    t, left, right = _still_and_moving()
+    with pytest.raises(TaskError) as exc:
+        infer(Demonstration(t, left, right), min_segment_s=value)
+    assert exc.value.code is ErrorCode.NUMERIC
+
+
+def test_objects_must_match_the_samples() -> None:
+    t, left, right = _still_and_moving()
+    with pytest.raises(TaskError, match="one object"):
+        Demonstration(t, left, right, {Hand.LEFT: ("box",)})
+
+
+# --- features --------------------------------------------------------------------------
+
+
+def test_local_linear_is_exact_on_lines_even_when_sampling_is_uneven() -> None:
+    t = np.cumsum(np.random.default_rng(1).uniform(0.01, 0.03, 200))
+    x = np.column_stack([3.0 * t - 1.0, -0.5 * t])
+    value, slope = local_linear(t, x, 0.4)
+    assert np.allclose(value, x) and np.allclose(slope, [[3.0, -0.5]])
+
+
+def test_coupling_speed_is_zero_for_a_rigidly_turning_pair() -> None:
+    t = np.linspace(0.0, 3.0, 151)
+    angle = 0.4 * t / 3.0  # the pair turns about the vertical through its middle
+    centre = np.array([0.42, 0.0, 0.1])
+    rows = {}
+    for h, y in ((Hand.LEFT, 0.2), (Hand.RIGHT, -0.2)):
+        p = centre + np.column_stack([-y * np.sin(angle), y * np.cos(angle), np.zeros_like(t)])
+        rows[h] = np.column_stack([p, np.zeros_like(t), np.zeros_like(t), angle])
+    f = compute_features(Demonstration(t, rows[Hand.LEFT], rows[Hand.RIGHT]))
+    inner = slice(20, -20)
+    assert np.all(f.speed[Hand.LEFT][inner] > 0.02)
+    assert np.all(f.coupling_speed[inner] < 1e-4)  # second order: the path curves
+    assert np.all(f.speed_in_other[Hand.RIGHT][inner] < 1e-3)  # 1 mm/s against 27 mm/s
+
+
+# --- invariants ------------------------------------------------------------------------
+
+displacement = st.lists(st.floats(-0.08, 0.08), min_size=3, max_size=3)
+maybe = st.one_of(st.none(), displacement)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.tuples(st.floats(1.3, 2.5), maybe, maybe, st.booleans()), min_size=1, max_size=4),
+    st.sampled_from(["free", "coupled"]),
+)
+def test_segments_tile_the_demonstration_and_the_task_is_valid(phases, prefer) -> None:  # type: ignore[no-untyped-def]
+    spec = [
+        phase(d, left=a, right=b, hold=("o", "o") if shared else (None, None))
+        for d, a, b, shared in phases
+    ]
+    demo, _ = demonstration(spec, noise_m=1e-3)
+    try:
+        result = infer(demo, prefer=prefer)
+    except TaskError as exc:  # a demonstration in which nothing moves
+        assert exc.code is ErrorCode.NO_ACTION
+        return
+    segs = result.segments
+    assert segs[0].start_s == demo.start_time and segs[-1].end_s == demo.end_time
+    assert all(a.end_s == b.start_s for a, b in zip(segs, segs[1:], strict=False))
+    assert all(s.duration >= 0.5 - 1e-9 for s in segs) or len(segs) == 1
+    for s in segs:
+        assert 0.0 <= s.confidence <= 1.0
+        confidences = [p for _, p in s.alternatives]
+        assert confidences == sorted(confidences, reverse=True)
+        assert s.category not in dict(s.alternatives)
+    assert spatial_problems(result.task()) == ()
