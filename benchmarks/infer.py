@@ -264,7 +264,9 @@ def _without_objects(demo: Demonstration) -> Demonstration:
     return Demonstration(demo.t, demo.left, demo.right)
 
 
-def _boundary_errors(truth: np.ndarray, segs: list[Segment], t: np.ndarray, ends: list[float]) -> list[float]:
+def _boundary_errors(
+    truth: np.ndarray, segs: list[Segment], t: np.ndarray, ends: list[float]
+) -> list[float]:
     errors = []
     inferred = np.array(ends[:-1]) if len(ends) > 1 else np.array([])
     for k in range(1, len(segs)):
@@ -398,12 +400,15 @@ def main() -> None:
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    print(f"{'set':8} {'demos':>5} {'acc obj':>8} {'acc':>6} {'acc cpl':>8} {'bnd med':>8} "
-          f"{'bnd max':>8} {'types':>6} {'frmwise':>8} {'majority':>8}")
+    print(
+        f"{'set':8} {'demos':>5} {'acc obj':>8} {'acc':>6} {'acc cpl':>8} {'bnd med':>8} "
+        f"{'bnd max':>8} {'types':>6} {'frmwise':>8} {'majority':>8}"
+    )
     for key in ("all", "bundled", "random"):
         r = out[key]
         print(
-            f"{key:8} {r['demos']:5d} {r['frame_accuracy_objects']:8.3f} {r['frame_accuracy']:6.3f} "
+            f"{key:8} {r['demos']:5d} {r['frame_accuracy_objects']:8.3f} "
+            f"{r['frame_accuracy']:6.3f} "
             f"{r['frame_accuracy_prefer_coupled']:8.3f} {r['boundary_median_s']:8.3f} "
             f"{r['boundary_max_s']:8.3f} {r['type_accuracy']:6.3f} {r['baseline_framewise']:8.3f} "
             f"{r['baseline_majority']:8.3f}"
@@ -411,11 +416,15 @@ def main() -> None:
     r = out["all"]
     print(
         f"\nboundaries (all): {r['boundaries']} scored, median {r['boundary_median_s']} s, "
-        f"p90 {r['boundary_p90_s']} s with objects; median {r['boundary_median_s_without_objects']} s, "
+        f"p90 {r['boundary_p90_s']} s with objects; "
+        f"median {r['boundary_median_s_without_objects']} s, "
         f"max {r['boundary_max_s_without_objects']} s without"
     )
-    print(f"segments per demo: true {r['segments_true_mean']}, inferred {r['segments_inferred_mean']}, "
-          f"framewise baseline {r['baseline_framewise_segments_mean']}")
+    print(
+        f"segments per demo: true {r['segments_true_mean']}, "
+        f"inferred {r['segments_inferred_mean']}, "
+        f"framewise baseline {r['baseline_framewise_segments_mean']}"
+    )
     print("\nconfusion (all, objects given; rows truth, columns inferred):")
     names = [c[:10] for c in r["categories"]]
     print(" " * 11 + " ".join(f"{n:>10}" for n in names))

@@ -107,7 +107,9 @@ def _line(k: int, seg: InferredSegment) -> str:
     )
     alts = ", ".join(f"{c.value} {p:.2f}" for c, p in seg.alternatives[:3])
     if seg.ambiguous:
-        text += f"\n       ambiguous: {seg.evidence.get('ambiguity')}; chosen by --{seg.evidence.get('chosen_by')}"
+        how = str(seg.evidence.get("chosen_by"))
+        how = f"--{how}" if how.startswith("prefer") else f"the {how}"
+        text += f"\n       ambiguous: {seg.evidence.get('ambiguity')}; chosen by {how}"
     if alts:
         text += f"\n       alternatives: {alts}"
     e = seg.evidence
@@ -159,7 +161,11 @@ def run(args: argparse.Namespace) -> int:
         _report(args.demo, inference)
         for note in notes:
             print(f"note: {note}")
-        verdict = "valid (spatial and temporal checks)" if valid else f"invalid ({len(problems)} problems)"
+        verdict = (
+            "valid (spatial and temporal checks)"
+            if valid
+            else f"invalid ({len(problems)} problems)"
+        )
         print(f"task: {verdict}")
         if written:
             print(f"wrote {written}")

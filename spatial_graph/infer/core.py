@@ -41,7 +41,7 @@ import numpy as np
 from spatial_graph.demonstration import Demonstration, SegmentCut, task_from_demonstration
 from spatial_graph.errors import ErrorCode, TaskError
 from spatial_graph.infer.decision import DecisionParams, InferredSegment, Prefer, decide_segment
-from spatial_graph.infer.evidence import CATEGORIES, EvidenceModel, category_posteriors
+from spatial_graph.infer.evidence import EvidenceModel, category_posteriors
 from spatial_graph.infer.features import DEFAULT_WINDOW_S, Features, compute_features
 from spatial_graph.infer.segmentation import SegmentationParams, segment
 from spatial_graph.model import Task
@@ -73,7 +73,9 @@ class Inference:
     def category_at(self, t: np.ndarray) -> list[Category]:
         """The inferred category at each time of ``t`` [s] (segment ends inclusive)."""
         ends = np.array([s.end_s for s in self.segments])
-        idx = np.clip(np.searchsorted(ends, np.asarray(t, dtype=float), side="left"), 0, len(ends) - 1)
+        idx = np.clip(
+            np.searchsorted(ends, np.asarray(t, dtype=float), side="left"), 0, len(ends) - 1
+        )
         return [self.segments[int(i)].category for i in idx]
 
     def cuts(self) -> list[SegmentCut]:
@@ -168,7 +170,9 @@ def infer(
     segmentation = segmentation or SegmentationParams()
     if min_segment_s is not None:
         if not (isinstance(min_segment_s, int | float) and math.isfinite(min_segment_s)):
-            raise TaskError(ErrorCode.NUMERIC, f"min segment must be a number of seconds: {min_segment_s!r}")
+            raise TaskError(
+                ErrorCode.NUMERIC, f"min segment must be a number of seconds: {min_segment_s!r}"
+            )
         if min_segment_s < 0:
             raise TaskError(ErrorCode.NUMERIC, f"min segment must be >= 0 s, got {min_segment_s:g}")
         segmentation = SegmentationParams(
@@ -201,4 +205,3 @@ def infer(
             )
         )
     return Inference(demo, tuple(segments), features, posteriors, prefer)
-

@@ -12,11 +12,12 @@ cannot decide, more are added:
 
 A segment with more than one close category is **ambiguous**. Where the recording names no
 objects, the kinematics alone cannot decide, and ``prefer`` picks: ``"free"`` (default)
-the least coupled close category (:data:`COUPLING_LEVEL`), ``"coupled"`` the most coupled;
-ties go to the higher confidence. Where objects are named, what the hands hold is part of
-the evidence and the best category is taken (the segment is still flagged and the close
-categories listed). A segment that is not ambiguous takes the best one. Every category with a confidence of at least ``report_min`` is listed among the
-alternatives.
+the least coupled close category (:data:`COUPLING_LEVEL`); ``"coupled"``, where the hands
+moved as one, the most coupled (elsewhere the best); ties go to the higher confidence.
+Where objects are named, what the hands hold is part of the evidence and the best category
+is taken (the segment is still flagged and the close categories listed). A segment that
+is not ambiguous takes the best one. Every category with a confidence of at least
+``report_min`` is listed among the alternatives.
 
 Spatial types follow from the category (its Table II defaults); ``loosely``, which has
 none, gets ``(global, relative)`` for the hand whose motion is better explained in the
@@ -198,7 +199,7 @@ def decide_segment(
             "two free hands moving in parallel look the same"
         )
     ambiguous = len(close) > 1
-    if ambiguous and features.objects is None:
+    if ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
         sign = -1 if prefer == "free" else 1
         chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
     else:
@@ -239,7 +240,9 @@ def decide_segment(
         "relative_pose_variation": _relative_variation(features, a, b),
         "left_in_right_frame_speed_mps": round(float(w @ in_other[Hand.LEFT]), 4),
         "right_in_left_frame_speed_mps": round(float(w @ in_other[Hand.RIGHT]), 4),
-        "motion": {name: round(float(m), 3) for name, m in zip(MOTION_CLASSES, motion, strict=True)},
+        "motion": {
+            name: round(float(m), 3) for name, m in zip(MOTION_CLASSES, motion, strict=True)
+        },
         "objects_given": features.objects is not None,
         **sync_evidence,
     }
@@ -253,7 +256,13 @@ def decide_segment(
             "kinematics fit several categories: "
             + ", ".join(f"{CATEGORIES[i].value} {conf[i]:.2f}" for i in close)
         )
-        evidence["chosen_by"] = f"prefer {prefer}" if features.objects is None else "objects"
+        evidence["chosen_by"] = (
+            "objects"
+            if features.objects is not None
+            else f"prefer {prefer}"
+            if prefer == "free" or dominant == "coupled"
+            else "confidence"
+        )
     return InferredSegment(
         start_s=start_s,
         end_s=end_s,

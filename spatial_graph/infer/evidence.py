@@ -4,8 +4,8 @@ The kinematics of a sample fall into five **motion classes** (:data:`MOTION_CLAS
 both hands still, only the left moving, only the right moving, both moving as one
 (coupled: the relative pose does not change) and both moving independently. Their
 probabilities come from soft thresholds on the features:
-``P(moving_h) = sigmoid((speed_h - move_speed) / move_width)`` and
-``P(coupled) = sigmoid((couple_speed + couple_ratio * mean_speed - coupling_speed) / couple_width)``.
+``P(moving_h) = sigmoid((speed_h - move_speed) / move_width)`` and ``P(coupled) =
+sigmoid((couple_speed + couple_ratio * mean_speed - coupling_speed) / couple_width)``.
 
 What the hands **hold** falls into five patterns (:data:`HOLD_PATTERNS`): nothing, the left
 only, the right only, one object in both hands (shared) and two different objects.
@@ -166,7 +166,13 @@ def motion_probabilities(features: Features, model: EvidenceModel) -> np.ndarray
     limit = model.couple_speed + model.couple_ratio * 0.5 * (s_l + s_r)
     c = _sigmoid((limit - features.coupling_speed) / model.couple_width)
     return np.column_stack(
-        [(1 - m_l) * (1 - m_r), m_l * (1 - m_r), (1 - m_l) * m_r, m_l * m_r * c, m_l * m_r * (1 - c)]
+        [
+            (1 - m_l) * (1 - m_r),
+            m_l * (1 - m_r),
+            (1 - m_l) * m_r,
+            m_l * m_r * c,
+            m_l * m_r * (1 - c),
+        ]
     )
 
 

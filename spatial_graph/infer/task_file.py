@@ -17,6 +17,7 @@ True
 from __future__ import annotations
 
 import json
+
 import numpy as np
 import yaml
 
@@ -106,9 +107,7 @@ def inferred_document(
     if not held:
         return doc, ()
     if not format_accepts_objects():
-        notes.append(
-            "objects and hold not written: this version of the task format has no objects"
-        )
+        notes.append("objects and hold not written: this version of the task format has no objects")
         return doc, tuple(notes)
     with_objects: dict[str, object] = {}
     for key, value in doc.items():
