@@ -286,6 +286,13 @@ def _median(values: list[float]) -> float | None:
     return round(statistics.median(values), 4) if values else None
 
 
+def _except(confusion: np.ndarray, category: Category) -> float:
+    """Frame accuracy over the frames whose true category is not ``category``."""
+    keep = [i for i, c in enumerate(CATEGORIES) if c is not category]
+    sub = confusion[np.ix_(keep, range(len(CATEGORIES)))]
+    return round(float(sum(confusion[i, i] for i in keep) / max(sub.sum(), 1)), 4)
+
+
 def _finite_max(values: list[float]) -> float | None:
     finite = [v for v in values if math.isfinite(v)]
     return round(max(finite), 4) if finite else None
@@ -368,6 +375,8 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
         "categories": [c.value for c in CATEGORIES],
         "confusion": confusion.tolist(),
         "confusion_without_objects": confusion_no.tolist(),
+        "frame_accuracy_objects_except_loosely": _except(confusion, Category.LOOSELY),
+        "frame_accuracy_except_loosely": _except(confusion_no, Category.LOOSELY),
         "per_category_accuracy_objects": {
             c.value: round(float(confusion[i, i] / max(confusion[i].sum(), 1)), 3)
             for i, c in enumerate(CATEGORIES)
@@ -430,6 +439,11 @@ def main() -> None:
     print(" " * 11 + " ".join(f"{n:>10}" for n in names))
     for n, row in zip(names, r["confusion"], strict=True):
         print(f"{n:>10} " + " ".join(f"{v:10d}" for v in row))
+    print(
+        "accuracy on frames not truly loosely: "
+        f"{r['frame_accuracy_objects_except_loosely']} with objects, "
+        f"{r['frame_accuracy_except_loosely']} without"
+    )
     print("per-category accuracy with objects:", r["per_category_accuracy_objects"])
     print("per-category accuracy without objects:", r["per_category_accuracy"])
     print("worst demos:", r["worst"])
