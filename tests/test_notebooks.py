@@ -70,8 +70,8 @@ def execute_notebook(path: Path, workdir: Path) -> object:
     return nb
 
 
-def test_there_are_four_notebooks() -> None:
-    assert [n[:2] for n in NAMES] == ["01", "02", "03", "04"]
+def test_the_notebooks_are_numbered_in_order() -> None:
+    assert [n[:2] for n in NAMES] == ["01", "02", "03", "04", "05"]
 
 
 @pytest.mark.parametrize("name", NAMES)
