@@ -101,3 +101,19 @@ def test_object_columns_are_read_per_sample(tmp_path: Path) -> None:
     other.write_text(lines[0] + ",speed\n" + "\n".join(x + ",1" for x in lines[1:]) + "\n")
     with pytest.raises(TaskError, match="unknown speed"):
         read_demonstration(other)
+
+
+def test_the_documented_tables_are_the_model_defaults() -> None:
+    from spatial_graph.infer import CATEGORIES, EvidenceModel
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "inference.md").read_text()
+    names = {c.value for c in CATEGORIES}
+    cells = [line.split("|")[1:-1] for line in doc.splitlines() if line.startswith("| `")]
+    rows = {
+        c[0].strip().strip("`"): [float(v) for v in c[1:]]
+        for c in cells
+        if c[0].strip().strip("`") in names and len(c) == 12
+    }
+    model = EvidenceModel()
+    for c in CATEGORIES:
+        assert rows[c.value] == [*model.motion[c], *model.hold[c], model.prior[c]], c.value

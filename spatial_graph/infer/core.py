@@ -130,8 +130,8 @@ def check_demonstration(demo: Demonstration, window_s: float, model: EvidenceMod
         if np.all(poses == poses[0]):
             raise TaskError(
                 ErrorCode.NUMERIC,
-                f"the {hand.value} hand's pose is identical in all {n} rows (rows 2-{n + 1} of "
-                "the file): a recorded hand always jitters, so its tracker was probably lost",
+                f"the {hand.value} hand's pose is identical in all {n} rows: a recorded hand "
+                "always jitters, so its tracker was probably lost",
                 hand=hand,
             )
 
