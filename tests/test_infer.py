@@ -268,3 +268,26 @@ def test_segments_tile_the_demonstration_and_the_task_is_valid(phases, prefer) -
         assert confidences == sorted(confidences, reverse=True)
         assert s.category not in dict(s.alternatives)
     assert spatial_problems(result.task()) == ()
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.lists(st.floats(0.01, 1.0), min_size=3, max_size=3), min_size=2, max_size=40),
+    st.floats(0.0, 5.0),
+    st.floats(0.0, 5.0),
+)
+def test_a_higher_switch_penalty_never_adds_segments(rows, low, extra) -> None:  # type: ignore[no-untyped-def]
+    from spatial_graph.infer.segmentation import runs, viterbi
+
+    logp = np.log(np.array(rows) / np.sum(rows, axis=1, keepdims=True))
+    weights = np.ones(len(rows))
+    few = viterbi(logp, weights, low + extra)
+    many = viterbi(logp, weights, low)
+
+    def score(states: np.ndarray, penalty: float) -> float:
+        return float(logp[np.arange(len(states)), states].sum()) - penalty * (len(runs(states)) - 1)
+
+    assert len(runs(few)) <= len(runs(many))
+    # each labelling is optimal for its own penalty
+    assert score(many, low) >= score(few, low) - 1e-9
+    assert score(few, low + extra) >= score(many, low + extra) - 1e-9
