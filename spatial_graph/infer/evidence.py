@@ -16,8 +16,9 @@ naive-Bayes model whose numbers say what a category looks like in a demonstratio
 ``uni_l`` moves the left hand alone and the right holds nothing; ``sym`` moves both hands
 as one, holding one object; an asymmetric category's leader holds the reference object
 while the follower acts, either on its own (leader still) or while the leader moves. Where
-a follower is possible, the asymmetric likelihood is weighted by how much better the
-follower's motion is explained in the leader's frame than in the world frame.
+the leader moves, the asymmetric likelihood is weighted by how much better the follower's
+motion is explained in the leader's frame than in the world frame (``follower_weight``,
+0.9, chosen on 30 random demonstrations of a seed the benchmark does not use).
 
 The per-sample posterior is ``prior * sum_K P(K | features) P(K | category) * P(hold |
 category)`` normalised over the categories (the hold factor is 1 when the recording names
@@ -129,8 +130,8 @@ class EvidenceModel:
     couple_ratio: float = 0.25
     couple_width: float = 0.003
     #: Weight of the "explained in the leader's frame" factor for asymmetric categories,
-    #: in [0, 1] (0: ignore it).
-    follower_weight: float = 0.3
+    #: in [0, 1] (0: ignore it); applied where the leader moves.
+    follower_weight: float = 0.9
     motion: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_MOTION))
     hold: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_HOLD))
     prior: Mapping[Category, float] = field(default_factory=lambda: MappingProxyType(_PRIOR))
@@ -193,13 +194,22 @@ def hold_patterns(features: Features) -> tuple[str, ...] | None:
     return tuple(out)
 
 
-def _follower_factor(features: Features, follower: Hand, weight: float) -> np.ndarray:
-    """In [1 - weight, 1]: 1 where the follower's motion is (much) slower in the leader's
-    frame than in the world, ``1 - weight`` where it is (much) faster."""
+def _follower_factor(
+    features: Features, follower: Hand, weight: float, model: EvidenceModel
+) -> np.ndarray:
+    """In [1 - weight, 1]: how well the follower's motion is explained in the leader's
+    frame, where the leader moves (1 where it rests: its frame is then the world's).
+
+    ``explained = (world - in_leader) / (world + in_leader)`` is near 1 for a hand carried
+    along by the other, 0 for a hand as fast in both frames and negative for one that moves
+    against the other; the factor is ``1 - weight * P(leader moves) * (1 - explained) / 2``.
+    """
     world = features.speed[follower]
     other = features.speed_in_other[follower]
     explained = (world - other) / (world + other + 1e-3)  # in (-1, 1)
-    return 1.0 - weight * 0.5 * (1.0 - explained)
+    leader_speed = features.speed[follower.other]
+    moving = _sigmoid((leader_speed - model.move_speed) / model.move_width)
+    return 1.0 - weight * moving * 0.5 * (1.0 - explained)
 
 
 def category_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
@@ -210,7 +220,7 @@ def category_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray
     follower = {Category.ASYM_L_DOM: Hand.LEFT, Category.ASYM_R_DOM: Hand.RIGHT}
     for c, hand in follower.items():
         j = CATEGORIES.index(c)
-        like[:, j] *= _follower_factor(features, hand, model.follower_weight)
+        like[:, j] *= _follower_factor(features, hand, model.follower_weight, model)
     patterns = hold_patterns(features)
     if patterns is not None:
         hold = np.array([model.hold[c] for c in CATEGORIES])  # (7, 5)
