@@ -196,9 +196,12 @@ def _holds(task: Task, rng: np.random.Generator) -> list[dict[Hand, str | None]]
         return f"{prefix}{counter}"
 
     for seg in task.segments:
-        own = getattr(seg, "hold", None)
+        own = getattr(seg, "hold", None)  # a task format with held objects
         if own is not None:
-            held = {h: own.get(h) if hasattr(own, "get") else None for h in (Hand.LEFT, Hand.RIGHT)}
+            held = {
+                h: own.get(h) if hasattr(own, "get") else getattr(own, h.value, None)
+                for h in (Hand.LEFT, Hand.RIGHT)
+            }
             out.append(held)
             previous = held
             continue

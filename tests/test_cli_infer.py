@@ -175,3 +175,18 @@ def test_missing_file_and_bad_flags(capsys: pytest.CaptureFixture[str], tmp_path
     with pytest.raises(SystemExit) as exc:
         cli.main(["infer", str(LIFT_BOX), "--prefer", "tight"])
     assert exc.value.code == 2
+
+
+def test_an_invalid_task_is_reported_and_not_written(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from sim.commands import infer as command
+    from spatial_graph.errors import ErrorCode, Problem
+
+    broken = (Problem(ErrorCode.TEMPORAL, "the composed net deadlocks", 2, "sym 1"),)
+    monkeypatch.setattr(command, "check_document", lambda doc: broken)
+    out = tmp_path / "task.yaml"
+    assert cli.main(["infer", str(LIFT_BOX), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "segment 2 'sym 1': [temporal] the composed net deadlocks" in captured.err
+    assert "not written" in captured.out and not out.exists()
