@@ -111,9 +111,10 @@ def inferred_document(
         return doc, tuple(notes)
     with_objects: dict[str, object] = {}
     for key, value in doc.items():
+        if key == "objects":  # a format whose tasks carry objects: written below
+            continue
         if key == "segments":
-            if "objects" not in doc:
-                with_objects["objects"] = object_entries(inference)
+            with_objects["objects"] = doc.get("objects") or object_entries(inference)
             segments = []
             for seg_doc, seg in zip(value, inference.segments, strict=True):  # type: ignore[call-overload]
                 hold = {h.value: n for h, n in seg.hold.items() if n is not None}
