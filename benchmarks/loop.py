@@ -1,6 +1,7 @@
-"""Cost of one closed-loop step against a bare ``mj_step`` on the same TALOS model.
+"""Cost of one closed-loop step against a bare ``mj_step`` on the same model, per robot.
 
-``python benchmarks/loop.py [--json] [--steps N] [--task NAME]`` prints ``mj_step_us``
+``python benchmarks/loop.py [--json] [--steps N] [--task NAME] [--robots A,B]`` prints, for
+TALOS as the top-level fields and for every bundled robot under ``robots``: ``mj_step_us``
 (median of a bare ``mj_step`` with gravity-compensating controls, on the same model and the
 task's initial posture), ``loop_step_us`` (median of one :meth:`sim.runner.TaskLoop.step` of
 the bundled task, default ``roll-dough``: scheduler, motion generation, target twists,
@@ -9,7 +10,8 @@ kinematics, impedance law, physics, trace), their ``ratio`` and the ``realtime_f
 impedance loop alone (:meth:`sim.robot_loop.ArmLoop.step`, holding the pose).
 
 Timings are medians over blocks of steps, measured alternately in the same process; when a
-task run ends it restarts (the restart is not timed).
+task run ends it restarts (the restart is not timed). The goal is a ratio of at most 3 on
+every robot.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from collections.abc import Callable
 
 import mujoco
 
+from controller.profile import bundled_profile_names, load_profile
 from petrinet_bim.validation import validate_task
 from sim.robot_loop import ArmLoop
 from sim.runner import TaskLoop, initial_posture
@@ -41,25 +44,25 @@ def _median_us(fn: Callable[[], object], blocks: int) -> float:
     return statistics.median(samples)
 
 
-def task_step(validated: object, seed: int = 0) -> Callable[[], object]:
+def task_step(validated: object, seed: int = 0, robot: str = "talos") -> Callable[[], object]:
     """The measured loop step: one :meth:`TaskLoop.step` of ``validated``, restarting the
     run (untimed inside the step count, but rare: once per simulated task) when it ends."""
-    holder = [TaskLoop(validated, seed=seed)]  # type: ignore[arg-type]
+    holder = [TaskLoop(validated, seed=seed, robot=robot)]  # type: ignore[arg-type]
 
     def step() -> object:
         if not holder[0].step():
-            holder[0] = TaskLoop(validated, seed=seed)  # type: ignore[arg-type]
+            holder[0] = TaskLoop(validated, seed=seed, robot=robot)  # type: ignore[arg-type]
             holder[0].step()
         return None
 
     return step
 
 
-def measure(steps: int = 20000, task: str = "roll-dough") -> dict[str, float]:
+def measure(steps: int = 20000, task: str = "roll-dough", robot: str = "talos") -> dict[str, float]:
     """Medians [us] of the bare step and of the loop steps on the same model."""
     validated = validate_task(load_task(bundled_task_path(task)))
-    posture = initial_posture(validated)
-    arm = ArmLoop(seed=0, posture=posture)
+    posture = initial_posture(validated, robot)
+    arm = ArmLoop(seed=0, posture=posture, robot=robot)
     bare = arm.robot.make_data(posture)
     model = arm.model
 
@@ -73,7 +76,7 @@ def measure(steps: int = 20000, task: str = "roll-dough") -> dict[str, float]:
         return arm.step(left, right)
 
     blocks = max(1, steps // _BLOCK)
-    step = task_step(validated)
+    step = task_step(validated, robot=robot)
     for fn in (mj_step, step, arm_step):  # warm up
         _median_us(fn, 5)
     bare_us, loop_us, arm_us = [], [], []
@@ -97,13 +100,39 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--steps", type=int, default=20000, help="steps per measurement")
     parser.add_argument("--task", default="roll-dough", help="bundled task to run")
+    parser.add_argument(
+        "--robots",
+        default=",".join(bundled_profile_names()),
+        help="comma-separated robots for the per-robot rows (default: every bundled one)",
+    )
     args = parser.parse_args(argv)
-    result = measure(args.steps, args.task)
+    result: dict[str, object] = dict(measure(args.steps, args.task))
+    rows = []
+    for name in [r for r in args.robots.split(",") if r]:
+        load_profile(name)  # a clear error for an unknown name
+        m = result if name == "talos" else measure(args.steps, args.task, name)
+        rows.append(
+            {
+                "robot": name,
+                "scene": args.task,
+                "mj_step_us": m["mj_step_us"],
+                "loop_step_us": m["loop_step_us"],
+                "ratio": m["ratio"],
+            }
+        )
+    result["robots"] = rows
     if args.json:
         print(json.dumps(result))
     else:
         for key, value in result.items():
-            print(f"{key:>16}: {value:.3f}")
+            if key != "robots":
+                print(f"{key:>16}: {value:.3f}")
+        print(f"{'robot':>8} {'scene':>12} {'mj_step_us':>11} {'loop_step_us':>13} {'ratio':>6}")
+        for r in rows:
+            print(
+                f"{r['robot']:>8} {r['scene']:>12} {r['mj_step_us']:11.1f} "
+                f"{r['loop_step_us']:13.1f} {r['ratio']:6.2f}"
+            )
     return 0
 
 

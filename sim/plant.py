@@ -53,8 +53,9 @@ class LoopNoise:
 
 
 PHYSICAL_BOUNDS = {"joint_speed_rad_s": 50.0, "tcp_distance_m": 5.0}
-"""A state beyond these is not physical for an arm: any joint faster than 50 rad/s, or a
-TCP more than 5 m from the task frame's origin."""
+"""A state beyond these is not physical for an arm: the joint speeds' norm above 50 rad/s,
+or the TCPs (their positions' norm, both hands together) more than 5 m from the task
+frame's origin."""
 
 
 class MujocoPlant:
@@ -107,6 +108,18 @@ class MujocoPlant:
         self._vel_noise = np.zeros((NOISE_BLOCK, m.nv))
         self._qvel_noisy = np.zeros(m.nv)
         self._wrists = robot.wrist_body_ids
+        # views into MjData (valid for its lifetime: an attribute access makes a new one)
+        self._ctrl = d.ctrl
+        self._xfrc = d.xfrc_applied
+        self._qvel = d.qvel
+        self._qpos = d.qpos
+        self._bias = d.qfrc_bias
+        self._speed_bound_sq = PHYSICAL_BOUNDS["joint_speed_rad_s"] ** 2
+        self._reach_bound_sq = PHYSICAL_BOUNDS["tcp_distance_m"] ** 2
+        self._tcp_flat = self.state.tcp_position.reshape(6)
+        # a numpy view of MjData's warning counters (one per mjtWarning)
+        self._warning_counts = d.warning.number
+        self._site_list = list(sites)
 
     @property
     def time(self) -> float:
@@ -144,14 +157,14 @@ class MujocoPlant:
             s.tcp_rotation[0] = d.site_xmat[a].reshape(3, 3)
             s.tcp_rotation[1] = d.site_xmat[b].reshape(3, 3)
         if self._identity:
-            np.add(d.qvel, self._vel_noise[k], out=s.qvel)
+            np.add(self._qvel, self._vel_noise[k], out=s.qvel)
             mujoco.mj_jacSite(m, d, self._jacp[0], self._jacr[0], self._sites[0])
             mujoco.mj_jacSite(m, d, self._jacp[1], self._jacr[1], self._sites[1])
         else:
-            np.add(d.qvel, self._vel_noise[k], out=self._qvel_noisy)
+            np.add(self._qvel, self._vel_noise[k], out=self._qvel_noisy)
             np.take(self._qvel_noisy, self._qvel_index, out=s.qvel)
-            np.take(d.qpos, self._qpos_index, out=s.q)
-            np.take(d.qfrc_bias, self._qvel_index, out=s.bias)
+            np.take(self._qpos, self._qpos_index, out=s.q)
+            np.take(self._bias, self._qvel_index, out=s.bias)
             full = self._jac_full
             for h in (0, 1):
                 mujoco.mj_jacSite(m, d, full[h, :3], full[h, 3:], self._sites[h])
@@ -162,43 +175,43 @@ class MujocoPlant:
     def apply(self, tau: np.ndarray) -> None:
         """Motor torques [Nm] in arm-joint order."""
         if self._identity:
-            np.copyto(self.data.ctrl, tau)
+            np.copyto(self._ctrl, tau)
         else:
-            self.data.ctrl[self._act_index] = tau
+            self._ctrl[self._act_index] = tau
 
     def step(self) -> None:
         """The pushes active now, then ``mj_step2``."""
         d = self.data
         if self.perturbations:
-            apply_perturbations(d.xfrc_applied, self._wrists, self.perturbations, d.time)
+            apply_perturbations(self._xfrc, self._wrists, self.perturbations, d.time)
         mujoco.mj_step2(self.model, d)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warning counts that are non-zero (name -> count); empty when healthy."""
-        return {
-            mujoco.mjtWarning(i).name: int(w.number)
-            for i, w in enumerate(self.data.warning)
-            if w.number
-        }
+        counts = self._warning_counts
+        if not counts.any():
+            return {}
+        return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(counts) if n}
 
     def health(self) -> str | None:
-        """``None`` while the state is finite, warning-free and within
-        :data:`PHYSICAL_BOUNDS`; otherwise what is wrong, in one sentence."""
-        d = self.data
-        warnings = self.warnings()
-        if warnings:
-            names = ", ".join(f"{k} x{v}" for k, v in warnings.items())
+        """``None`` while the state is warning-free and within :data:`PHYSICAL_BOUNDS`;
+        otherwise what is wrong, in one sentence. Cheap (a few microseconds): a run calls it
+        every few steps. A non-finite state shows as a MuJoCo warning or fails the bounds
+        (NaN compares false), and the controller catches a non-finite measurement itself."""
+        if self._warning_counts.any():
+            names = ", ".join(f"{k} x{v}" for k, v in self.warnings().items())
             return f"MuJoCo warned ({names}): the physics left its valid range"
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            return "the joint state became non-finite"
-        speed = float(np.abs(d.qvel).max(initial=0.0))
-        if speed > PHYSICAL_BOUNDS["joint_speed_rad_s"]:
+        qvel = self._qvel
+        speed_sq = float(np.dot(qvel, qvel))
+        if not speed_sq <= self._speed_bound_sq:
+            speed = float(np.abs(qvel).max())
             return (
                 f"a joint moves at {speed:.0f} rad/s "
                 f"(bound {PHYSICAL_BOUNDS['joint_speed_rad_s']:.0f} rad/s)"
             )
-        far = float(np.linalg.norm(d.site_xpos[list(self._sites)], axis=1).max())
-        if far > PHYSICAL_BOUNDS["tcp_distance_m"]:
+        tcp = self._tcp_flat
+        if not float(np.dot(tcp, tcp)) <= self._reach_bound_sq:
+            far = float(np.linalg.norm(self.state.tcp_position, axis=1).max())
             return f"a TCP is {far:.1f} m from the task frame's origin"
         return None
 

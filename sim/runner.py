@@ -367,6 +367,7 @@ class TaskLoop:
         max_time = cfg.max_time_s if cfg.max_time_s is not None else default_max
         self.max_time_s = min(max_time, MAX_SIMULATED_S)
         self._trace = _Trace()
+        self._capacity = len(self._trace.poses)
         self._row = self.controller.buffers.poses[:7, :3]
         self._next_frame = 0
         self._stop_at = self.max_time_s
@@ -408,7 +409,9 @@ class TaskLoop:
         phi_l, phi_r = ctrl.phases
         e_l, e_r = ctrl.errors
         trace = self._trace
-        trace.ensure(n)
+        if n >= self._capacity:
+            trace.ensure(n)
+            self._capacity = len(trace.poses)
         trace.poses[n] = self._row
         trace.floats.append((t, e_l, e_r, phi_l, phi_r))
         if n == self._next_frame:
@@ -449,11 +452,18 @@ class TaskLoop:
     def _watch_stall(
         self, t: float, mode_l: int, mode_r: int, phi_l: float, phi_r: float, e_l: float, e_r: float
     ) -> None:
-        pushed = self._pushed(t)
-        if (phi_l, phi_r) != self._last_phases or pushed:
+        """Stall bookkeeping of one step (module docs); cheap while the task progresses."""
+        limit = self.config.stall_s
+        if (phi_l, phi_r) != self._last_phases:
             self._progress_at = t
             self._last_phases = (phi_l, phi_r)
-        limit = self.config.stall_s
+            if mode_l != _PAUSED and mode_r != _PAUSED:
+                if self._paused_since[0] is not None or self._paused_since[1] is not None:
+                    self._paused_since = [None, None]
+                return
+        pushed = self._pushed(t)
+        if pushed:
+            self._progress_at = t
         for k, mode in enumerate((mode_l, mode_r)):
             if mode != _PAUSED or pushed:
                 self._paused_since[k] = None
