@@ -161,7 +161,11 @@ def _draw_tokens(ax: object, x: float, y: float, n: int) -> None:
         ax.text(x, y, str(n), ha="center", va="center", fontsize=8, fontweight="bold")  # type: ignore[attr-defined]
         return
     r = 0.055
-    offsets = {1: [(0, 0)], 2: [(-0.08, 0), (0.08, 0)], 3: [(-0.08, -0.05), (0.08, -0.05), (0, 0.08)]}
+    offsets = {
+        1: [(0, 0)],
+        2: [(-0.08, 0), (0.08, 0)],
+        3: [(-0.08, -0.05), (0.08, -0.05), (0, 0.08)],
+    }
     offsets[4] = [(-0.08, -0.08), (0.08, -0.08), (-0.08, 0.08), (0.08, 0.08)]
     for dx, dy in offsets[n]:
         ax.add_patch(Circle((x + dx, y + dy), r, color=_TOKEN, zorder=6))  # type: ignore[attr-defined]
@@ -203,20 +207,38 @@ def _draw_layout(
                 )
             )
             ax.text(  # type: ignore[attr-defined]
-                (b.x0 + b.x1) / 2, top - 0.15, b.label, ha="center", va="top", fontsize=8.5,
-                fontweight="bold", zorder=1, linespacing=1.3,
+                (b.x0 + b.x1) / 2,
+                top - 0.15,
+                b.label,
+                ha="center",
+                va="top",
+                fontsize=8.5,
+                fontweight="bold",
+                zorder=1,
+                linespacing=1.3,
             )
         for lane, (ly0, ly1) in lay.lanes.items():
             ax.add_patch(  # type: ignore[attr-defined]
                 Rectangle(
-                    (x0 - 0.3, ly0), x1 - x0 + 0.6, ly1 - ly0, facecolor=_LANE_COLOUR[lane],
-                    alpha=0.55, edgecolor="none", zorder=0.5,
+                    (x0 - 0.3, ly0),
+                    x1 - x0 + 0.6,
+                    ly1 - ly0,
+                    facecolor=_LANE_COLOUR[lane],
+                    alpha=0.55,
+                    edgecolor="none",
+                    zorder=0.5,
                 )
             )
             name = {"left": "left hand", "right": "right hand", "shared": "shared"}[lane]
             ax.text(  # type: ignore[attr-defined]
-                x0 - 0.45, (ly0 + ly1) / 2, name, rotation=90, ha="right", va="center",
-                fontsize=9, color=_EDGE_COLOUR[lane],
+                x0 - 0.45,
+                (ly0 + ly1) / 2,
+                name,
+                rotation=90,
+                ha="right",
+                va="center",
+                fontsize=9,
+                color=_EDGE_COLOUR[lane],
             )
     for arc in lay.arcs:
         pts = arc.points
@@ -227,8 +249,15 @@ def _draw_layout(
             ax.plot(xs[:-1], ys[:-1], color=colour, linewidth=0.9, zorder=2, solid_capstyle="round")  # type: ignore[attr-defined]
         ax.add_patch(  # type: ignore[attr-defined]
             FancyArrowPatch(
-                pts[-2], pts[-1], arrowstyle="-|>", mutation_scale=9, color=colour,
-                linewidth=0.9, shrinkA=0, shrinkB=0, zorder=2,
+                pts[-2],
+                pts[-1],
+                arrowstyle="-|>",
+                mutation_scale=9,
+                color=colour,
+                linewidth=0.9,
+                shrinkA=0,
+                shrinkB=0,
+                zorder=2,
             )
         )
         if arc.weight != 1:
@@ -238,42 +267,85 @@ def _draw_layout(
         edge = _EDGE_COLOUR[node.lane]
         if node.kind == "place":
             ax.add_patch(  # type: ignore[attr-defined]
-                Circle((node.x, node.y), PLACE_RADIUS, facecolor="white", edgecolor=edge,
-                       linewidth=1.4, zorder=4)
+                Circle(
+                    (node.x, node.y),
+                    PLACE_RADIUS,
+                    facecolor="white",
+                    edgecolor=edge,
+                    linewidth=1.4,
+                    zorder=4,
+                )
             )
             _draw_tokens(ax, node.x, node.y, marking.get(node.name, 0))
             dy = _place_label_offset(lay.kind, node.lane, node.y)
             ax.text(  # type: ignore[attr-defined]
-                node.x, node.y + dy, node.label, ha="center",
-                va="top" if dy < 0 else "bottom", fontsize=7.5, color=edge, zorder=5,
+                node.x,
+                node.y + dy,
+                node.label,
+                ha="center",
+                va="top" if dy < 0 else "bottom",
+                fontsize=7.5,
+                color=edge,
+                zorder=5,
             )
         else:
             hot = node.name in fired
             s = TRANSITION_SIZE
             ax.add_patch(  # type: ignore[attr-defined]
-                Rectangle((node.x - s / 2, node.y - s / 2), s, s,
-                          facecolor=_FIRED if hot else edge, edgecolor="black", linewidth=0.6,
-                          zorder=4)
+                Rectangle(
+                    (node.x - s / 2, node.y - s / 2),
+                    s,
+                    s,
+                    facecolor=_FIRED if hot else edge,
+                    edgecolor="black",
+                    linewidth=0.6,
+                    zorder=4,
+                )
             )
             label = node.label
             if hot:
                 label = f"{label} #{','.join(str(i) for i in fired[node.name])}"
             ax.text(  # type: ignore[attr-defined]
-                node.x + s / 2 + 0.06, node.y + s / 2 + 0.02, label, ha="left", va="bottom",
-                fontsize=7, color=_FIRED if hot else "#212121", zorder=5,
-                bbox={"boxstyle": "round,pad=0.1", "facecolor": "white", "edgecolor": "none",
-                      "alpha": 0.75},
+                node.x + s / 2 + 0.06,
+                node.y + s / 2 + 0.02,
+                label,
+                ha="left",
+                va="bottom",
+                fontsize=7,
+                color=_FIRED if hot else "#212121",
+                zorder=5,
+                bbox={
+                    "boxstyle": "round,pad=0.1",
+                    "facecolor": "white",
+                    "edgecolor": "none",
+                    "alpha": 0.75,
+                },
             )
 
 
 def _legend(ax: object, task: bool, highlighted: bool, columns: int) -> None:
     def place(c: str) -> Line2D:
-        return Line2D([], [], marker="o", linestyle="", markersize=10, markerfacecolor="white",
-                      markeredgecolor=c, markeredgewidth=1.4)
+        return Line2D(
+            [],
+            [],
+            marker="o",
+            linestyle="",
+            markersize=10,
+            markerfacecolor="white",
+            markeredgecolor=c,
+            markeredgewidth=1.4,
+        )
 
     def box(c: str) -> Line2D:
-        return Line2D([], [], marker="s", linestyle="", markersize=8, markerfacecolor=c,
-                      markeredgecolor="black")
+        return Line2D(
+            [],
+            [],
+            marker="s",
+            linestyle="",
+            markersize=8,
+            markerfacecolor=c,
+            markeredgecolor="black",
+        )
 
     handles = []
     if task:
@@ -292,8 +364,12 @@ def _legend(ax: object, task: bool, highlighted: bool, columns: int) -> None:
     if highlighted:
         handles.append((box(_FIRED), "fired in the counterexample (#: order)"))
     ax.legend(  # type: ignore[attr-defined]
-        [h for h, _ in handles], [lab for _, lab in handles], loc="upper center",
-        bbox_to_anchor=(0.5, -0.03), ncol=max(1, min(columns, len(handles))), fontsize=8,
+        [h for h, _ in handles],
+        [lab for _, lab in handles],
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.03),
+        ncol=max(1, min(columns, len(handles))),
+        fontsize=8,
         frameon=False,
     )
 
@@ -312,19 +388,45 @@ def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int
         y = (rows - 1 - k // _SUMMARY_PER_ROW) * 1.2
         on = k == chosen
         ax.add_patch(  # type: ignore[attr-defined]
-            FancyBboxPatch((x, y), 1.6, 0.8, boxstyle="round,pad=0.02",
-                           facecolor="#ffe082" if on else "#eeeeee",
-                           edgecolor="black" if on else "#9e9e9e", linewidth=1.2 if on else 0.6)
+            FancyBboxPatch(
+                (x, y),
+                1.6,
+                0.8,
+                boxstyle="round,pad=0.02",
+                facecolor="#ffe082" if on else "#eeeeee",
+                edgecolor="black" if on else "#9e9e9e",
+                linewidth=1.2 if on else 0.6,
+            )
         )
         cat = cats[k]
-        ax.text(x + 0.8, y + 0.56, str(k + 1), ha="center", va="center", fontsize=8,  # type: ignore[attr-defined]
-                fontweight="bold")
-        ax.text(x + 0.8, y + 0.24, cat.value if cat else "", ha="center", va="center",  # type: ignore[attr-defined]
-                fontsize=7)
+        ax.text(
+            x + 0.8,
+            y + 0.56,
+            str(k + 1),
+            ha="center",
+            va="center",
+            fontsize=8,  # type: ignore[attr-defined]
+            fontweight="bold",
+        )
+        ax.text(
+            x + 0.8,
+            y + 0.24,
+            cat.value if cat else "",
+            ha="center",
+            va="center",  # type: ignore[attr-defined]
+            fontsize=7,
+        )
         if k != segs[-1] and (k + 1) % _SUMMARY_PER_ROW:
             ax.add_patch(  # type: ignore[attr-defined]
-                FancyArrowPatch((x + 1.63, y + 0.4), (x + 1.97, y + 0.4), arrowstyle="-|>",
-                                mutation_scale=7, color="#616161", shrinkA=0, shrinkB=0)
+                FancyArrowPatch(
+                    (x + 1.63, y + 0.4),
+                    (x + 1.97, y + 0.4),
+                    arrowstyle="-|>",
+                    mutation_scale=7,
+                    color="#616161",
+                    shrinkA=0,
+                    shrinkB=0,
+                )
             )
     ax.set_xlim(-0.2, min(len(segs), _SUMMARY_PER_ROW) * 2.0)  # type: ignore[attr-defined]
     ax.set_ylim(-0.2, rows * 1.2)  # type: ignore[attr-defined]
@@ -364,7 +466,8 @@ def net_figure(
         chosen = 0 if segment is None else segment
         if not 0 <= chosen < n_segments:
             raise DrawError(
-                f"net {net.name!r} has segments 1 to {n_segments}; segment {chosen + 1} does not exist"
+                f"net {net.name!r} has segments 1 to {n_segments}; "
+                f"segment {chosen + 1} does not exist"
             )
         lay = task_layout(net, segment_names, segments=[chosen])
     else:
@@ -398,7 +501,9 @@ def net_figure(
 def _format_of(path: Path) -> str:
     suffix = path.suffix.lower()
     if suffix not in (".png", ".svg"):
-        raise DrawError(f"{path}: a drawing is written as .png or .svg, not {suffix or 'no suffix'!r}")
+        raise DrawError(
+            f"{path}: a drawing is written as .png or .svg, not {suffix or 'no suffix'!r}"
+        )
     return suffix[1:]
 
 
@@ -417,11 +522,21 @@ def draw_net(
     out = Path(path)
     fmt = _format_of(out)
     fig = net_figure(
-        net, marking=marking, highlight=highlight, segment=segment,
-        segment_names=segment_names, title=title,
+        net,
+        marking=marking,
+        highlight=highlight,
+        segment=segment,
+        segment_names=segment_names,
+        title=title,
     )
     buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=130, bbox_inches="tight", metadata={"Date": None} if fmt == "svg" else None)
+    fig.savefig(
+        buf,
+        format=fmt,
+        dpi=130,
+        bbox_inches="tight",
+        metadata={"Date": None} if fmt == "svg" else None,
+    )
     write_atomic(out, buf.getvalue())
     return out
 

@@ -92,7 +92,12 @@ class Node:
     def bbox(self, margin: float = 0.0) -> tuple[float, float, float, float]:
         """``(x0, y0, x1, y1)`` of the shape grown by ``margin``."""
         hx, hy = self.half
-        return (self.x - hx - margin, self.y - hy - margin, self.x + hx + margin, self.y + hy + margin)
+        return (
+            self.x - hx - margin,
+            self.y - hy - margin,
+            self.x + hx + margin,
+            self.y + hy + margin,
+        )
 
 
 @dataclass(frozen=True)
@@ -267,14 +272,24 @@ def route(
             lo_x, hi_x = min(a[0], b[0]) - 0.5, max(a[0], b[0]) + 0.5
             lo_y, hi_y = min(a[1], b[1]) - 0.5, max(a[1], b[1]) + 0.5
             for n in others:
-                if lo_x <= n.x <= hi_x and lo_y <= n.y <= hi_y and segment_hits_node(a, b, n, margin):
+                if (
+                    lo_x <= n.x <= hi_x
+                    and lo_y <= n.y <= hi_y
+                    and segment_hits_node(a, b, n, margin)
+                ):
                     return False
         # the bends must not run back through the two end nodes either
         inner = points[1:-1]
         if inner:
-            if any(segment_hits_node(a, b, source, -0.02) for a, b in zip(points[1:], points[2:], strict=False)):
+            if any(
+                segment_hits_node(a, b, source, -0.02)
+                for a, b in zip(points[1:], points[2:], strict=False)
+            ):
                 return False
-            if any(segment_hits_node(a, b, target, -0.02) for a, b in zip(points, points[1:-1], strict=False)):
+            if any(
+                segment_hits_node(a, b, target, -0.02)
+                for a, b in zip(points, points[1:-1], strict=False)
+            ):
                 return False
         return True
 
@@ -331,8 +346,12 @@ def _route_all(net: PetriNet, nodes: dict[str, Node]) -> tuple[Arc, ...]:
 def is_task_net(net: PetriNet) -> bool:
     """Whether every node of ``net`` carries its segment and template kind (nets built by
     :mod:`petrinet_bim.compose`, also after a PNML round trip)."""
-    return bool(net.places) and all(p.segment is not None for p in net.places) and all(
-        t.segment is not None and t.kind and t.category is not None for t in net.transitions
+    return (
+        bool(net.places)
+        and all(p.segment is not None for p in net.places)
+        and all(
+            t.segment is not None and t.kind and t.category is not None for t in net.transitions
+        )
     )
 
 
@@ -396,13 +415,14 @@ def _segment_template(
         fol = "L" if lead == "R" else "R"
         sl, sf = _sign(_hand_of_letter(lead)), _sign(_hand_of_letter(fol))
         pos["start"] = (1.0, 0.0)
-        # the hubs: the leader's paused place and follow_ok ("follower not paused") stand
-        # in the middle, between the follower's two pause loops (active, then waiting)
+        # the hubs: the leader's paused place (at the inner edge of its lane) and follow_ok
+        # ("follower not paused", shared) stand between the follower's two pause loops
+        # (while active, then while waiting)
         pos[f"{lead}2"] = (2.0, sl * _MAIN)
-        pos[f"{lead}3"] = (4.0, sl * 1.1)
-        pos["follow_ok"] = (4.0, -sl * 0.3)
-        pos[f"pause_{lead}"] = (3.0, sl * 1.75)
-        pos[f"resume_{lead}"] = (3.0, sl * 0.55)
+        pos[f"{lead}3"] = (4.0, sl * 1.65)
+        pos["follow_ok"] = (4.0, 0.0)
+        pos[f"pause_{lead}"] = (3.0, sl * 2.4)
+        pos[f"resume_{lead}"] = (3.0, sl * 0.75)
         pos[f"{lead}4"] = (width, sl * _MAIN)
         pos[f"{fol}2"] = (2.0, sf * _MAIN)
         pos[f"{fol}3"] = (3.0, sf * _OUTER)
@@ -480,7 +500,9 @@ def task_layout(
             shared = pl.role in (Role.LEAD, Role.OTHER)
             # a completed place drawn without the next segment is called by its role here
             label = place_label(pl) if pl.segment in chosen else loc.replace("_", " ")
-            nodes[name] = Node(name, "place", x0 + xy[0], xy[1], label, _lane_of(pl.hand, shared), k)
+            nodes[name] = Node(
+                name, "place", x0 + xy[0], xy[1], label, _lane_of(pl.hand, shared), k
+            )
         for t in ts:
             xy = local.get(t.kind)
             if xy is None:
@@ -489,7 +511,9 @@ def task_layout(
             lane = "shared" if abs(xy[1]) < _MAIN - 0.2 or len(hands) > 1 else ""
             if not lane:
                 lane = "left" if xy[1] > 0 else "right"
-            nodes[t.name] = Node(t.name, "transition", x0 + xy[0], xy[1], transition_label(t), lane, k)
+            nodes[t.name] = Node(
+                t.name, "transition", x0 + xy[0], xy[1], transition_label(t), lane, k
+            )
         name = segment_names[k] if segment_names is not None and k < len(segment_names) else ""
         caption = f"{k + 1}  {name}\n{category.value}" if name else f"{k + 1}\n{category.value}"
         bands.append(Band(k, x0, x0 + width, caption, category))
@@ -506,7 +530,9 @@ def task_layout(
     return NetLayout("task", nodes, arcs, tuple(bands), lanes)
 
 
-def _restricted(net: PetriNet, transitions: Sequence[Transition], places: Sequence[Place]) -> PetriNet:
+def _restricted(
+    net: PetriNet, transitions: Sequence[Transition], places: Sequence[Place]
+) -> PetriNet:
     names = {p.name for p in places}
     return PetriNet(
         net.name,

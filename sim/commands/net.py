@@ -1,4 +1,5 @@
-"""``bimanual net FILE [--pnml OUT] [--dot OUT] [--png OUT] [--json]``: verify a Petri net.
+"""``bimanual net FILE [--pnml OUT] [--dot OUT] [--png OUT] [--svg OUT] [--segment N] [--json]``:
+verify a Petri net.
 
 FILE is a task file (``.yaml``/``.yml``/``.json``: its composed task net is verified) or an
 ISO PNML place/transition net (``.pnml``: verified as it is; without our final marking,
@@ -23,11 +24,12 @@ import sys
 from pathlib import Path
 
 from petrinet_bim.compose import task_net
-from petrinet_bim.draw import draw_png, write_dot
+from petrinet_bim.draw import write_dot
 from petrinet_bim.net import PetriNet
 from petrinet_bim.pnml import PnmlError, PnmlRefused, read_pnml, write_pnml
 from petrinet_bim.reachability import StateSpaceTooLarge
 from petrinet_bim.soundness import SoundnessReport, check_soundness
+from sim.commands._net_drawing import DrawingRefused, add_drawing_arguments, write_drawings
 from spatial_graph.errors import TaskInvalid, TaskUnreadable
 
 __all__ = ["register", "run", "EXPLICIT_LIMIT", "MAX_STATES", "load_net"]
@@ -53,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("file", metavar="FILE", help="task file (.yaml/.yml/.json) or .pnml net")
     parser.add_argument("--pnml", metavar="OUT", help="write the net as ISO PNML")
     parser.add_argument("--dot", metavar="OUT", help="write the net as Graphviz DOT text")
-    parser.add_argument("--png", metavar="OUT", help="write a PNG drawing of the net")
+    add_drawing_arguments(parser)  # --png, --svg, --segment (sim.commands._net_drawing)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 
@@ -119,8 +121,10 @@ def run(args: argparse.Namespace) -> int:
             write_pnml(net, args.pnml)
         if args.dot:
             write_dot(net, args.dot)
-        if args.png:
-            draw_png(net, args.png)
+        write_drawings(args, net, report)
+    except DrawingRefused as exc:
+        print(f"bimanual net: {exc}", file=sys.stderr)
+        return 2
     except OSError as exc:
         print(f"bimanual net: cannot write output: {exc}", file=sys.stderr)
         return 2
