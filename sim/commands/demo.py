@@ -8,8 +8,9 @@
    rolling pin (``sym``), so both phases stop and the right hand follows the left;
 4. writes ``report.md`` with the numbers, the event log and the plots into DIR (default
    ``bimanual-demo``), plus a rendered animation of the robot where offscreen OpenGL works
-   (EGL or OSMesa; otherwise the report says why and keeps the plots), and prints where it
-   is.
+   (EGL or OSMesa; otherwise the report says why and keeps the plots), a Rerun recording
+   ``replay.rrd`` where the ``replay`` extra is installed (open it with ``rerun``), and
+   prints where it is.
 
 Exit code 0 when everything validated, verified and the run completed, 1 otherwise.
 """
@@ -21,7 +22,7 @@ import sys
 from pathlib import Path
 
 from petrinet_bim.compose import task_net
-from petrinet_bim.draw import draw_png
+from petrinet_bim.draw import draw_net
 from petrinet_bim.soundness import SoundnessReport, check_soundness
 from sim.commands._common import output_dir, progress_bar
 from sim.commands.simulate import write_outputs
@@ -31,6 +32,7 @@ from sim.perturbation import Perturbation
 from sim.runner import SimResult, simulate
 from spatial_graph.bundled import bundled_task_names, bundled_task_path
 from spatial_graph.draw import draw_spatial_graph
+from spatial_graph.model import Task
 from spatial_graph.vocabulary import Hand
 
 __all__ = ["register", "run", "DEMO_TASK", "DEMO_PUSH"]
@@ -149,7 +151,7 @@ def _simulation_section(result: SimResult, nominal_s: float) -> list[str]:
     return lines
 
 
-def _robot_frames(result: SimResult, out: Path) -> list[str]:
+def _robot_frames(result: SimResult, out: Path, task: Task) -> list[str]:
     """Render the run (``robot.gif``, and ``robot.png`` in the middle of the push) where
     offscreen OpenGL works; the report's lines about it either way."""
     from sim.render import RenderUnavailable, render_frames, write_frame_png, write_gif
@@ -157,7 +159,7 @@ def _robot_frames(result: SimResult, out: Path) -> list[str]:
 
     every = 3
     try:
-        frames = render_frames(result, width=400, height=300, every=every)
+        frames = render_frames(result, task, every=every)
     except RenderUnavailable as exc:
         return ["## 4. The robot", "", f"Not rendered here: no offscreen OpenGL ({exc}).", ""]
     write_gif(frames, out / "robot.gif", fps=1000.0 / (FRAME_EVERY_STEPS * every))
@@ -167,9 +169,33 @@ def _robot_frames(result: SimResult, out: Path) -> list[str]:
     return [
         "## 4. The robot",
         "",
-        f"TALOS at t = {t_mid:g} s, the push drawn as a red arrow ([the whole run](robot.gif)):",
+        f"The robot at t = {t_mid:g} s: the push drawn as a red arrow, each hand's target as "
+        "a small sphere (left blue, right orange), the caption giving time, segment, "
+        "category and each hand's mode ([the whole run](robot.gif)):",
         "",
         "![robot](robot.png)",
+        "",
+    ]
+
+
+def _replay(result: SimResult, out: Path, task: Task) -> list[str]:
+    """Write ``replay.rrd`` where the replay extra is installed; the report's lines about
+    it either way."""
+    from sim.replay import replay_unavailable, write_recording
+
+    reason = replay_unavailable()
+    if reason is not None:
+        return ["## 5. Replay", "", f"No replay written: {reason}.", ""]
+    path = write_recording(result, out / "replay.rrd", task)
+    print(f"    replay written to {path}; open it with: rerun {path}")
+    return [
+        "## 5. Replay",
+        "",
+        "[`replay.rrd`](replay.rrd) is a Rerun recording of the run: the robot's links, the "
+        "TCP paths (desired, computed, measured), the push, each hand's mode and phase, the "
+        "fired transitions and markings, and the errors, on one timeline. Open it with "
+        "`rerun replay.rrd` (the viewer comes with `pip install rerun-sdk`) and scrub the "
+        "run.",
         "",
     ]
 
@@ -194,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
     report = check_soundness(net)
     for c in report.checks:
         print(f"    {c.name:<22} {c.holds}")
-    draw_png(net, out / "petri_net.png")
+    draw_net(net, out / "petri_net.png", segment_names=[g.name for g in demo.task.segments])
 
     print(f"3/3 simulating {DEMO_TASK} on TALOS with a push on the left wrist")
     from sim.commands._common import load_validated
@@ -203,7 +229,10 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar(validated.task.duration, DEMO_TASK) as update:
         result = simulate(validated, [DEMO_PUSH], seed=0, progress=update)
     write_outputs(result, out)
-    robot_lines = _robot_frames(result, out)
+    robot_lines = [
+        *_robot_frames(result, out, validated.task),
+        *_replay(result, out, validated.task),
+    ]
     s = result.summary()
     print(
         f"    completed: {result.completed} at t = {_fmt_time(result.completion_time_s)}; "

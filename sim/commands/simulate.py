@@ -1,5 +1,5 @@
 """``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]
-[--video OUT.gif]``.
+[--video OUT.gif] [--size WxH] [--rerun OUT.rrd]``.
 
 Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
 pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
@@ -7,7 +7,9 @@ With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms 
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
 ``--video`` renders the run headless (:mod:`sim.render`) with the pushes drawn as arrows;
-where no offscreen OpenGL exists it warns and writes the plots only.
+where no offscreen OpenGL exists it warns and writes the plots only. ``--size`` sets the
+frame size (default 640x480). ``--rerun`` writes a Rerun recording of the run
+(:mod:`sim.replay`; needs the ``replay`` extra), opened with ``rerun OUT.rrd``.
 
 Exit codes: 0 the run reached the final marking, 1 the file is invalid or the run did not
 complete within its time limit, 2 unreadable file or usage error.
@@ -24,6 +26,7 @@ from sim.commands._common import InvalidTaskFile, load_validated, output_dir, pr
 from sim.perturbation import Perturbation, parse_perturbation
 from sim.runner import SimResult, simulate
 from spatial_graph.errors import TaskError
+from spatial_graph.model import Task
 
 __all__ = ["register", "run", "write_outputs"]
 
@@ -53,17 +56,49 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="also render the run headless (EGL/OSMesa) as an animated GIF; skipped with a "
         "warning where no offscreen OpenGL is available",
     )
+    _add_picture_arguments(parser)
     parser.set_defaults(func=run)
 
 
-def write_video(result: SimResult, path: Path, every: int = 2) -> Path | None:
-    """Render ``result`` to an animated GIF at ``path`` (every ``every``-th stored posture);
-    ``None``, with a warning on stderr, where no offscreen renderer is available."""
-    from sim.render import RenderUnavailable, render_frames, write_gif
+def _size(text: str) -> tuple[int, int]:
+    from sim.render import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_picture_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--size`` (of the ``--video`` frames) and ``--rerun`` (a Rerun recording)."""
+    parser.add_argument(
+        "--size", metavar="WxH", type=_size, default=None, help="video frame size (default 640x480)"
+    )
+    parser.add_argument(
+        "--rerun",
+        metavar="OUT.rrd",
+        help="also write a Rerun recording of the run (open it with: rerun OUT.rrd); "
+        "needs the replay extra (pip install 'bimanual[replay]')",
+    )
+
+
+def write_video(
+    result: SimResult,
+    path: Path,
+    every: int = 2,
+    *,
+    task: Task | None = None,
+    size: tuple[int, int] | None = None,
+) -> Path | None:
+    """Render ``result`` to an animated GIF at ``path`` (every ``every``-th stored posture,
+    frames of ``size`` pixels, captions naming ``task``'s segments); ``None``, with a
+    warning on stderr, where no offscreen renderer is available."""
+    from sim.render import DEFAULT_SIZE, RenderSettings, RenderUnavailable, render_frames, write_gif
     from sim.runner import FRAME_EVERY_STEPS
 
     try:
-        frames = render_frames(result, every=every)
+        settings = RenderSettings(size=size or DEFAULT_SIZE)
+        frames = render_frames(result, task, settings=settings, every=every)
     except RenderUnavailable as exc:
         print(
             f"bimanual: warning: no video, offscreen rendering unavailable ({exc}); "
@@ -119,6 +154,13 @@ def run(args: argparse.Namespace) -> int:
     except TaskError as exc:  # a malformed --perturb is a usage error
         print(f"bimanual simulate: error: --perturb: {exc}", file=sys.stderr)
         return 2
+    if getattr(args, "rerun", None):
+        from sim.replay import replay_unavailable
+
+        reason = replay_unavailable()
+        if reason is not None:  # refused before the run, not after it
+            print(f"bimanual simulate: error: --rerun: {reason}", file=sys.stderr)
+            return 2
     try:
         validated = load_validated(args.file)
     except InvalidTaskFile:
@@ -137,7 +179,23 @@ def run(args: argparse.Namespace) -> int:
         if not args.json:
             print(f"  wrote {len(paths)} files to {out}/")
     if args.video:
-        video = write_video(result, Path(args.video))
+        video = write_video(result, Path(args.video), task=validated.task, size=args.size)
         if video is not None and not args.json:
             print(f"  wrote {video}")
+    if getattr(args, "rerun", None):
+        replay = write_replay(result, Path(args.rerun), validated.task)
+        if replay is not None and not args.json:
+            print(f"  wrote {replay}; open it with: rerun {replay}")
     return 0 if result.completed else 1
+
+
+def write_replay(result: SimResult, path: Path, task: Task) -> Path | None:
+    """Write the Rerun recording of ``result`` to ``path``; ``None``, with a warning on
+    stderr, where the ``rerun-sdk`` package (the ``replay`` extra) is not installed."""
+    from sim.replay import ReplayUnavailable, write_recording
+
+    try:
+        return write_recording(result, path, task)
+    except ReplayUnavailable as exc:
+        print(f"bimanual: warning: no replay written: {exc}", file=sys.stderr)
+        return None
