@@ -13,7 +13,8 @@ its :class:`sim.runner.SimResult`, so any robot profile renders the same way:
   whole run (measured TCP positions), from the front-left and above, far enough that the
   box, grown by a margin, fits the field of view;
 * **markers**: each hand's computed target as a small sphere in the hand's colour (left
-  blue, right orange), and each push as a red arrow ending at the pushed wrist (length
+  blue, right magenta), its demonstrated path over the run as faint dots of that colour,
+  and each push as a red arrow ending at the pushed wrist (length
   :data:`ARROW_M_PER_N` per newton);
 * **caption**: time, segment (number, name, category) and each hand's mode, and the leader
   in a leader-switch segment.
@@ -72,10 +73,11 @@ __all__ = [
 ARROW_M_PER_N = 0.002
 #: Default frame size (width, height) [px].
 DEFAULT_SIZE = (640, 480)
-_HAND_RGBA = {
-    Hand.LEFT: np.array([0.12, 0.45, 0.85, 1.0], dtype=np.float32),
-    Hand.RIGHT: np.array([0.95, 0.45, 0.1, 1.0], dtype=np.float32),
+_HAND_RGBA = {  # distinct from the orange TALOS grippers and the red push arrow
+    Hand.LEFT: np.array([0.1, 0.4, 1.0, 1.0], dtype=np.float32),
+    Hand.RIGHT: np.array([0.85, 0.1, 0.8, 1.0], dtype=np.float32),
 }
+_PATH_EVERY_S = 0.2  # spacing of the dots of a hand's demonstrated path [s]
 _MAX_SIDE_PX = 4096
 _FLOOR_TILE_M = 0.6  # side of one floor tile [m]
 _FLOOR_TILES = 9  # tiles per side of the floor
@@ -93,8 +95,8 @@ class RenderSettings:
     ``marker_m`` [m]."""
 
     size: tuple[int, int] = DEFAULT_SIZE
-    azimuth: float = 150.0
-    elevation: float = -22.0
+    azimuth: float = 165.0
+    elevation: float = -35.0
     margin: float = 0.35
     marker_m: float = 0.014
 
@@ -307,6 +309,8 @@ def render_frames(
     renderer = mujoco.Renderer(model, height, width)
     frames = []
     rows = np.searchsorted(result.t, result.frame_t[::every]).clip(0, max(len(result.t) - 1, 0))
+    step = max(1, int(round(_PATH_EVERY_S / max(float(np.median(np.diff(result.t))), 1e-6))))
+    path = result.desired[::step] if len(result.t) > 1 else result.desired
     try:
         for t, q, row in zip(result.frame_t[::every], result.frame_q[::every], rows, strict=True):
             data.qpos[robot.qpos_index] = q
