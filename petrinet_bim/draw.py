@@ -218,6 +218,7 @@ def _draw_layout(
                 linespacing=1.3,
             )
         for lane, (ly0, ly1) in lay.lanes.items():
+            ly0, ly1 = max(ly0, y0 - 0.3), min(ly1, y1 + 0.3)  # as far as the drawing goes
             ax.add_patch(  # type: ignore[attr-defined]
                 Rectangle(
                     (x0 - 0.3, ly0),
@@ -277,13 +278,16 @@ def _draw_layout(
                 )
             )
             _draw_tokens(ax, node.x, node.y, marking.get(node.name, 0))
-            dy = _place_label_offset(lay.kind, node.lane, node.y)
+            if lay.kind == "task" and node.lane == "shared":  # beside: arcs pass above/below
+                at, ha, va = (node.x + PLACE_RADIUS + 0.06, node.y), "left", "center"
+            else:
+                dy = _place_label_offset(lay.kind, node.lane, node.y)
+                at, ha, va = (node.x, node.y + dy), "center", "top" if dy < 0 else "bottom"
             ax.text(  # type: ignore[attr-defined]
-                node.x,
-                node.y + dy,
+                *at,
                 node.label,
-                ha="center",
-                va="top" if dy < 0 else "bottom",
+                ha=ha,
+                va=va,
                 fontsize=7.5,
                 color=edge,
                 zorder=5,
@@ -516,9 +520,10 @@ def draw_net(
     segment: int | None = None,
     segment_names: Sequence[str] | None = None,
     title: str | None = None,
+    dpi: int = 130,
 ) -> Path:
-    """Write :func:`net_figure` to ``path`` (``.png`` or ``.svg``) atomically; returns the
-    path. Raises :class:`DrawError` for another suffix or an unknown segment."""
+    """Write :func:`net_figure` to ``path`` (``.png`` at ``dpi``, or ``.svg``) atomically;
+    returns the path. Raises :class:`DrawError` for another suffix or an unknown segment."""
     out = Path(path)
     fmt = _format_of(out)
     fig = net_figure(
@@ -533,7 +538,7 @@ def draw_net(
     fig.savefig(
         buf,
         format=fmt,
-        dpi=130,
+        dpi=dpi,
         bbox_inches="tight",
         metadata={"Date": None} if fmt == "svg" else None,
     )

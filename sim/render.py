@@ -321,6 +321,15 @@ def render_frames(
             _add_floor(scene, floor_z, np.array([centre[0], centre[1], floor_z]))
             if len(result.t):
                 for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
+                    faint = _HAND_RGBA[hand] * np.array([1, 1, 1, 0.5], dtype=np.float32)
+                    for p in path[:, k]:
+                        _add_geom(
+                            scene,
+                            mujoco.mjtGeom.mjGEOM_SPHERE,
+                            (cfg.marker_m * 0.5, 0, 0),
+                            p,
+                            faint,
+                        )
                     _add_geom(
                         scene,
                         mujoco.mjtGeom.mjGEOM_SPHERE,
