@@ -293,24 +293,31 @@ def route(
                 return False
         return True
 
-    candidates: list[list[Point]] = [[p, q]]
-    candidates += [[p, (q[0], p[1]), q], [p, (p[0], q[1]), q]]
-    for cy in channels_y:
-        candidates.append([p, (p[0], cy), (q[0], cy), q])
-    for cx in channels_x:
-        candidates.append([p, (cx, p[1]), (cx, q[1]), q])
-    best: list[Point] | None = None
-    best_cost = math.inf
-    for cand in candidates:
-        pts = [c for i, c in enumerate(cand) if i == 0 or math.dist(c, cand[i - 1]) > 1e-9]
-        if len(pts) < 2:
-            continue
-        cost = _polyline_cost(pts)
-        if cost < best_cost and clear(pts):
-            best, best_cost = pts, cost
-        if best is not None and len(best) == 2:
-            break  # straight and clear: nothing is cheaper
-    pts = best if best is not None else [p, q]
+    def best_of(candidates: list[list[Point]]) -> list[Point] | None:
+        best: list[Point] | None = None
+        best_cost = math.inf
+        for cand in candidates:
+            pts = [c for i, c in enumerate(cand) if i == 0 or math.dist(c, cand[i - 1]) > 1e-9]
+            if len(pts) < 2:
+                continue
+            cost = _polyline_cost(pts)
+            if cost < best_cost and clear(pts):
+                best, best_cost = pts, cost
+            if best is not None and len(best) == 2:
+                break  # straight and clear: nothing is cheaper
+        return best
+
+    simple: list[list[Point]] = [[p, q], [p, (q[0], p[1]), q], [p, (p[0], q[1]), q]]
+    simple += [[p, (p[0], cy), (q[0], cy), q] for cy in channels_y]
+    simple += [[p, (cx, p[1]), (cx, q[1]), q] for cx in channels_x]
+    pts = best_of(simple)
+    if pts is None:  # three bends: out along a free row, across a free column, back in
+        pts = best_of(
+            [[p, (p[0], cy), (cx, cy), (cx, q[1]), q] for cx in channels_x for cy in channels_y]
+            + [[p, (cx, p[1]), (cx, cy), (q[0], cy), q] for cx in channels_x for cy in channels_y]
+        )
+    if pts is None:
+        pts = [p, q]
     first = _clip_to_outline(source, pts[1])
     last = _clip_to_outline(target, pts[-2])
     return (first, *pts[1:-1], last)
@@ -415,27 +422,28 @@ def _segment_template(
         fol = "L" if lead == "R" else "R"
         sl, sf = _sign(_hand_of_letter(lead)), _sign(_hand_of_letter(fol))
         pos["start"] = (1.0, 0.0)
-        # the hubs: the leader's paused place (at the inner edge of its lane) and follow_ok
-        # ("follower not paused", shared) stand between the follower's two pause loops
-        # (while active, then while waiting)
+        # the leader's paused place is a hub (eight transitions touch it): it stands at the
+        # inner edge of the leader's lane; follow_ok ("follower not paused") is shared
+        # positions found by a local search (bent arcs, crossings and arc length, no node
+        # closer than 0.8 to another), for the leader on top and mirrored otherwise
         pos[f"{lead}2"] = (2.0, sl * _MAIN)
-        pos[f"{lead}3"] = (4.0, sl * 1.65)
-        pos["follow_ok"] = (4.0, 0.0)
-        pos[f"pause_{lead}"] = (3.0, sl * 2.4)
-        pos[f"resume_{lead}"] = (3.0, sl * 0.75)
         pos[f"{lead}4"] = (width, sl * _MAIN)
         pos[f"{fol}2"] = (2.0, sf * _MAIN)
-        pos[f"{fol}3"] = (3.0, sf * _OUTER)
-        pos[f"pause_{fol}"] = (2.4, sf * _LOOP)
-        pos[f"pause_{fol}_leader_paused"] = (3.0, sf * 1.2)
-        pos[f"resume_{fol}"] = (3.6, sf * _LOOP)
-        pos[f"done_{fol}"] = (4.0, sf * _MAIN)
-        pos[f"{fol}5"] = (5.0, sf * _MAIN)
-        pos[f"{fol}6"] = (6.0, sf * _OUTER)
-        pos[f"pause_{fol}_waiting"] = (5.4, sf * _LOOP)
-        pos[f"pause_{fol}_waiting_leader_paused"] = (5.0, sf * 1.0)
-        pos[f"resume_{fol}_waiting"] = (6.6, sf * _LOOP)
-        pos["finish"] = (6.0, 0.3 * sl)
+        pos[f"{lead}3"] = (4.6, sl * 1.65)
+        pos["follow_ok"] = (4.2, sf * 0.6)
+        pos[f"pause_{lead}"] = (3.6, sl * 1.8)
+        pos[f"resume_{lead}"] = (3.6, sl * 0.75)
+        pos[f"{fol}3"] = (2.8, sf * 3.4)
+        pos[f"pause_{fol}"] = (2.4, sf * 2.7)
+        pos[f"pause_{fol}_leader_paused"] = (3.0, sf * 0.9)
+        pos[f"resume_{fol}"] = (3.2, sf * 2.4)
+        pos[f"done_{fol}"] = (4.6, sf * 1.7)
+        pos[f"{fol}5"] = (5.2, sf * 2.3)
+        pos[f"{fol}6"] = (6.0, sf * 2.8)
+        pos[f"pause_{fol}_waiting"] = (4.2, sf * 2.7)
+        pos[f"pause_{fol}_waiting_leader_paused"] = (5.0, sf * 0.7)
+        pos[f"resume_{fol}_waiting"] = (5.8, sf * 1.5)
+        pos["finish"] = (5.6, 0.0)
     return width, pos
 
 
