@@ -149,3 +149,15 @@ def test_without_rerun_sdk_simulate_refuses_before_running(
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["bimanual simulate: error: --rerun: the rerun-sdk package is missing"]
     assert not (tmp_path / "run.rrd").exists()
+
+
+def test_demo_writes_replay_rrd_and_says_how_to_open_it(
+    recorded, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:  # type: ignore[no-untyped-def]
+    from sim.commands import demo
+
+    result, _, _ = recorded
+    lines = demo._replay(result, tmp_path, load_bundled("sym-leader-switch"))
+    assert (tmp_path / "replay.rrd").stat().st_size > 0
+    assert f"rerun {tmp_path / 'replay.rrd'}" in capsys.readouterr().out
+    assert any("rerun replay.rrd" in line for line in lines)
