@@ -479,7 +479,7 @@ def net_figure(
         lay = layout_net(net, segment_names)
     x0, y0, x1, y1 = lay.extent()
     width_in = min(60.0, max(6.0, (x1 - x0 + 1.5) * _INCH_PER_UNIT))
-    height_in = max(3.0, (y1 - y0 + 1.6) * _INCH_PER_UNIT) + 0.8
+    height_in = min(60.0, max(3.0, (y1 - y0 + 1.6) * _INCH_PER_UNIT) + 0.8)
     if detail:
         width_in = max(width_in, min(n_segments, _SUMMARY_PER_ROW) * 0.95)
     summary_in = (0.4 + 0.8 * -(-n_segments // _SUMMARY_PER_ROW)) if detail else 0.0

@@ -44,6 +44,7 @@ __all__ = [
     "Band",
     "NetLayout",
     "PLACE_RADIUS",
+    "MAX_ROUTED_NODES",
     "TRANSITION_SIZE",
     "layout_net",
     "task_layout",
@@ -59,7 +60,11 @@ PLACE_RADIUS = 0.26
 #: Side of a transition box [drawing units].
 TRANSITION_SIZE = 0.3
 
+#: Nets with more nodes than this get straight arcs (see :func:`route`).
+MAX_ROUTED_NODES = 600
+
 Point = tuple[float, float]
+_NEAREST = 8  # channels tried per arc and direction
 
 _MAIN = 2.0  # |y| of a hand's main row (ready, active, waiting, completed)
 _OUTER = 3.4  # |y| of a hand's paused row
@@ -307,6 +312,11 @@ def route(
                 break  # straight and clear: nothing is cheaper
         return best
 
+    lo_x, hi_x = sorted((p[0], q[0]))
+    lo_y, hi_y = sorted((p[1], q[1]))
+    # the channels nearest the arc's span (a big net has hundreds)
+    channels_x = sorted(channels_x, key=lambda c: max(lo_x - c, c - hi_x, 0.0))[:_NEAREST]
+    channels_y = sorted(channels_y, key=lambda c: max(lo_y - c, c - hi_y, 0.0))[:_NEAREST]
     simple: list[list[Point]] = [[p, q], [p, (q[0], p[1]), q], [p, (p[0], q[1]), q]]
     simple += [[p, (p[0], cy), (q[0], cy), q] for cy in channels_y]
     simple += [[p, (cx, p[1]), (cx, q[1]), q] for cx in channels_x]
@@ -333,7 +343,27 @@ def _channels(values: Iterable[float], pad: float) -> list[float]:
 
 
 def _route_all(net: PetriNet, nodes: dict[str, Node]) -> tuple[Arc, ...]:
+    """Every arc of ``net`` routed by :func:`route`; straight in a net of more than
+    :data:`MAX_ROUTED_NODES` nodes (too big to read anyway, and routing grows with the
+    square of its size)."""
     obstacles = list(nodes.values())
+    if len(obstacles) > MAX_ROUTED_NODES:
+        return tuple(
+            Arc(
+                a,
+                b,
+                w,
+                (
+                    _clip_to_outline(nodes[a], (nodes[b].x, nodes[b].y)),
+                    _clip_to_outline(nodes[b], (nodes[a].x, nodes[a].y)),
+                ),
+            )
+            for t in net.transitions
+            for a, b, w in [
+                *((pl, t.name, w) for pl, w in t.pre),
+                *((t.name, pl, w) for pl, w in t.post),
+            ]
+        )
     cx = _channels((n.x for n in obstacles), 0.6)
     cy = _channels((n.y for n in obstacles), 0.7)
     arcs = []
@@ -619,7 +649,8 @@ def layered_layout(net: PetriNet) -> NetLayout:
     for c in sorted(columns):
         col = columns[c]
         if c > 0:
-            col.sort(key=lambda n: _mean([ypos[m] for m in pred[n] if m in ypos], 0.0))
+            # top to bottom in the order of their predecessors (higher y first)
+            col.sort(key=lambda n: -_mean([ypos[m] for m in pred[n] if m in ypos], 0.0))
         for i, n in enumerate(col):
             ypos[n] = (len(col) - 1) / 2 * 1.2 - i * 1.2
     places = {p.name: p for p in net.places}
