@@ -8,6 +8,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from _toy_robot import ToyRobot
 
 import sim.render as render
 from petrinet_bim.validation import validate_task
@@ -141,3 +142,19 @@ def test_without_opengl_simulate_warns_and_writes_the_plots(
     assert "no GL here" in capsys.readouterr().err
     assert not (tmp_path / "run.gif").exists()
     assert (tmp_path / "out" / "positions.png").stat().st_size > 0
+
+
+@needs_gl
+def test_any_robot_renders_from_its_own_model(pushed_run) -> None:  # type: ignore[no-untyped-def]
+    """Nothing TALOS-specific: a toy two-armed model renders from its own model, arm
+    indices and wrist bodies (its 'postures' are a slow swing of both arms)."""
+    import dataclasses
+
+    toy = ToyRobot()
+    n = len(pushed_run.frame_t)
+    swing = np.linspace(0.0, 0.6, n)[:, None] * np.array([1.0, 0.0, 1.0, 0.0])
+    run = dataclasses.replace(pushed_run, frame_q=swing)
+    first, last = render.render_frames(run, robot=toy, every=n - 1)  # type: ignore[arg-type]
+    assert first.shape == (480, 640, 3) and first.std() > 20
+    assert np.abs(first.astype(int) - last.astype(int)).mean() > 0.5  # the arms moved
+    assert render.floor_height(toy) == pytest.approx(0.2 - 0.25, abs=1e-6)  # type: ignore[arg-type]

@@ -161,3 +161,18 @@ def test_demo_writes_replay_rrd_and_says_how_to_open_it(
     assert (tmp_path / "replay.rrd").stat().st_size > 0
     assert f"rerun {tmp_path / 'replay.rrd'}" in capsys.readouterr().out
     assert any("rerun replay.rrd" in line for line in lines)
+
+
+def test_any_robot_is_recorded_from_its_own_model(recorded, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    from _toy_robot import ToyRobot
+
+    result, _, _ = recorded
+    run = dataclasses.replace(result, frame_q=np.zeros((len(result.frame_t), 4)))
+    data = replay.recording_bytes(run, load_bundled("sym-leader-switch"), ToyRobot())  # type: ignore[arg-type]
+    f = tmp_path / "toy.rrd"
+    f.write_bytes(data)
+    entities = {c.entity_path for c in RrdReader(f).stream()}
+    assert {"/world/robot/l_arm", "/world/robot/r_wrist", "/world/robot/torso"} <= entities
+    assert "/world/push/left" in entities  # pushes act on the toy's wrist body
