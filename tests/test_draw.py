@@ -234,3 +234,15 @@ def test_net_command_writes_svg_and_segment_detail(tmp_path: Path) -> None:
     bad = _net_cli(src, "--png", str(tmp_path / "x.png"), "--segment", "5")
     assert bad.returncode == 2 and "segment 5 does not exist" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.png").exists()
+
+
+def test_a_big_foreign_net_is_laid_out_with_straight_arcs() -> None:
+    from petrinet_bim.layout import MAX_ROUTED_NODES
+
+    n = MAX_ROUTED_NODES // 2 + 10
+    places = tuple(Place(f"p{i}") for i in range(n))
+    ts = tuple(Transition(f"t{i}", ((f"p{i}", 1),), ((f"p{(i + 1) % n}", 1),)) for i in range(n))
+    lay = layered_layout(PetriNet("ring", places, ts, (("p0", 1),)))
+    assert len(lay.nodes) == 2 * n > MAX_ROUTED_NODES
+    assert all(len(a.points) == 2 for a in lay.arcs)
+    assert _overlaps(lay) == []
