@@ -13,7 +13,7 @@ its :class:`sim.runner.SimResult`, so any robot profile renders the same way:
   whole run (measured TCP positions), from the front-left and above, far enough that the
   box, grown by a margin, fits the field of view;
 * **markers**: each hand's computed target as a small sphere in the hand's colour (left
-  blue, right magenta), its demonstrated path over the run as faint dots of that colour,
+  blue, right magenta), its demonstrated path over the run as a thin line of that colour,
   and each push as a red arrow ending at the pushed wrist (length
   :data:`ARROW_M_PER_N` per newton);
 * **caption**: time, segment (number, name, category) and each hand's mode, and the leader
@@ -77,7 +77,7 @@ _HAND_RGBA = {  # distinct from the orange TALOS grippers and the red push arrow
     Hand.LEFT: np.array([0.1, 0.4, 1.0, 1.0], dtype=np.float32),
     Hand.RIGHT: np.array([0.85, 0.1, 0.8, 1.0], dtype=np.float32),
 }
-_PATH_EVERY_S = 0.2  # spacing of the dots of a hand's demonstrated path [s]
+_PATH_EVERY_S = 0.1  # spacing of the points of a hand's demonstrated path line [s]
 _MAX_SIDE_PX = 4096
 _FLOOR_TILE_M = 0.6  # side of one floor tile [m]
 _FLOOR_TILES = 9  # tiles per side of the floor
@@ -176,6 +176,16 @@ def _add_geom(
     )
     scene.ngeom += 1
     return geom
+
+
+def _add_path(scene: mujoco.MjvScene, points: np.ndarray, rgba: np.ndarray) -> None:
+    """A polyline through ``points`` (lines are cheap to draw; spheres there would double
+    the time per frame on software OpenGL)."""
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        geom = _add_geom(scene, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), rgba)
+        if geom is None:
+            return
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, 3.0, a, b)
 
 
 def _add_arrow(scene: mujoco.MjvScene, start: np.ndarray, force: Sequence[float]) -> None:
@@ -321,15 +331,8 @@ def render_frames(
             _add_floor(scene, floor_z, np.array([centre[0], centre[1], floor_z]))
             if len(result.t):
                 for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
-                    faint = _HAND_RGBA[hand] * np.array([1, 1, 1, 0.5], dtype=np.float32)
-                    for p in path[:, k]:
-                        _add_geom(
-                            scene,
-                            mujoco.mjtGeom.mjGEOM_SPHERE,
-                            (cfg.marker_m * 0.5, 0, 0),
-                            p,
-                            faint,
-                        )
+                    faint = _HAND_RGBA[hand] * np.array([1, 1, 1, 0.6], dtype=np.float32)
+                    _add_path(scene, path[:, k], faint)
                     _add_geom(
                         scene,
                         mujoco.mjtGeom.mjGEOM_SPHERE,

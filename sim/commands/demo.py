@@ -170,8 +170,8 @@ def _robot_frames(result: SimResult, out: Path, task: Task) -> list[str]:
         "## 4. The robot",
         "",
         f"The robot at t = {t_mid:g} s: the push drawn as a red arrow, each hand's target as "
-        "a small sphere (left blue, right orange), the caption giving time, segment, "
-        "category and each hand's mode ([the whole run](robot.gif)):",
+        "a small sphere (left blue, right magenta) on its demonstrated path, the caption "
+        "giving time, segment, category and each hand's mode ([the whole run](robot.gif)):",
         "",
         "![robot](robot.png)",
         "",
