@@ -246,3 +246,15 @@ def test_a_big_foreign_net_is_laid_out_with_straight_arcs() -> None:
     assert len(lay.nodes) == 2 * n > MAX_ROUTED_NODES
     assert all(len(a.points) == 2 for a in lay.arcs)
     assert _overlaps(lay) == []
+
+
+def test_our_nets_keep_their_lanes_through_pnml() -> None:
+    from petrinet_bim.pnml import from_pnml, to_pnml
+
+    net = task_net(load_bundled("roll-dough"))
+    again = from_pnml(to_pnml(net))
+    lay = layout_net(again)
+    assert lay.kind == "task"
+    assert {n: (v.x, v.y) for n, v in lay.nodes.items()} == {
+        n: (v.x, v.y) for n, v in layout_net(net).nodes.items()
+    }
