@@ -89,7 +89,12 @@ def _net_section(report: SoundnessReport) -> list[str]:
         "|---|---|",
     ]
     lines += [f"| {c.name} | {c.holds} |" for c in report.checks]
-    return [*lines, "", "![task net](petri_net.png)", ""]
+    legend = (
+        "The task net, read left to right: one band per segment; the left hand's places in "
+        "the upper lane, the right hand's in the lower one, joint transitions and the leader "
+        "places between them; the tokens are the initial marking."
+    )
+    return [*lines, "", legend, "", "![task net](petri_net.png)", ""]
 
 
 def _fmt_time(t: float | None) -> str:
