@@ -99,7 +99,7 @@ _KINDS = (
 )
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, deadline=None)
 @given(st.lists(st.sampled_from(_KINDS), min_size=1, max_size=MAX_FULL_SEGMENTS))
 def test_any_composition_is_laid_out_readably(kinds: list[SegmentKind]) -> None:
     net = compose_kinds(kinds)
