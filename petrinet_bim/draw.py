@@ -40,6 +40,7 @@ import subprocess
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -154,11 +155,11 @@ def write_dot(net: PetriNet, path: str | os.PathLike[str]) -> Path:
 # ---------------------------------------------------------------- matplotlib drawing
 
 
-def _draw_tokens(ax: object, x: float, y: float, n: int) -> None:
+def _draw_tokens(ax: Axes, x: float, y: float, n: int) -> None:
     if n <= 0:
         return
     if n > 4:
-        ax.text(x, y, str(n), ha="center", va="center", fontsize=8, fontweight="bold")  # type: ignore[attr-defined]
+        ax.text(x, y, str(n), ha="center", va="center", fontsize=8, fontweight="bold")
         return
     r = 0.055
     offsets = {
@@ -168,7 +169,7 @@ def _draw_tokens(ax: object, x: float, y: float, n: int) -> None:
     }
     offsets[4] = [(-0.08, -0.08), (0.08, -0.08), (-0.08, 0.08), (0.08, 0.08)]
     for dx, dy in offsets[n]:
-        ax.add_patch(Circle((x + dx, y + dy), r, color=_TOKEN, zorder=6))  # type: ignore[attr-defined]
+        ax.add_patch(Circle((x + dx, y + dy), r, color=_TOKEN, zorder=6))
 
 
 def _place_label_offset(kind: str, lane: str, y: float) -> float:
@@ -186,7 +187,7 @@ def _place_label_offset(kind: str, lane: str, y: float) -> float:
 
 
 def _draw_layout(
-    ax: object,
+    ax: Axes,
     lay: NetLayout,
     marking: Mapping[str, int],
     fired: Mapping[str, list[int]],
@@ -195,7 +196,7 @@ def _draw_layout(
     if lay.kind == "task":
         top = y1 + 1.3
         for i, b in enumerate(lay.bands):
-            ax.add_patch(  # type: ignore[attr-defined]
+            ax.add_patch(
                 Rectangle(
                     (b.x0, y0 - 0.3),
                     b.x1 - b.x0,
@@ -206,7 +207,7 @@ def _draw_layout(
                     zorder=0,
                 )
             )
-            ax.text(  # type: ignore[attr-defined]
+            ax.text(
                 (b.x0 + b.x1) / 2,
                 top - 0.15,
                 b.label,
@@ -219,7 +220,7 @@ def _draw_layout(
             )
         for lane, (ly0, ly1) in lay.lanes.items():
             ly0, ly1 = max(ly0, y0 - 0.3), min(ly1, y1 + 0.3)  # as far as the drawing goes
-            ax.add_patch(  # type: ignore[attr-defined]
+            ax.add_patch(
                 Rectangle(
                     (x0 - 0.3, ly0),
                     x1 - x0 + 0.6,
@@ -231,7 +232,7 @@ def _draw_layout(
                 )
             )
             name = {"left": "left hand", "right": "right hand", "shared": "shared"}[lane]
-            ax.text(  # type: ignore[attr-defined]
+            ax.text(
                 x0 - 0.45,
                 (ly0 + ly1) / 2,
                 name,
@@ -247,8 +248,8 @@ def _draw_layout(
         hot = arc.source in fired or arc.target in fired
         colour = _FIRED if hot else "#616161"
         if len(pts) > 2:
-            ax.plot(xs[:-1], ys[:-1], color=colour, linewidth=0.9, zorder=2, solid_capstyle="round")  # type: ignore[attr-defined]
-        ax.add_patch(  # type: ignore[attr-defined]
+            ax.plot(xs[:-1], ys[:-1], color=colour, linewidth=0.9, zorder=2, solid_capstyle="round")
+        ax.add_patch(
             FancyArrowPatch(
                 pts[-2],
                 pts[-1],
@@ -263,11 +264,11 @@ def _draw_layout(
         )
         if arc.weight != 1:
             mx, my = (pts[-2][0] + pts[-1][0]) / 2, (pts[-2][1] + pts[-1][1]) / 2
-            ax.text(mx, my, str(arc.weight), fontsize=7, color=colour, zorder=3)  # type: ignore[attr-defined]
+            ax.text(mx, my, str(arc.weight), fontsize=7, color=colour, zorder=3)
     for node in lay.nodes.values():
         edge = _EDGE_COLOUR[node.lane]
         if node.kind == "place":
-            ax.add_patch(  # type: ignore[attr-defined]
+            ax.add_patch(
                 Circle(
                     (node.x, node.y),
                     PLACE_RADIUS,
@@ -283,7 +284,7 @@ def _draw_layout(
             else:
                 dy = _place_label_offset(lay.kind, node.lane, node.y)
                 at, ha, va = (node.x, node.y + dy), "center", "top" if dy < 0 else "bottom"
-            ax.text(  # type: ignore[attr-defined]
+            ax.text(
                 *at,
                 node.label,
                 ha=ha,
@@ -295,7 +296,7 @@ def _draw_layout(
         else:
             hot = node.name in fired
             s = TRANSITION_SIZE
-            ax.add_patch(  # type: ignore[attr-defined]
+            ax.add_patch(
                 Rectangle(
                     (node.x - s / 2, node.y - s / 2),
                     s,
@@ -309,7 +310,7 @@ def _draw_layout(
             label = node.label
             if hot:
                 label = f"{label} #{','.join(str(i) for i in fired[node.name])}"
-            ax.text(  # type: ignore[attr-defined]
+            ax.text(
                 node.x + s / 2 + 0.06,
                 node.y + s / 2 + 0.02,
                 label,
@@ -327,7 +328,7 @@ def _draw_layout(
             )
 
 
-def _legend(ax: object, task: bool, highlighted: bool, columns: int) -> None:
+def _legend(ax: Axes, task: bool, highlighted: bool, columns: int) -> None:
     def place(c: str) -> Line2D:
         return Line2D(
             [],
@@ -367,7 +368,7 @@ def _legend(ax: object, task: bool, highlighted: bool, columns: int) -> None:
     )
     if highlighted:
         handles.append((box(_FIRED), "fired in the counterexample (#: order)"))
-    ax.legend(  # type: ignore[attr-defined]
+    ax.legend(
         [h for h, _ in handles],
         [lab for _, lab in handles],
         loc="upper center",
@@ -381,7 +382,7 @@ def _legend(ax: object, task: bool, highlighted: bool, columns: int) -> None:
 _SUMMARY_PER_ROW = 10
 
 
-def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int) -> None:
+def _summary(ax: Axes, net: PetriNet, names: Sequence[str] | None, chosen: int) -> None:
     """One box per segment (number and category), :data:`_SUMMARY_PER_ROW` to a row, the
     chosen one highlighted."""
     segs = sorted({t.segment for t in net.transitions if t.segment is not None})
@@ -391,7 +392,7 @@ def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int
         x = (k % _SUMMARY_PER_ROW) * 2.0
         y = (rows - 1 - k // _SUMMARY_PER_ROW) * 1.2
         on = k == chosen
-        ax.add_patch(  # type: ignore[attr-defined]
+        ax.add_patch(
             FancyBboxPatch(
                 (x, y),
                 1.6,
@@ -409,7 +410,7 @@ def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int
             str(k + 1),
             ha="center",
             va="center",
-            fontsize=8,  # type: ignore[attr-defined]
+            fontsize=8,
             fontweight="bold",
         )
         ax.text(
@@ -417,11 +418,11 @@ def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int
             y + 0.24,
             cat.value if cat else "",
             ha="center",
-            va="center",  # type: ignore[attr-defined]
+            va="center",
             fontsize=7,
         )
         if k != segs[-1] and (k + 1) % _SUMMARY_PER_ROW:
-            ax.add_patch(  # type: ignore[attr-defined]
+            ax.add_patch(
                 FancyArrowPatch(
                     (x + 1.63, y + 0.4),
                     (x + 1.97, y + 0.4),
@@ -432,12 +433,12 @@ def _summary(ax: object, net: PetriNet, names: Sequence[str] | None, chosen: int
                     shrinkB=0,
                 )
             )
-    ax.set_xlim(-0.2, min(len(segs), _SUMMARY_PER_ROW) * 2.0)  # type: ignore[attr-defined]
-    ax.set_ylim(-0.2, rows * 1.2)  # type: ignore[attr-defined]
-    ax.set_aspect("equal")  # type: ignore[attr-defined]
-    ax.set_axis_off()  # type: ignore[attr-defined]
+    ax.set_xlim(-0.2, min(len(segs), _SUMMARY_PER_ROW) * 2.0)
+    ax.set_ylim(-0.2, rows * 1.2)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
     name = names[chosen] if names is not None and chosen < len(names) else ""
-    ax.set_title(  # type: ignore[attr-defined]
+    ax.set_title(
         f"{net.name}: {len(segs)} segments; below, segment {chosen + 1}"
         + (f" ({name})" if name else ""),
         fontsize=10,

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -89,7 +90,7 @@ def replay_unavailable() -> str | None:
     return None
 
 
-def _geometry(rr: object, model: mujoco.MjModel, g: int) -> object | None:
+def _geometry(rr: Any, model: mujoco.MjModel, g: int) -> Any:
     """Geom ``g`` as a Rerun archetype in its body's frame (``None`` for a plane etc.)."""
     kind = int(model.geom_type[g])
     pos = np.array(model.geom_pos[g])
@@ -109,24 +110,22 @@ def _geometry(rr: object, model: mujoco.MjModel, g: int) -> object | None:
         f0, nf = int(model.mesh_faceadr[m]), int(model.mesh_facenum[m])
         verts = model.mesh_vert[v0 : v0 + nv] @ rot.T + pos
         faces = model.mesh_face[f0 : f0 + nf]
-        return rr.Mesh3D(  # type: ignore[attr-defined]
-            vertex_positions=verts, triangle_indices=faces, albedo_factor=colour
-        )
+        return rr.Mesh3D(vertex_positions=verts, triangle_indices=faces, albedo_factor=colour)
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, rot.ravel())
     xyzw = [quat[1], quat[2], quat[3], quat[0]]
     if kind == mujoco.mjtGeom.mjGEOM_BOX:
-        return rr.Boxes3D(  # type: ignore[attr-defined]
+        return rr.Boxes3D(
             centers=[pos], half_sizes=[size], quaternions=[xyzw], colors=[colour], fill_mode="solid"
         )
     if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-        return rr.Ellipsoids3D(  # type: ignore[attr-defined]
+        return rr.Ellipsoids3D(
             centers=[pos], half_sizes=[[size[0]] * 3], colors=[colour], fill_mode="solid"
         )
     if kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
         # Rerun's capsule runs along its +z from the translation; MuJoCo's is centred
         base = pos - rot[:, 2] * size[1]
-        return rr.Capsules3D(  # type: ignore[attr-defined]
+        return rr.Capsules3D(
             lengths=[2 * size[1]],
             radii=[size[0]],
             translations=[base],
@@ -141,7 +140,7 @@ def _body_name(model: mujoco.MjModel, b: int) -> str:
     return "".join(c if c.isalnum() or c in "_-" else "_" for c in name)
 
 
-def _log_robot(rr: object, rec: object, result: SimResult, robot: SimRobot) -> None:
+def _log_robot(rr: Any, rec: Any, result: SimResult, robot: SimRobot) -> None:
     model = robot.model
     data = mujoco.MjData(model)
     bodies = sorted({int(b) for b in model.geom_bodyid if b > 0})
@@ -150,7 +149,7 @@ def _log_robot(rr: object, rec: object, result: SimResult, robot: SimRobot) -> N
         for g in np.flatnonzero(model.geom_bodyid == b):
             archetype = _geometry(rr, model, int(g))
             if archetype is not None:
-                rec.log(f"{base}/geom{int(g)}", archetype, static=True)  # type: ignore[attr-defined]
+                rec.log(f"{base}/geom{int(g)}", archetype, static=True)
     frames = len(result.frame_t)
     if not frames:
         return
@@ -161,20 +160,20 @@ def _log_robot(rr: object, rec: object, result: SimResult, robot: SimRobot) -> N
         mujoco.mj_kinematics(model, data)
         xpos[i] = data.xpos[bodies]
         xmat[i] = data.xmat[bodies].reshape(-1, 3, 3)
-    times = rr.TimeColumn(TIMELINE, duration=result.frame_t)  # type: ignore[attr-defined]
+    times = rr.TimeColumn(TIMELINE, duration=result.frame_t)
     for j, b in enumerate(bodies):
-        rec.send_columns(  # type: ignore[attr-defined]
+        rec.send_columns(
             f"world/robot/{_body_name(model, b)}",
             indexes=[times],
-            columns=rr.Transform3D.columns(translation=xpos[:, j], mat3x3=xmat[:, j]),  # type: ignore[attr-defined]
+            columns=rr.Transform3D.columns(translation=xpos[:, j], mat3x3=xmat[:, j]),
         )
 
 
-def _log_paths(rr: object, rec: object, result: SimResult) -> None:
+def _log_paths(rr: Any, rec: Any, result: SimResult) -> None:
     rows = np.arange(0, len(result.t), _PATH_EVERY_STEPS)
     if not len(rows):
         return
-    times = rr.TimeColumn(TIMELINE, duration=result.t[rows])  # type: ignore[attr-defined]
+    times = rr.TimeColumn(TIMELINE, duration=result.t[rows])
     for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
         for kind, arr in (
             ("desired", result.desired),
@@ -187,17 +186,17 @@ def _log_paths(rr: object, rec: object, result: SimResult) -> None:
             pts = arr[rows, k]
             rec.log(
                 f"{path}/path", rr.LineStrips3D([pts], colors=[colour], radii=[0.002]), static=True
-            )  # type: ignore[attr-defined]
-            rec.send_columns(  # type: ignore[attr-defined]
+            )
+            rec.send_columns(
                 path,
                 indexes=[times],
                 columns=rr.Points3D.columns(
                     positions=pts, colors=[colour] * len(pts), radii=[0.008] * len(pts)
-                ),  # type: ignore[attr-defined]
+                ),
             )
 
 
-def _log_pushes(rr: object, rec: object, result: SimResult, robot: SimRobot) -> None:
+def _log_pushes(rr: Any, rec: Any, result: SimResult, robot: SimRobot) -> None:
     model = robot.model
     data = mujoco.MjData(model)
     for hand in (Hand.LEFT, Hand.RIGHT):
@@ -208,86 +207,86 @@ def _log_pushes(rr: object, rec: object, result: SimResult, robot: SimRobot) -> 
         was_active = False
         for t, q in zip(result.frame_t, result.frame_q, strict=True):
             active = [p for p in pushes if p.active(float(t))]
-            rec.set_time(TIMELINE, duration=float(t))  # type: ignore[attr-defined]
+            rec.set_time(TIMELINE, duration=float(t))
             if active:
                 data.qpos[robot.qpos_index] = q
                 mujoco.mj_kinematics(model, data)
                 wrist = data.xpos[robot.wrist_body_id(hand)]
                 force = np.sum([np.asarray(p.force, dtype=float) for p in active], axis=0)
                 vec = _ARROW_M_PER_N * force
-                rec.log(  # type: ignore[attr-defined]
+                rec.log(
                     entity,
                     rr.Arrows3D(
                         origins=[wrist - vec],
                         vectors=[vec],
-                        colors=[[220, 30, 30]],  # type: ignore[attr-defined]
+                        colors=[[220, 30, 30]],
                         labels=[f"{np.linalg.norm(force):.0f} N"],
                     ),
                 )
             elif was_active:
-                rec.log(entity, rr.Clear(recursive=False))  # type: ignore[attr-defined]
+                rec.log(entity, rr.Clear(recursive=False))
             was_active = bool(active)
 
 
-def _log_hands(rr: object, rec: object, result: SimResult) -> None:
+def _log_hands(rr: Any, rec: Any, result: SimResult) -> None:
     rows = np.arange(0, len(result.t), _PATH_EVERY_STEPS)
     if not len(rows):
         return
-    times = rr.TimeColumn(TIMELINE, duration=result.t[rows])  # type: ignore[attr-defined]
+    times = rr.TimeColumn(TIMELINE, duration=result.t[rows])
     names = {code: mode.value for mode, code in MODE_CODES.items()}
     for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
-        rec.send_columns(  # type: ignore[attr-defined]
+        rec.send_columns(
             f"hands/{hand.value}/phase",
             indexes=[times],
-            columns=rr.Scalars.columns(scalars=result.phase[rows, k]),  # type: ignore[attr-defined]
+            columns=rr.Scalars.columns(scalars=result.phase[rows, k]),
         )
         changes = np.flatnonzero(np.diff(result.mode[:, k].astype(int), prepend=-1))
         for i in changes:
-            rec.set_time(TIMELINE, duration=float(result.t[i]))  # type: ignore[attr-defined]
+            rec.set_time(TIMELINE, duration=float(result.t[i]))
             seg = int(result.segment[i, k]) + 1
-            rec.log(  # type: ignore[attr-defined]
+            rec.log(
                 f"hands/{hand.value}/mode",
-                rr.TextLog(f"{names[int(result.mode[i, k])]} (segment {seg})"),  # type: ignore[attr-defined]
+                rr.TextLog(f"{names[int(result.mode[i, k])]} (segment {seg})"),
             )
     for i in np.flatnonzero(np.diff(result.leader.astype(int), prepend=-2)):
-        rec.set_time(TIMELINE, duration=float(result.t[i]))  # type: ignore[attr-defined]
+        rec.set_time(TIMELINE, duration=float(result.t[i]))
         who = {0: "left", 1: "right"}.get(int(result.leader[i]), "none")
-        rec.log("hands/leader", rr.TextLog(f"leader: {who}"))  # type: ignore[attr-defined]
+        rec.log("hands/leader", rr.TextLog(f"leader: {who}"))
 
 
-def _log_net(rr: object, rec: object, result: SimResult, task: Task) -> None:
+def _log_net(rr: Any, rec: Any, result: SimResult, task: Task) -> None:
     events = result.events.events
     try:
         markings = replay(task_net(task), result.events)
     except ReplayError:  # a log from another task: the transitions alone
         markings = ()
     for i, e in enumerate(events):
-        rec.set_time(TIMELINE, duration=float(e.t))  # type: ignore[attr-defined]
-        rec.log(  # type: ignore[attr-defined]
+        rec.set_time(TIMELINE, duration=float(e.t))
+        rec.log(
             "net/fired",
-            rr.TextLog(  # type: ignore[attr-defined]
+            rr.TextLog(
                 f"{e.transition}  (e_L {1e3 * e.e_left:.1f} mm, e_R {1e3 * e.e_right:.1f} mm, "
                 f"phi_L {e.phi_left:.2f}, phi_R {e.phi_right:.2f})"
             ),
         )
         if i + 1 < len(markings):
             marked = ", ".join(p if n == 1 else f"{p}x{n}" for p, n in markings[i + 1])
-            rec.log("net/marking", rr.TextLog(marked))  # type: ignore[attr-defined]
+            rec.log("net/marking", rr.TextLog(marked))
 
 
-def _log_errors(rr: object, rec: object, result: SimResult) -> None:
+def _log_errors(rr: Any, rec: Any, result: SimResult) -> None:
     if not len(result.t):
         return
-    times = rr.TimeColumn(TIMELINE, duration=result.t)  # type: ignore[attr-defined]
+    times = rr.TimeColumn(TIMELINE, duration=result.t)
     for name, values in (
         ("e_a_left", result.e_abs[:, 0]),
         ("e_a_right", result.e_abs[:, 1]),
         ("e_rel", result.e_rel),
     ):
-        rec.send_columns(  # type: ignore[attr-defined]
+        rec.send_columns(
             f"errors/{name}",
             indexes=[times],
-            columns=rr.Scalars.columns(scalars=1e3 * np.asarray(values, dtype=float)),  # type: ignore[attr-defined]
+            columns=rr.Scalars.columns(scalars=1e3 * np.asarray(values, dtype=float)),
         )
 
 
