@@ -20,7 +20,8 @@ includes it). Everything robot-specific comes from the compiled
 * ``errors/e_a_left``, ``errors/e_a_right``, ``errors/e_rel`` [mm]: the errors as time
   series at the 1 kHz control rate.
 
-The file is written atomically. Without ``rerun-sdk``, :func:`write_recording` raises
+The file also holds a viewer layout (the robot in 3D beside the error and phase plots and
+the text log of events), and is written atomically. Without ``rerun-sdk``, :func:`write_recording` raises
 :class:`ReplayUnavailable` and :func:`replay_unavailable` says so beforehand.
 
 Examples
@@ -290,6 +291,25 @@ def _log_errors(rr: Any, rec: Any, result: SimResult) -> None:
         )
 
 
+def _blueprint() -> Any:
+    """The viewer's layout: the robot in 3D on the left; on the right the errors and the
+    phases as plots above the text log of modes, fired transitions and markings."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="world", name="robot and TCP paths"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="errors", name="errors [mm]"),
+                rrb.TimeSeriesView(origin="hands", name="phases"),
+                rrb.TextLogView(origin="/", contents=["hands/**", "net/**"], name="events"),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
 def recording_bytes(result: SimResult, task: Task, robot: SimRobot | None = None) -> bytes:
     """The ``.rrd`` bytes of the recording of ``result`` (module docstring); raises
     :class:`ReplayUnavailable` without ``rerun-sdk``."""
@@ -301,6 +321,7 @@ def recording_bytes(result: SimResult, task: Task, robot: SimRobot | None = None
     robot = robot if robot is not None else load_robot()
     rec = rr.RecordingStream("bimanual", recording_id=f"{result.task_name}-seed{result.seed}")
     memory = rec.memory_recording()
+    rec.send_blueprint(_blueprint())
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     _log_robot(rr, rec, result, robot)
     _log_paths(rr, rec, result)
