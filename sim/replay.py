@@ -21,8 +21,9 @@ includes it). Everything robot-specific comes from the compiled
   series at the 1 kHz control rate.
 
 The file also holds a viewer layout (the robot in 3D beside the error and phase plots and
-the text log of events), and is written atomically. Without ``rerun-sdk``, :func:`write_recording` raises
-:class:`ReplayUnavailable` and :func:`replay_unavailable` says so beforehand.
+the text log of events), and is written atomically. Without ``rerun-sdk``,
+:func:`write_recording` raises :class:`ReplayUnavailable` and :func:`replay_unavailable`
+says so beforehand.
 
 Examples
 --------
