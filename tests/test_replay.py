@@ -176,3 +176,11 @@ def test_any_robot_is_recorded_from_its_own_model(recorded, tmp_path: Path) -> N
     entities = {c.entity_path for c in RrdReader(f).stream()}
     assert {"/world/robot/l_arm", "/world/robot/r_wrist", "/world/robot/torso"} <= entities
     assert "/world/push/left" in entities  # pushes act on the toy's wrist body
+
+
+def test_recording_carries_a_viewer_layout(recorded, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    result, _, _ = recorded
+    f = tmp_path / "bp.rrd"
+    f.write_bytes(replay.recording_bytes(result, load_bundled("sym-leader-switch")))
+    reader = RrdReader(f)
+    assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
