@@ -488,8 +488,12 @@ def net_figure(
     FigureCanvasAgg(fig)
     if detail:
         grid = fig.add_gridspec(2, 1, height_ratios=[summary_in, height_in])
-        _summary(fig.add_subplot(grid[0]), net, segment_names, chosen)
+        top = fig.add_subplot(grid[0])
+        _summary(top, net, segment_names, chosen)
         ax = fig.add_subplot(grid[1])
+        # any slack of the equal-aspect axes goes to the outer edges (cropped), not between
+        top.set_anchor("S")
+        ax.set_anchor("N")
     else:
         ax = fig.add_subplot()
     _draw_layout(ax, lay, tokens, fired)
