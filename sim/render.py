@@ -289,6 +289,12 @@ def _draw_caption(frame: np.ndarray, text: str, pushed: bool) -> np.ndarray:
     return np.asarray(image)
 
 
+def _robot_of(result: SimResult) -> SimRobot:
+    """The compiled robot ``result`` ran on (its ``robot`` name where the result carries
+    one, else the default robot)."""
+    return load_robot(getattr(result, "robot", None))
+
+
 def _active(pushes: Sequence[Perturbation | Impulse], t: float) -> list[Perturbation | Impulse]:
     return [p for p in pushes if p.active(t)]
 
@@ -308,7 +314,7 @@ def render_frames(
     reason = rendering_unavailable()
     if reason is not None:
         raise RenderUnavailable(reason)
-    robot = robot if robot is not None else load_robot()
+    robot = robot if robot is not None else _robot_of(result)
     cfg = settings if settings is not None else RenderSettings()
     width, height = cfg.size
     model = _render_model(robot, cfg.size)

@@ -319,7 +319,8 @@ def recording_bytes(result: SimResult, task: Task, robot: SimRobot | None = None
         raise ReplayUnavailable(reason)
     import rerun as rr
 
-    robot = robot if robot is not None else load_robot()
+    # the robot the run was on, where the result names one
+    robot = robot if robot is not None else load_robot(getattr(result, "robot", None))
     rec = rr.RecordingStream("bimanual", recording_id=f"{result.task_name}-seed{result.seed}")
     memory = rec.memory_recording()
     rec.send_blueprint(_blueprint())

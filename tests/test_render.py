@@ -135,6 +135,8 @@ def test_without_opengl_simulate_warns_and_writes_the_plots(
         out=str(tmp_path / "out"),
         json=False,
         video=str(tmp_path / "run.gif"),
+        robot=None,
+        no_feasibility=False,
         size=None,
         rerun=None,
     )

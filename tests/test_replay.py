@@ -123,6 +123,8 @@ def test_simulate_rerun_writes_the_recording(tmp_path: Path) -> None:
         out=None,
         json=False,
         video=None,
+        robot=None,
+        no_feasibility=False,
         size=None,
         rerun=str(tmp_path / "run.rrd"),
     )
@@ -142,6 +144,8 @@ def test_without_rerun_sdk_simulate_refuses_before_running(
         out=None,
         json=False,
         video=None,
+        robot=None,
+        no_feasibility=False,
         size=None,
         rerun=str(tmp_path / "run.rrd"),
     )

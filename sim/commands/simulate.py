@@ -1,5 +1,5 @@
 """``bimanual simulate FILE [--perturb HAND,T0,T1,FX,FY,FZ]... [--seed N] [--out DIR] [--json]
-[--video OUT.gif] [--size WxH] [--rerun OUT.rrd]``.
+[--video OUT.gif]``.
 
 Validates FILE, runs it on the simulated TALOS (:func:`sim.runner.simulate`) with the given
 pushes on the wrists, and prints a summary (``--json``: the object of DESIGN section 7).
@@ -7,8 +7,8 @@ With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms 
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
 ``--video`` renders the run headless (:mod:`sim.render`) with the pushes drawn as arrows;
-where no offscreen OpenGL exists it warns and writes the plots only. ``--size`` sets the
-frame size (default 640x480). ``--rerun`` writes a Rerun recording of the run
+where no offscreen OpenGL exists it warns and writes the plots only. ``--size WxH`` sets the
+frame size (default 640x480). ``--rerun OUT.rrd`` writes a Rerun recording of the run
 (:mod:`sim.replay`; needs the ``replay`` extra), opened with ``rerun OUT.rrd``.
 
 Exit codes: 0 the run reached the final marking, 1 the file is invalid or the run did not
