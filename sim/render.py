@@ -78,6 +78,7 @@ _HAND_RGBA = {  # distinct from the orange TALOS grippers and the red push arrow
     Hand.RIGHT: np.array([0.85, 0.1, 0.8, 1.0], dtype=np.float32),
 }
 _PATH_EVERY_S = 0.1  # spacing of the points of a hand's demonstrated path line [s]
+_MAX_PATH_POINTS = 600  # per hand, so the scene keeps room for markers and arrows
 _MAX_SIDE_PX = 4096
 _FLOOR_TILE_M = 0.6  # side of one floor tile [m]
 _FLOOR_TILES = 9  # tiles per side of the floor
@@ -326,6 +327,7 @@ def render_frames(
     frames = []
     rows = np.searchsorted(result.t, result.frame_t[::every]).clip(0, max(len(result.t) - 1, 0))
     step = max(1, int(round(_PATH_EVERY_S / max(float(np.median(np.diff(result.t))), 1e-6))))
+    step = max(step, -(-len(result.t) // _MAX_PATH_POINTS))  # a long run: fewer points
     path = result.desired[::step] if len(result.t) > 1 else result.desired
     try:
         for t, q, row in zip(result.frame_t[::every], result.frame_q[::every], rows, strict=True):

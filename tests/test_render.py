@@ -45,10 +45,8 @@ def test_camera_frames_both_hands_over_the_run(pushed_run) -> None:  # type: ign
     # every TCP position of the run lies inside the view cone around the camera axis
     # where MuJoCo puts the eye for this camera (no OpenGL needed for the abstract scene)
     data = robot.make_data()
-    scene = mujoco.MjvScene(robot.model, 10)
-    mujoco.mjv_updateScene(
-        robot.model, data, mujoco.MjvOption(), None, cam, mujoco.mjtCatBit.mjCAT_ALL, scene
-    )
+    scene = mujoco.MjvScene(robot.model, 1)
+    mujoco.mjv_updateCamera(robot.model, data, cam, scene)
     eye = np.array(scene.camera[0].pos)
     forward = np.array(scene.camera[0].forward)
     to = pts - eye
