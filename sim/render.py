@@ -326,7 +326,8 @@ def render_frames(
     renderer = mujoco.Renderer(model, height, width)
     frames = []
     rows = np.searchsorted(result.t, result.frame_t[::every]).clip(0, max(len(result.t) - 1, 0))
-    step = max(1, int(round(_PATH_EVERY_S / max(float(np.median(np.diff(result.t))), 1e-6))))
+    dt = float(np.median(np.diff(result.t))) if len(result.t) > 1 else 1e-3
+    step = max(1, int(round(_PATH_EVERY_S / max(dt, 1e-6))))
     step = max(step, -(-len(result.t) // _MAX_PATH_POINTS))  # a long run: fewer points
     path = result.desired[::step] if len(result.t) > 1 else result.desired
     try:
