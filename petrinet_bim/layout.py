@@ -452,10 +452,10 @@ def _segment_template(
         fol = "L" if lead == "R" else "R"
         sl, sf = _sign(_hand_of_letter(lead)), _sign(_hand_of_letter(fol))
         pos["start"] = (1.0, 0.0)
-        # the leader's paused place is a hub (eight transitions touch it): it stands at the
-        # inner edge of the leader's lane; follow_ok ("follower not paused") is shared
-        # positions found by a local search (bent arcs, crossings and arc length, no node
-        # closer than 0.8 to another), for the leader on top and mirrored otherwise
+        # the leader's paused place is a hub (eight transitions touch it) at the inner edge
+        # of the leader's lane; follow_ok ("follower not paused") is shared. Positions
+        # from a local search over bent arcs, crossings and arc length (no node closer
+        # than 0.8 to another), for the leader on top, mirrored for the leader below
         pos[f"{lead}2"] = (2.0, sl * _MAIN)
         pos[f"{lead}4"] = (width, sl * _MAIN)
         pos[f"{fol}2"] = (2.0, sf * _MAIN)
@@ -489,7 +489,7 @@ def task_layout(
     segments: Sequence[int] | None = None,
 ) -> NetLayout:
     """The lane layout of a task net (module docstring). ``segment_names`` captions the
-    bands (``"1 push bowl aside: uni_l"``); ``segments`` (0-based) restricts the drawing to
+    bands (number and name above the category); ``segments`` (0-based) restricts it to
     those segments (the detail of a long task), with the places they share with their
     neighbours."""
     if not is_task_net(net):
@@ -512,7 +512,8 @@ def task_layout(
     for k in chosen:
         ts = by_seg_t[k]
         category = ts[0].category
-        assert category is not None  # is_task_net
+        if category is None:  # excluded by is_task_net; kept for the type checker
+            raise ValueError(f"segment {k + 1} of net {net.name!r} has no category")
         local_places = {
             n.split(".", 1)[1]: n
             for t in ts
