@@ -267,10 +267,15 @@ def frame_caption(result: SimResult, task: Task | None, row: int) -> str:
         s = task.segments[k]
         return f"segment {k + 1}/{len(task.segments)} {s.name} ({s.category.value})"
 
-    where = seg_text(seg_l) if seg_l == seg_r else f"L: {seg_text(seg_l)}; R: {seg_text(seg_r)}"
     lead = int(result.leader[row])
     leader = {0: ", leader L", 1: ", leader R"}.get(lead, "")
-    return f"t = {t:5.2f} s   {where}\nleft {mode_l}, right {mode_r}{leader}"
+    if seg_l == seg_r:
+        return f"t = {t:5.2f} s   {seg_text(seg_l)}\nleft {mode_l}, right {mode_r}{leader}"
+    # the hands are in different segments (uncoordinated hands run apart): a line each
+    return (
+        f"t = {t:5.2f} s\nleft {mode_l} in {seg_text(seg_l)}\n"
+        f"right {mode_r} in {seg_text(seg_r)}{leader}"
+    )
 
 
 def _draw_caption(frame: np.ndarray, text: str, pushed: bool) -> np.ndarray:

@@ -85,6 +85,15 @@ def test_caption_says_time_segment_category_and_modes(pushed_run) -> None:  # ty
     assert "right paused" in text  # the push stops the right hand's phase
 
 
+def test_caption_names_each_hands_segment_when_they_differ() -> None:
+    task = load_bundled("roll-dough")
+    run = simulate(validate_task(task), seed=0, config=None)
+    row = int(np.flatnonzero(run.segment[:, 0] != run.segment[:, 1])[0])
+    lines = render.frame_caption(run, task, row).splitlines()
+    assert lines[1].startswith("left ") and "segment 1/4 push bowl aside (uni_l)" in lines[1]
+    assert lines[2].startswith("right ") and "(uncoord_bi)" in lines[2]
+
+
 def _red(frame: np.ndarray) -> int:
     f = frame.astype(int)
     r, g, b = f[..., 0], f[..., 1], f[..., 2]
