@@ -447,34 +447,38 @@ class _Solver:
         return self.errors(goal, fill=True)
 
     def errors(self, goal: np.ndarray, fill: bool = False) -> list[float]:
-        """Errors of the last evaluated poses against ``goal`` (optionally kept for a step)."""
+        """Errors of the last evaluated poses against ``goal`` (optionally kept for a step).
+
+        The rotation error is the rotation vector of ``R_goal R^T`` (its axis times its
+        angle), from the skew part and the trace of that product for both hands at once."""
         poses = self.poses
         ep = goal[:, :3, 3] - poses[:, :3, 3]
-        er0 = pin.log3(goal[0, :3, :3] @ poses[0, :3, :3].T)
-        er1 = pin.log3(goal[1, :3, :3] @ poses[1, :3, :3].T)
+        e = np.matmul(goal[:, :3, :3], poses[:, :3, :3].transpose(0, 2, 1)).reshape(2, 9)
+        vee = e[:, _VEE_PLUS] - e[:, _VEE_MINUS]  # 2 sin(theta) axis
+        s2 = np.sqrt((vee * vee).sum(axis=1))  # 2 sin(theta)
+        c2 = e[:, 0] + e[:, 4] + e[:, 8] - 1.0  # 2 cos(theta)
+        theta = np.arctan2(s2, c2)
+        pos = np.sqrt((ep * ep).sum(axis=1))
         if fill:
-            err = self.err
-            err[0:3] = ep[0]
-            err[3:6] = er0
-            err[6:9] = ep[1]
-            err[9:12] = er1
-        e = ep.tolist()
-        return [
-            math.hypot(*e[0]),
-            math.sqrt(float(er0 @ er0)),
-            math.hypot(*e[1]),
-            math.sqrt(float(er1 @ er1)),
-        ]
+            scale = np.where(s2 > 1e-12, theta / np.maximum(s2, 1e-300), 0.5)
+            err = self.err.reshape(2, 6)
+            err[:, :3] = ep
+            np.multiply(vee, scale[:, None], out=err[:, 3:])
+        a, b = pos.tolist(), theta.tolist()
+        return [a[0], b[0], a[1], b[1]]
 
     def newton(self, q: np.ndarray) -> np.ndarray:
         """One damped step from ``q`` on the last errors, with the pseudo-inverse of the
         last Jacobian evaluation (exact Newton right after one; a quasi-Newton step when
         the Jacobian is a few samples old), clipped to the limits."""
         step = self.pinv @ self.err
-        big = float(np.abs(step).max())
+        big = max(float(step.max()), -float(step.min()))
         if big > _MAX_STEP_RAD:
             step *= _MAX_STEP_RAD / big
-        return np.clip(q + step, self.lower, self.upper)
+        step += q
+        np.minimum(step, self.upper, out=step)
+        np.maximum(step, self.lower, out=step)
+        return step
 
     def refine(
         self, q: np.ndarray, goal: np.ndarray, iterations: int = 60, position_only: bool = False
@@ -516,6 +520,9 @@ def _fmt(p: np.ndarray) -> str:
 
 
 _MAX_STEP_RAD = 0.2  # largest joint change of one IK step [rad]
+# flat indices into a 3x3 matrix E: vee(E - E^T) = E[(2,1),(0,2),(1,0)] - E[(1,2),(2,0),(0,1)]
+_VEE_PLUS = np.array([7, 2, 3])
+_VEE_MINUS = np.array([5, 6, 1])
 _JACOBIAN_EVERY = 4
 """Samples between two Jacobian evaluations of the plan's IK: in between, each sample's
 step reuses the last pseudo-inverse (the Jacobian turns little in 80 ms of a smooth plan;
@@ -624,8 +631,8 @@ def check_feasibility(
         qa = _from_pin(arm, q)
         dq = np.abs(qa - q_prev)
         dt = float(times[s] - times[s - 1])
-        over = np.flatnonzero(dq > velocity * (dt * (1 + 1e-6)))
-        for j in over.tolist():
+        fast = dq > velocity * (dt * (1 + 1e-6))
+        for j in np.flatnonzero(fast).tolist() if fast.any() else ():
             i = joint_hand[j]
             report(
                 ErrorCode.TOO_FAST,

@@ -1,4 +1,4 @@
-"""Category-based motion generation (paper Sec. IV, Eqs. 1 and 2; DESIGN sections 4, 5).
+"""Category-based motion generation (paper Sec. IV, Eqs. 1 and 2).
 
 Each control step the scheduler's :class:`~petrinet_bim.modes.StepResult` (segment, mode
 and phase gating per hand, the ``sym`` leader), both phases and both measured TCP poses

@@ -1,9 +1,10 @@
 """Tracking errors: the ``e_h`` the scheduler's guards read, and the evaluation metrics.
 
-* ``e_h`` [m] (DESIGN section 5): translational error of hand ``h``'s measured pose against
-  its computed target ``xi_h`` of the last control step, ``|p(xi_h) - p(xi_h,c)|``.
-* ``e_a,h`` [m] (DESIGN section 8): absolute error against the desired (demonstrated) pose,
-  ``|p(xi_h,d) - p(xi_h,c)|``.
+* ``e_h`` [m] (what the scheduler's guards read): translational error of hand ``h``'s
+  measured pose against its computed target ``xi_h`` of the last control step,
+  ``|p(xi_h) - p(xi_h,c)|``.
+* ``e_a,h`` [m] (the paper's evaluation metric): absolute error against the desired
+  (demonstrated) pose, ``|p(xi_h,d) - p(xi_h,c)|``.
 * ``e_rel`` [m]: relative error, ``|p(inv(xi_L,c) xi_R,c) - p(xi_rel)|`` (right in left).
 
 Examples
@@ -80,7 +81,7 @@ def relative_error(
 
 @dataclass(frozen=True)
 class EvaluationErrors:
-    """Evaluation errors [m] of one step: ``e_a_L``, ``e_a_R`` (absolute, DESIGN section 8),
+    """Evaluation errors [m] of one step: ``e_a_L``, ``e_a_R`` (absolute),
     ``e_rel`` (relative), ``e_L``, ``e_R`` (against the computed targets)."""
 
     e_a_L: float

@@ -257,7 +257,7 @@ def _interval_coefficients(poses: np.ndarray) -> np.ndarray:
 class RelativeTrajectory:
     """Desired relative pose ``xi_rel(phi) = inv(xi_L,d(phi)) xi_R,d(phi)``: the right hand
     in the frame of the left hand, from both hands' demonstrated global trajectories
-    evaluated at the same phase (DESIGN section 6).
+    evaluated at the same phase (as the task file format defines it).
 
     >>> from spatial_graph.model import Pose
     >>> left = HandTrajectory(Pose((0.0, 0.2, 0.0)).matrix(), [], 1.0)

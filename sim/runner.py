@@ -185,7 +185,7 @@ class SimResult:
         return same & coupled[self.segment[:, 0]]
 
     def summary(self) -> dict[str, object]:
-        """The ``simulate --json`` summary (DESIGN section 7), errors in mm."""
+        """The ``simulate --json`` summary (fields in docs/cli.md), errors in mm."""
         hands = {}
         for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
             hands[hand.value] = {

@@ -1,4 +1,4 @@
-"""The paper's evaluation, reproduced in simulation (paper Sec. V, VI; DESIGN section 8).
+"""The paper's evaluation, reproduced in simulation (paper Sec. V, VI).
 
 * :mod:`sim.experiments.parallel`: independent simulations in a process pool, one progress
   bar, results sorted by job key (identical whatever the number of workers).

@@ -170,7 +170,7 @@ class BaselineRun:
     pushes: tuple[Perturbation, ...]
 
     def as_dict(self) -> dict[str, object]:
-        """The row of ``experiment baselines --json`` (DESIGN section 8)."""
+        """The row of ``experiment baselines --json``."""
         return {
             "strategy": self.strategy,
             "seed": self.seed,
@@ -354,7 +354,7 @@ def csv_table(result: BaselinesResult) -> str:
 
 
 def to_json(result: BaselinesResult) -> dict[str, object]:
-    """``experiment baselines --json`` (DESIGN section 8); ``nan`` becomes ``null``."""
+    """``experiment baselines --json``; ``nan`` becomes ``null``."""
 
     def clean(d: dict[str, object]) -> dict[str, object]:
         return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in d.items()}

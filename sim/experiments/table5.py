@@ -9,7 +9,7 @@ Table II defaults. Each category runs unperturbed and perturbed, the perturbatio
 ``push_force_n`` (100 N) in -z on the left wrist for ``push_t0 <= t < push_t1`` ([3, 7] s),
 once per seed.
 
-Metrics (DESIGN section 8), means over the whole run in mm: ``e_a,h = |p(xi_h,d) -
+Metrics, means over the whole run in mm: ``e_a,h = |p(xi_h,d) -
 p(xi_h,c)|`` per hand and ``e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|``, as recorded by
 :func:`sim.runner.simulate`; per (category, perturbed) the mean over the seeds.
 
@@ -359,7 +359,7 @@ def csv_table(result: Table5Result) -> str:
 
 
 def to_json(result: Table5Result) -> dict[str, object]:
-    """``experiment table5 --json`` (DESIGN section 8)."""
+    """``experiment table5 --json`` (fields in docs/cli.md)."""
     return {
         "seeds": result.config.seeds,
         "rows": [r.as_dict() for r in result.rows],
