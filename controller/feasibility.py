@@ -416,10 +416,21 @@ class _Solver:
         self.err = np.zeros(12)
         self.jac = np.zeros((12, arm.nq))
         self.poses = np.zeros((2, 4, 4))
+        self._poses_rt = self.poses[:, :3, :3].transpose(0, 2, 1)
+        self._goals = np.zeros((2, 2, 4, 4))
+        self._err2 = self.err.reshape(2, 6)
         self.eye12 = np.eye(12)
         self.pinv = np.zeros((arm.nq, 12))
+        #: errors against the ``other`` goal of the last :meth:`evaluate`
+        self.other_errors: list[float] | None = None
 
-    def evaluate(self, q: np.ndarray, goal: np.ndarray, jacobian: bool = True) -> list[float]:
+    def evaluate(
+        self,
+        q: np.ndarray,
+        goal: np.ndarray,
+        jacobian: bool = True,
+        other: np.ndarray | None = None,
+    ) -> list[float]:
         """Errors (pos L [m], rot L [rad], pos R, rot R) at ``q`` (Pinocchio order) against
         ``goal``; fills the stacked error (and, with ``jacobian``, the Jacobian and its
         damped pseudo-inverse) for :meth:`newton` and keeps the TCP poses for
@@ -435,7 +446,7 @@ class _Solver:
                 jac[6 * k : 6 * k + 6] = pin.getFrameJacobian(
                     m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
                 )
-            errs = self.errors(goal, fill=True)
+            errs, self.other_errors = self.errors2(goal, other, fill=True)
             # Levenberg-Marquardt damping: negligible near the target, strong far from it
             # (a far target otherwise gives huge steps that oscillate between the limits)
             lam = 1e-6 + 1e-2 * float(self.err @ self.err)
@@ -444,28 +455,47 @@ class _Solver:
         pin.framesForwardKinematics(m, d, q)
         for k, fid in enumerate(self.fids):
             poses[k] = d.oMf[fid].homogeneous
-        return self.errors(goal, fill=True)
+        errs, self.other_errors = self.errors2(goal, other, fill=True)
+        return errs
 
     def errors(self, goal: np.ndarray, fill: bool = False) -> list[float]:
-        """Errors of the last evaluated poses against ``goal`` (optionally kept for a step).
+        """Errors of the last evaluated poses against ``goal`` (optionally kept for a step)."""
+        return self.errors2(goal, None, fill)[0]
 
-        The rotation error is the rotation vector of ``R_goal R^T`` (its axis times its
-        angle), from the skew part and the trace of that product for both hands at once."""
+    def errors2(
+        self, goal: np.ndarray, other: np.ndarray | None, fill: bool = False
+    ) -> tuple[list[float], list[float] | None]:
+        """Errors (pos L, rot L, pos R, rot R) of the last evaluated poses against ``goal``
+        and, in the same pass, against ``other``; with ``fill`` the errors against ``goal``
+        are kept for a step. The rotation error is the rotation vector of ``R_goal R^T``,
+        from the skew part and the trace of that product."""
         poses = self.poses
-        ep = goal[:, :3, 3] - poses[:, :3, 3]
-        e = np.matmul(goal[:, :3, :3], poses[:, :3, :3].transpose(0, 2, 1)).reshape(2, 9)
+        g = self._goals
+        g[0] = goal
+        n = 1
+        if other is not None:
+            g[1] = other
+            n = 2
+        gv = g[:n]
+        ep = (gv[:, :, :3, 3] - poses[:, :3, 3]).reshape(2 * n, 3)
+        e = np.matmul(gv[:, :, :3, :3], self._poses_rt).reshape(2 * n, 9)
         vee = e[:, _VEE_PLUS] - e[:, _VEE_MINUS]  # 2 sin(theta) axis
-        s2 = np.sqrt((vee * vee).sum(axis=1))  # 2 sin(theta)
-        c2 = e[:, 0] + e[:, 4] + e[:, 8] - 1.0  # 2 cos(theta)
-        theta = np.arctan2(s2, c2)
-        pos = np.sqrt((ep * ep).sum(axis=1))
+        tr = e[:, _TRACE].sum(axis=1)
+        out: list[list[float]] = []
+        scale = [0.5, 0.5]
+        for r, (p, v, t) in enumerate(zip(ep.tolist(), vee.tolist(), tr.tolist(), strict=True)):
+            s2 = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            theta = math.atan2(s2, t - 1.0)
+            if r < 2 and s2 > 1e-12:
+                scale[r] = theta / s2
+            if r % 2 == 0:
+                out.append([])
+            out[-1] += [math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]), theta]
         if fill:
-            scale = np.where(s2 > 1e-12, theta / np.maximum(s2, 1e-300), 0.5)
-            err = self.err.reshape(2, 6)
-            err[:, :3] = ep
-            np.multiply(vee, scale[:, None], out=err[:, 3:])
-        a, b = pos.tolist(), theta.tolist()
-        return [a[0], b[0], a[1], b[1]]
+            err = self._err2
+            err[:, :3] = ep[:2]
+            np.multiply(vee[:2], np.array(scale)[:, None], out=err[:, 3:])
+        return out[0], (out[1] if other is not None else None)
 
     def newton(self, q: np.ndarray) -> np.ndarray:
         """One damped step from ``q`` on the last errors, with the pseudo-inverse of the
@@ -523,6 +553,7 @@ _MAX_STEP_RAD = 0.2  # largest joint change of one IK step [rad]
 # flat indices into a 3x3 matrix E: vee(E - E^T) = E[(2,1),(0,2),(1,0)] - E[(1,2),(2,0),(0,1)]
 _VEE_PLUS = np.array([7, 2, 3])
 _VEE_MINUS = np.array([5, 6, 1])
+_TRACE = np.array([0, 4, 8])
 _JACOBIAN_EVERY = 4
 """Samples between two Jacobian evaluations of the plan's IK: in between, each sample's
 step reuses the last pseudo-inverse (the Jacobian turns little in 80 ms of a smooth plan;
@@ -616,9 +647,12 @@ def check_feasibility(
     # previous target (is sample s - 1 reached?) and the step towards target s
     for s in range(1, n + 1):
         goal = targets[min(s, n - 1)]
-        solver.evaluate(q, goal, jacobian=s % _JACOBIAN_EVERY == 1)
+        solver.evaluate(
+            q, goal, jacobian=s % _JACOBIAN_EVERY == 1, other=targets[s - 1] if s > 1 else None
+        )
         if s > 1:
-            prev = solver.errors(targets[s - 1])
+            prev = solver.other_errors
+            assert prev is not None
             if _bad(prev, 0) or _bad(prev, 1):
                 q_best, prev = solver.refine(q, targets[s - 1])
                 if _bad(prev, 0) or _bad(prev, 1):
