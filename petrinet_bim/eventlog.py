@@ -32,7 +32,7 @@ from __future__ import annotations
 import csv
 import io
 import json
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 
 from petrinet_bim.compiled import CompiledNet, SchedulerError, compile_net
 from petrinet_bim.net import Marking, PetriNet
@@ -74,19 +74,26 @@ class ReplayError(SchedulerError):
 
 
 def _event_of(row: dict[str, object]) -> Event:
-    """An :class:`Event` from a CSV or JSON row (strings or numbers)."""
+    """An :class:`Event` from a CSV or JSON row (strings or numbers; the files number
+    segments from 1, as the validator does, the :class:`Event` from 0)."""
     seg = row["segment"]
     return Event(
         step=int(str(row["step"])),
         t=float(str(row["t"])),
         transition=str(row["transition"]),
         kind=str(row["kind"]),
-        segment=None if seg in (None, "") else int(str(seg)),
+        segment=None if seg in (None, "") else int(str(seg)) - 1,
         e_left=float(str(row["e_left"])),
         e_right=float(str(row["e_right"])),
         phi_left=float(str(row["phi_left"])),
         phi_right=float(str(row["phi_right"])),
     )
+
+
+def _file_value(e: Event, column: str) -> object:
+    """The value of ``column`` as the files write it (segments from 1)."""
+    v = getattr(e, column)
+    return v + 1 if column == "segment" and v is not None else v
 
 
 @dataclass(frozen=True)
@@ -100,7 +107,8 @@ class EventLog:
         return len(self.events)
 
     def to_csv(self) -> str:
-        """CSV text with a header row :data:`CSV_COLUMNS`; floats round-trip exactly."""
+        """CSV text with a header row :data:`CSV_COLUMNS`; floats round-trip exactly;
+        ``segment`` is 1-based, as in the validator's messages."""
         out = io.StringIO(newline="")
         writer = csv.writer(out)  # RFC 4180 line ends: fields with \r or \n get quoted
         writer.writerow(CSV_COLUMNS)
@@ -108,7 +116,7 @@ class EventLog:
             writer.writerow(
                 [
                     "" if v is None else (repr(v) if isinstance(v, float) else v)
-                    for v in (getattr(e, c) for c in CSV_COLUMNS)
+                    for v in (_file_value(e, c) for c in CSV_COLUMNS)
                 ]
             )
         return out.getvalue()
@@ -122,8 +130,10 @@ class EventLog:
         return cls(net, tuple(_event_of(row) for row in reader))
 
     def to_json(self) -> str:
-        """JSON text ``{"net": ..., "events": [{column: value}, ...]}``."""
-        return json.dumps({"net": self.net, "events": [asdict(e) for e in self.events]})
+        """JSON text ``{"net": ..., "events": [{column: value}, ...]}`` (``segment``
+        1-based)."""
+        rows = [{c: _file_value(e, c) for c in CSV_COLUMNS} for e in self.events]
+        return json.dumps({"net": self.net, "events": rows})
 
     @classmethod
     def from_json(cls, text: str) -> EventLog:

@@ -4,7 +4,10 @@
   perturbation windows shaded, pauses marked.
 * :func:`computed_figure` (Fig. 10): per hand, actual and computed (target) x, y, z.
 * :func:`errors_figure`: ``e_a,L``, ``e_a,R``, ``e_rel`` over time with the pause/resume
-  thresholds.
+  thresholds of each segment, and below them the orientation errors [deg].
+
+Every time axis marks the segment boundaries (dotted, with the segment's number, name and
+category), shades pushes (red) and paused intervals (grey), and has a legend for both.
 
 Figures are built with the object-oriented API (``matplotlib.figure.Figure``), never
 ``pyplot``, so nothing opens a window and nothing leaks between runs.
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from petrinet_bim.modes import Mode
 from sim.runner import MODE_CODES, SimResult
@@ -36,6 +40,49 @@ def _shade(ax, result: SimResult, hand_index: int | None = None) -> None:  # typ
         edges = np.flatnonzero(np.diff(np.concatenate(([0], paused.astype(int), [0]))))
         for a, b in zip(edges[::2], edges[1::2], strict=True):
             ax.axvspan(result.t[a], result.t[b - 1], color="0.5", alpha=0.15, lw=0)
+
+
+_SHADE_LEGEND = [
+    Patch(color="tab:red", alpha=0.25, label="push acting"),
+    Patch(color="0.5", alpha=0.35, label="hand paused"),
+]
+
+
+def _segment_starts(result: SimResult) -> list[tuple[float, int]]:
+    """(time, 0-based segment) where the left or the right hand enters a segment."""
+    out: list[tuple[float, int]] = []
+    if not len(result.t):
+        return out
+    seen = set()
+    for k in range(2):
+        seg = result.segment[:, k]
+        for i in np.flatnonzero(np.diff(seg)) + 1:
+            s = int(seg[i])
+            if s not in seen:
+                seen.add(s)
+                out.append((float(result.t[i]), s))
+    out.append((float(result.t[0]), int(min(result.segment[0]))))
+    return sorted(set(out))
+
+
+def _boundaries(ax, result: SimResult, label: bool) -> None:  # type: ignore[no-untyped-def]
+    """Dotted segment boundaries; with ``label`` the segment's number, name and category."""
+    for t, k in _segment_starts(result):
+        ax.axvline(t, color="0.35", ls=":", lw=0.8)
+        if label and k < len(result.segment_names):
+            name = result.segment_names[k]
+            cat = result.segment_categories[k] if k < len(result.segment_categories) else ""
+            ax.text(
+                t,
+                1.0,
+                f" {k + 1} {cat}" if len(name) > 14 else f" {k + 1} {name} ({cat})",
+                transform=ax.get_xaxis_transform(),
+                fontsize=7,
+                va="bottom",
+                ha="left",
+                color="0.25",
+                clip_on=False,
+            )
 
 
 def _per_hand(result: SimResult, title: str, series: tuple[str, str]) -> Figure:
@@ -61,9 +108,17 @@ def _per_hand(result: SimResult, title: str, series: tuple[str, str]) -> Figure:
                 label=f"{series[1]} {a}",
             )
         _shade(ax, result, k)
+        _boundaries(ax, result, label=k == 0)
         ax.set_ylabel(f"{hand} TCP [m]")
         ax.grid(alpha=0.3)
-    axes[0].legend(ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 1.25))
+    handles, _ = axes[0].get_legend_handles_labels()
+    axes[0].legend(
+        handles=handles + _SHADE_LEGEND,
+        ncol=8,
+        fontsize=7,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 1.32),
+    )
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
@@ -84,17 +139,39 @@ def computed_figure(result: SimResult, title: str | None = None) -> Figure:
 
 
 def errors_figure(result: SimResult, title: str | None = None) -> Figure:
-    """Absolute errors of both hands and the relative error [mm] over time."""
-    fig = Figure(figsize=(10, 3.5), layout="constrained")
-    ax = fig.subplots()
+    """Absolute errors of both hands and the relative error [mm] over time with each
+    segment's pause and resume thresholds; below, the orientation errors [deg]."""
+    fig = Figure(figsize=(10, 6.0), layout="constrained")
+    ax, ax_rot = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
     ax.plot(result.t, 1e3 * result.e_abs[:, 0], label="e_a,L", color="tab:orange")
     ax.plot(result.t, 1e3 * result.e_abs[:, 1], label="e_a,R", color="tab:purple")
-    rel = np.where(result.coupled_mask, 1e3 * result.e_rel, np.nan)
+    coupled = result.coupled_mask if len(result.t) else np.zeros(0, dtype=bool)
+    rel = np.where(coupled, 1e3 * result.e_rel, np.nan)
     ax.plot(result.t, rel, label="e_rel (coupled segments)", color="k", lw=1.0)
+    if result.segment_thresholds and len(result.t):
+        # the thresholds of the segment the left hand is in (both hands share a segment's)
+        seg = np.clip(result.segment[:, 0], 0, len(result.segment_thresholds) - 1)
+        th = 1e3 * np.array(result.segment_thresholds)[seg]
+        ax.plot(result.t, th[:, 0], color="tab:red", ls="--", lw=0.9, label="pause threshold")
+        ax.plot(result.t, th[:, 1], color="tab:green", ls="--", lw=0.9, label="resume threshold")
     _shade(ax, result)
-    ax.set_xlabel("time [s]")
+    _boundaries(ax, result, label=True)
     ax.set_ylabel("error [mm]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title or f"{result.task_name}: errors")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + _SHADE_LEGEND[:1], fontsize=7, ncol=3, loc="upper right")
+    n = len(result.t)
+    if len(result.e_rot) == n:
+        ax_rot.plot(result.t, np.degrees(result.e_rot[:, 0]), color="tab:orange", label="left")
+        ax_rot.plot(result.t, np.degrees(result.e_rot[:, 1]), color="tab:purple", label="right")
+    if len(result.e_rel_rot) == n:
+        rel_rot = np.where(coupled, np.degrees(result.e_rel_rot), np.nan)
+        ax_rot.plot(result.t, rel_rot, color="k", lw=1.0, label="relative (coupled segments)")
+    _shade(ax_rot, result)
+    _boundaries(ax_rot, result, label=False)
+    ax_rot.set_ylabel("orientation error [deg]")
+    ax_rot.set_xlabel("time [s]")
+    ax_rot.grid(alpha=0.3)
+    ax_rot.legend(fontsize=7, ncol=3, loc="upper right")
+    fig.suptitle(title or f"{result.task_name}: errors")
     return fig

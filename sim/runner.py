@@ -140,9 +140,12 @@ class SimResult:
 
     Arrays (N rows): ``t`` [s]; ``desired``, ``computed``, ``measured`` (N, 2, 3) [m]
     positions of ``xi_h,d``, ``xi_h`` (target) and ``xi_h,c`` for (left, right);
-    ``e_abs`` (N, 2) [m] ``|p(xi_h,d) - p(xi_h,c)|``; ``e_rel`` (N,) [m]; ``e_sched`` (N, 2)
-    [m] the errors the scheduler read; ``phase`` (N, 2); ``segment`` (N, 2) 0-based;
-    ``mode`` (N, 2) codes of :data:`MODE_CODES`; ``leader`` (N,) 0 left, 1 right, -1 none.
+    ``e_abs`` (N, 2) [m] ``|p(xi_h,d) - p(xi_h,c)|``; ``e_rel`` (N,) [m]; ``e_rot`` (N, 2)
+    [rad] the angle between each hand's desired and measured orientation; ``e_rel_rot`` (N,)
+    [rad] the same for the relative pose (right in left); ``e_sched`` (N, 2) [m] the errors
+    the scheduler read; ``phase`` (N, 2); ``segment`` (N, 2) 0-based in the arrays (the CSV
+    and the summary number segments from 1, as the validator does); ``mode`` (N, 2) codes
+    of :data:`MODE_CODES`; ``leader`` (N,) 0 left, 1 right, -1 none.
     """
 
     task_name: str
@@ -176,6 +179,12 @@ class SimResult:
     #: why the run did not complete (``None`` when it did)
     cause: str | None = None
     stall: Stall | None = None
+    e_rot: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    e_rel_rot: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: per segment: its name, its category and its (pause, resume) thresholds [m]
+    segment_names: tuple[str, ...] = ()
+    segment_categories: tuple[str, ...] = ()
+    segment_thresholds: tuple[tuple[float, float], ...] = ()
 
     @property
     def coupled_mask(self) -> np.ndarray:
@@ -187,11 +196,19 @@ class SimResult:
     def summary(self) -> dict[str, object]:
         """The ``simulate --json`` summary (fields in docs/cli.md), errors in mm."""
         hands = {}
+        rot = self.e_rot if len(self.e_rot) == len(self.t) else np.zeros((len(self.t), 2))
+        rel_rot = self.e_rel_rot if len(self.e_rel_rot) == len(self.t) else np.zeros(len(self.t))
         for k, hand in enumerate((Hand.LEFT, Hand.RIGHT)):
             hands[hand.value] = {
                 "mean_error_mm": _stat(self.e_abs[:, k], np.mean),
                 "max_error_mm": _stat(self.e_abs[:, k], np.max),
+                "mean_rotation_error_deg": _deg(rot[:, k], np.mean),
+                "max_rotation_error_deg": _deg(rot[:, k], np.max),
             }
+        coupled = self.coupled_mask if len(self.t) else np.zeros(0, dtype=bool)
+        coupled_ids = (
+            sorted({int(k) + 1 for k in self.segment[coupled, 0]}) if coupled.any() else []
+        )
         return {
             "task": self.task_name,
             "robot": self.robot,
@@ -201,8 +218,21 @@ class SimResult:
             "stall": None if self.stall is None else self.stall.to_json(),
             "hands": hands,
             "relative": {
+                "scope": "whole run",
                 "mean_error_mm": _stat(self.e_rel, np.mean),
                 "max_error_mm": _stat(self.e_rel, np.max),
+                "mean_rotation_error_deg": _deg(rel_rot, np.mean),
+                "max_rotation_error_deg": _deg(rel_rot, np.max),
+            },
+            "relative_coupled": None
+            if not coupled.any()
+            else {
+                "scope": "coupled segments (asym, sym) while both hands are in them",
+                "segments": coupled_ids,
+                "mean_error_mm": _stat(self.e_rel[coupled], np.mean),
+                "max_error_mm": _stat(self.e_rel[coupled], np.max),
+                "mean_rotation_error_deg": _deg(rel_rot[coupled], np.mean),
+                "max_rotation_error_deg": _deg(rel_rot[coupled], np.max),
             },
             "simulated_seconds": float(self.t[-1] + DT_S) if len(self.t) else 0.0,
             "wall_seconds": self.wall_seconds,
@@ -211,7 +241,11 @@ class SimResult:
             "mujoco_warnings": self.warnings,
             "perturbations": [_perturbation_json(p) for p in self.perturbations],
             "events": [
-                {"t": e.t, "transition": e.transition, "segment": e.segment}
+                {
+                    "t": e.t,
+                    "transition": e.transition,
+                    "segment": None if e.segment is None else e.segment + 1,
+                }
                 for e in self.events.events
             ],
         }
@@ -224,6 +258,7 @@ class SimResult:
                 cols += [f"{what}_{h}_{a}" for a in "xyz"]
         cols += ["e_a_L", "e_a_R", "e_rel", "e_L", "e_R", "phi_L", "phi_R"]
         cols += ["segment_L", "segment_R", "mode_L", "mode_R", "leader"]
+        cols += ["e_rot_L_deg", "e_rot_R_deg", "e_rel_rot_deg"]
         return cols
 
     def csv_rows(self) -> np.ndarray:
@@ -232,7 +267,11 @@ class SimResult:
         for k in range(2):
             parts += [self.desired[:, k], self.computed[:, k], self.measured[:, k]]
         parts += [self.e_abs, self.e_rel[:, None], self.e_sched, self.phase]
-        parts += [self.segment, self.mode, self.leader[:, None]]
+        parts += [self.segment + 1, self.mode, self.leader[:, None]]
+        n = len(self.t)
+        rot = self.e_rot if len(self.e_rot) == n else np.zeros((n, 2))
+        rel_rot = self.e_rel_rot if len(self.e_rel_rot) == n else np.zeros(n)
+        parts += [np.degrees(rot), np.degrees(rel_rot)[:, None]]
         return np.hstack([np.asarray(p, dtype=float) for p in parts])
 
     def mode_names(self, hand: Hand) -> list[str]:
@@ -244,6 +283,17 @@ class SimResult:
 def _stat(values: np.ndarray, f: Callable[[np.ndarray], float]) -> float | None:
     """``f`` of ``values`` [m] in mm, ``None`` for an empty trace."""
     return float(1e3 * f(values)) if len(values) else None
+
+
+def _deg(values: np.ndarray, f: Callable[[np.ndarray], float]) -> float | None:
+    """``f`` of ``values`` [rad] in degrees, ``None`` for an empty trace."""
+    return float(np.degrees(f(values))) if len(values) else None
+
+
+def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angles [rad] between the rotations ``a`` and ``b`` (..., 3, 3), row by row."""
+    cos = (np.einsum("...ij,...ij->...", a, b) - 1.0) / 2.0
+    return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
 def _perturbation_json(p: Perturbation | Impulse) -> dict[str, object]:
@@ -520,13 +570,13 @@ class TaskLoop:
         return floats, ints
 
     def _demonstrated_relative(self, n: int, floats: np.ndarray, ints: np.ndarray) -> np.ndarray:
-        """Per row the position of the demonstrated ``xi_rel`` [m] the run is measured
-        against: where both hands are in the same segment, the segment's relative
-        trajectory ``inv(xi_L,d(phi)) xi_R,d(phi)`` at the common phase ``phi`` of the hand
-        further ahead (the relative pose the demonstration shows at that point; in coupled
-        segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
+        """Per row the demonstrated ``xi_rel`` (n, 3, 4: rotation and position [m]) the run
+        is measured against: where both hands are in the same segment, the segment's
+        relative trajectory ``inv(xi_L,d(phi)) xi_R,d(phi)`` at the common phase ``phi`` of
+        the hand further ahead (the relative pose the demonstration shows at that point; in
+        coupled segments it is the ``xi_rel`` the follower tracks); elsewhere the motion
         generator's ``xi_rel`` of that step."""
-        rel = self._trace.poses[:n, 6, :, 3].copy()
+        rel = self._trace.poses[:n, 6].copy()
         seg = ints[:, 0:2]
         same = np.flatnonzero(seg[:, 0] == seg[:, 1])
         if len(same):
@@ -535,7 +585,7 @@ class TaskLoop:
             keys = np.stack([seg[same, 0], np.round(phi * 1e6)], axis=1)
             _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
             values = np.array(
-                [plan.relative(int(seg[same[i], 0])).at(float(phi[i]))[:3, 3] for i in first]
+                [plan.relative(int(seg[same[i], 0])).at(float(phi[i]))[:3] for i in first]
             )
             rel[same] = values[inverse.ravel()]
         return rel
@@ -552,7 +602,13 @@ class TaskLoop:
         # e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|: right in left, in the left frame
         rel_world = measured[:, 1] - measured[:, 0]
         rel_p = np.einsum("nji,nj->ni", poses[:, 0, :, :3], rel_world)
-        e_rel = np.linalg.norm(rel_p - self._demonstrated_relative(n, floats, ints), axis=1)
+        demo_rel = self._demonstrated_relative(n, floats, ints)
+        e_rel = np.linalg.norm(rel_p - demo_rel[:, :, 3], axis=1)
+        # orientation errors: desired against measured per hand, and the relative rotation
+        r_meas = poses[:, 0:2, :, :3]
+        e_rot = _angles(poses[:, 4:6, :, :3], r_meas)
+        rel_rot = np.einsum("nji,njk->nik", r_meas[:, 0], r_meas[:, 1])
+        e_rel_rot = _angles(rel_rot, demo_rel[:, :, :3])
         warnings = int(sum(self.plant.warnings().values()))
         outcome = self.outcome
         if outcome is None:  # asked for the result of a run still going
@@ -585,6 +641,13 @@ class TaskLoop:
             outcome=outcome,
             cause=None if outcome == "completed" else self.cause,
             stall=self.stall if outcome == "stalled" else None,
+            e_rot=e_rot,
+            e_rel_rot=e_rel_rot,
+            segment_names=tuple(s.name or f"segment {k + 1}" for k, s in enumerate(task.segments)),
+            segment_categories=tuple(s.category.value for s in task.segments),
+            segment_thresholds=tuple(
+                (s.thresholds.pause, s.thresholds.resume) for s in task.segments
+            ),
         )
 
 

@@ -56,6 +56,12 @@ def test_csv_has_a_header_and_one_row_per_fired_transition() -> None:
     assert tuple(rows[0]) == CSV_COLUMNS
     assert [r[2] for r in rows[1:]] == [e.transition for e in log.events]
     assert json.loads(log.to_json())["net"] == s.net.name
+    # the files number segments from 1, as the validator's messages do
+    seg = CSV_COLUMNS.index("segment")
+    assert [int(r[seg]) for r in rows[1:]] == [e.segment + 1 for e in log.events]
+    assert [e["segment"] for e in json.loads(log.to_json())["events"]] == [
+        e.segment + 1 for e in log.events
+    ]
     # sym with 0.05 s: perturbed at steps 2-3, resumed at 4, goal reached at step 7 where
     # the cascade enters uni_r (acting right starts, unspecified left passes) in one step.
     assert [(e.step, e.kind) for e in log.events] == [

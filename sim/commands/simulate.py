@@ -167,12 +167,21 @@ def _print_summary(result: SimResult) -> None:
         )
     if not len(result.t):
         return
-    for hand, e in s["hands"].items():  # type: ignore[union-attr]
-        print(
-            f"  e_a,{hand:<5} mean {e['mean_error_mm']:7.2f} mm   max {e['max_error_mm']:7.2f} mm"
+
+    def line(label: str, e: dict) -> str:  # type: ignore[type-arg]
+        mean, max_ = e["mean_rotation_error_deg"], e["max_rotation_error_deg"]
+        return (
+            f"  {label:<22} mean {e['mean_error_mm']:7.2f} mm {mean:6.2f} deg"
+            f"   max {e['max_error_mm']:7.2f} mm {max_:6.2f} deg"
         )
-    rel = s["relative"]
-    print(f"  e_rel    mean {rel['mean_error_mm']:7.2f} mm   max {rel['max_error_mm']:7.2f} mm")  # type: ignore[index]
+
+    for hand, e in s["hands"].items():  # type: ignore[union-attr]
+        print(line(f"e_a,{hand}", e))
+    coupled = s["relative_coupled"]
+    if coupled is not None:
+        segs = ", ".join(str(k) for k in coupled["segments"])  # type: ignore[index]
+        print(line(f"e_rel, coupled ({segs})", coupled))  # type: ignore[arg-type]
+    print(line("e_rel, whole run", s["relative"]))  # type: ignore[arg-type]
     fired = [
         e
         for e in s["events"]
@@ -187,6 +196,13 @@ def run(args: argparse.Namespace) -> int:
         perturbations: list[Perturbation] = [parse_perturbation(p) for p in args.perturb]
     except TaskError as exc:  # a malformed --perturb is a usage error
         print(f"bimanual simulate: error: --perturb: {exc}", file=sys.stderr)
+        return 2
+    if args.video and Path(args.video).suffix.lower() != ".gif":
+        print(
+            f"bimanual simulate: error: --video {args.video}: the video is an animated GIF; "
+            "give a .gif path",
+            file=sys.stderr,
+        )
         return 2
     if getattr(args, "rerun", None):
         from sim.replay import replay_unavailable
@@ -204,6 +220,7 @@ def run(args: argparse.Namespace) -> int:
         feasibility_gate(validated.task, profile, args.file, args.no_feasibility)
     except InfeasibleTask:
         return 1
+    _warn_late_pushes(perturbations, validated.task.duration)
     out = output_dir(args.out) if args.out else None
     total = validated.task.duration
     with progress_bar(total, validated.task.name) as update:
@@ -226,6 +243,19 @@ def run(args: argparse.Namespace) -> int:
         if replay is not None and not args.json:
             print(f"  wrote {replay}; open it with: rerun {replay}")
     return 0 if result.completed else 1
+
+
+def _warn_late_pushes(perturbations: list[Perturbation], duration: float) -> None:
+    """Warn about a push that starts after the task's nominal end: it acts only if the run
+    is still going then (a pause or a push made it longer), usually never."""
+    for p in perturbations:
+        if p.t0 >= duration:
+            print(
+                f"bimanual simulate: warning: the push on the {p.hand.value} wrist starts at "
+                f"t = {p.t0:g} s, after the task's nominal end ({duration:g} s): it acts only "
+                "if the run is still going then",
+                file=sys.stderr,
+            )
 
 
 def write_replay(result: SimResult, path: Path, task: Task) -> Path | None:
