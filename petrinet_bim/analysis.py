@@ -7,7 +7,21 @@ marking that reaches it (states are numbered in BFS order, so the lowest-numbere
 state has the least depth). :func:`require` turns a failed result into a
 :class:`CheckFailed` exception carrying the same data, for callers that use a check as an
 assertion. A verdict of ``None`` means "not applicable" (no final marking, no hand places)
-or "not checked" (the net is unbounded, so the explored part is incomplete).
+or "not decided".
+
+An unbounded net, or an exploration stopped at the state cap, leaves a partial state
+space: every marking in it is reachable and every edge is a real firing, but not every
+marking is there. The checks still give every verdict that part proves, and ``None`` only
+where it proves nothing:
+
+- an unbounded net is unsafe (a witness pumps the covering sequence until a place holds
+  two tokens), and it is not ``sound``: repeating a pumping sequence from a marking that
+  can complete leaves extra tokens beside the final marking;
+- a dead marking among the fully expanded states fails ``deadlock_free`` and, with a final
+  marking, ``completes``;
+- a marking with two tokens on a place fails ``safe``, one covering the final marking with
+  extra tokens fails ``proper_completion``;
+- when every transition has fired, ``no_dead_transitions`` holds.
 
 The checks (DESIGN section 5):
 
@@ -21,7 +35,9 @@ The checks (DESIGN section 5):
 - ``invariants``: the P-invariants one token per hand (sum over a hand's ready, active,
   paused, waiting and completed places is 1) and one leader token
   (``lead_L + lead_R = L2 + L3`` in a leader-switch ``sym`` segment);
-- ``category_properties``: the state formulas of :func:`category_formulas`.
+- ``category_properties``: the state formulas of :func:`category_formulas`;
+- ``sound``: workflow-net soundness, for a net with a final marking: option to complete,
+  proper completion and no dead transitions (``None`` without a final marking).
 
 Examples
 --------
@@ -57,7 +73,7 @@ from petrinet_bim.formulas import (
     implies,
 )
 from petrinet_bim.net import Marking, PetriNet, Role
-from petrinet_bim.reachability import StateSpace
+from petrinet_bim.reachability import StateSpace, fire
 from spatial_graph.vocabulary import Category, Hand, is_tightly_coupled, leader_of
 
 __all__ = [
@@ -73,6 +89,8 @@ __all__ = [
     "check_no_dead_transitions",
     "check_invariants",
     "check_category_properties",
+    "check_sound",
+    "SOUND_PARTS",
     "check_all",
     "category_formulas",
     "hand_places",
@@ -90,7 +108,10 @@ CHECKS: tuple[str, ...] = (
     "no_dead_transitions",
     "invariants",
     "category_properties",
+    "sound",
 )
+#: The three parts of workflow-net soundness.
+SOUND_PARTS: tuple[str, ...] = ("completes", "proper_completion", "no_dead_transitions")
 
 _HAND_ROLES = (Role.READY, Role.ACTIVE, Role.PAUSED, Role.COMPLETED, Role.WAITING)
 
@@ -140,12 +161,68 @@ def _fmt(m: Marking) -> str:
     return "{" + ", ".join(p if n == 1 else f"{p}:{n}" for p, n in m) + "}"
 
 
-def _unchecked(name: str) -> CheckResult:
-    return CheckResult(name, None, "not checked: the net is unbounded")
+def _unchecked(name: str, space: StateSpace | None = None) -> CheckResult:
+    if space is not None and space.truncated:
+        why = f"the exploration stopped at the cap of {len(space)} states"
+    else:
+        why = "the net is unbounded"
+    return CheckResult(name, None, f"not decided: {why}")
+
+
+def _expanded_dead(space: StateSpace) -> list[int]:
+    """The dead states among the fully expanded ones, in BFS order."""
+    off = np.array(space.offsets[: space.expanded + 1], dtype=np.int64)
+    return np.flatnonzero(np.diff(off) == 0).tolist()
+
+
+def _final_vector(space: StateSpace) -> object:
+    """The final marking in the space's encoding (``None`` without one)."""
+    final = space.net.final
+    if final is None:
+        return None
+    vec = space.net.marking_vector(final)
+    if space.encoding == "bits":
+        if any(n > 1 for n in vec):
+            return -1  # no 1-safe marking equals it
+        return sum(1 << i for i, n in enumerate(vec) if n)
+    return vec
+
+
+def _first_dead(space: StateSpace) -> int | None:
+    """The first dead state other than the final marking among the expanded ones."""
+    fin = _final_vector(space)
+    for s in _expanded_dead(space):
+        if space.markings[s] != fin:
+            return s
+    return None
+
+
+def _pumped(space: StateSpace) -> tuple[Marking, tuple[str, ...]]:
+    """For an unbounded space: a reachable marking with two tokens on a place and its
+    firing sequence, by repeating the sequence from the covered ancestor to the covering
+    marking (it adds at least one token to some place each time)."""
+    j = space.unbounded_at
+    assert j is not None  # set together with bounded=False
+    mj = space.markings[j]
+    a = space.parent[j]
+    while a >= 0 and not all(x >= y for x, y in zip(mj, space.markings[a], strict=True)):
+        a = space.parent[a]
+    seq = list(space.sequence(j))
+    cycle = seq[len(space.sequence(a)) :] if a >= 0 else seq
+    m = space.marking(j)
+    for _ in range(3):  # the growing place holds two tokens after two rounds at most
+        if any(n > 1 for _, n in m):
+            break
+        for t in cycle:
+            m = fire(space.net, m, t)
+        seq += cycle
+    return m, tuple(seq)
 
 
 def check_bounded(space: StateSpace) -> CheckResult:
     """Boundedness, from the explorer's covering test."""
+    if space.truncated:
+        return _unchecked("bounded", space)
     if space.bounded:
         return CheckResult("bounded", True)
     at = space.unbounded_at
@@ -156,19 +233,28 @@ def check_bounded(space: StateSpace) -> CheckResult:
 def check_safe(space: StateSpace) -> CheckResult:
     """1-safeness: at most one token per place in every reachable marking."""
     if space.encoding == "bits":
+        if space.truncated:
+            return _unchecked("safe", space)
         return CheckResult("safe", True)
     for s, m in enumerate(space.markings):
         if any(c > 1 for c in m):
             return _fail(space, "safe", s, "two or more tokens on a place in")
+    if space.truncated:
+        return _unchecked("safe", space)
     if not space.bounded:
-        return _unchecked("safe")
+        m, seq = _pumped(space)
+        detail = f"unbounded: two or more tokens on a place in {_fmt(m)} after [{', '.join(seq)}]"
+        return CheckResult("safe", False, detail, m, seq)
     return CheckResult("safe", True)
 
 
 def check_deadlock_free(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """No reachable marking without enabled transitions other than the final marking."""
-    if not space.bounded:
-        return _unchecked("deadlock_free")
+    if not space.complete:
+        s = _first_dead(space)
+        if s is not None:
+            return _fail(space, "deadlock_free", s, "dead marking")
+        return _unchecked("deadlock_free", space)
     ctx = _ctx or _Ctx(space)
     fin = ctx.final_state()
     # dead states: no edges, so equal consecutive offsets (found in C)
@@ -183,8 +269,11 @@ def check_completes(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResu
     """Option to complete: the final marking is reachable from every reachable marking."""
     if space.net.final is None:
         return CheckResult("completes", None, "no final marking")
-    if not space.bounded:
-        return _unchecked("completes")
+    if not space.complete:
+        s = _first_dead(space)
+        if s is not None:
+            return _fail(space, "completes", s, "final marking unreachable from dead marking")
+        return _unchecked("completes", space)
     ctx = _ctx or _Ctx(space)
     fin = ctx.final_state()
     if fin is None:
@@ -230,17 +319,18 @@ def check_proper_completion(space: StateSpace, *, _ctx: _Ctx | None = None) -> C
         return _fail(
             space, "proper_completion", s, "marking covers the final one with extra tokens:"
         )
-    if not space.bounded:
-        return _unchecked("proper_completion")
+    if not space.complete:
+        return _unchecked("proper_completion", space)
     return CheckResult("proper_completion", True)
 
 
 def check_no_dead_transitions(space: StateSpace) -> CheckResult:
     """Every transition is enabled in some reachable marking."""
-    if not space.bounded:
-        return _unchecked("no_dead_transitions")
     fired = set(space.edge_transition)
     dead = [t.name for i, t in enumerate(space.net.transitions) if i not in fired]
+    if dead and not space.complete:
+        r = _unchecked("no_dead_transitions", space)
+        return CheckResult(r.name, None, f"{r.detail}; not fired so far: {', '.join(dead[:10])}")
     if dead:
         return CheckResult("no_dead_transitions", False, "never enabled: " + ", ".join(dead))
     return CheckResult("no_dead_transitions", True)
@@ -315,8 +405,8 @@ def _lowest(bits: int) -> int:
 def check_invariants(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """One token per hand and one leader token in every reachable marking."""
     net = space.net
-    if not space.bounded:
-        return _unchecked("invariants")
+    if not space.complete:
+        return _unchecked("invariants", space)
     hands = [(h, hand_places(net, h)) for h in (Hand.LEFT, Hand.RIGHT)]
     hands = [(h, ps) for h, ps in hands if ps]
     leaders = leader_invariants(net)
@@ -489,8 +579,8 @@ def category_formulas(net: PetriNet) -> list[tuple[int, str, Formula]]:
 
 def check_category_properties(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """Every formula of :func:`category_formulas` holds in the initial marking."""
-    if not space.bounded:
-        return _unchecked("category_properties")
+    if not space.complete:
+        return _unchecked("category_properties", space)
     formulas = category_formulas(space.net)
     if not formulas:
         return CheckResult("category_properties", None, "no category segments")
@@ -506,6 +596,31 @@ def check_category_properties(space: StateSpace, *, _ctx: _Ctx | None = None) ->
     return CheckResult("category_properties", True, f"{len(formulas)} formulas hold")
 
 
+def check_sound(net: PetriNet, results: list[CheckResult] | tuple[CheckResult, ...]) -> CheckResult:
+    """Workflow-net soundness from the verdicts of its parts (:data:`SOUND_PARTS`): false
+    when one fails, or when the net is unbounded (a net that can complete properly from
+    everywhere is bounded); true when all three hold; the detail names the failing parts.
+    """
+    if net.final is None:
+        return CheckResult("sound", None, "no final marking")
+    by_name = {r.name: r for r in results}
+    parts = [by_name[p] for p in SOUND_PARTS if p in by_name]
+    failed = [r.name for r in parts if r.holds is False]
+    if failed:
+        return CheckResult("sound", False, "fails: " + ", ".join(failed))
+    bounded = by_name.get("bounded")
+    if bounded is not None and bounded.holds is False:
+        return CheckResult(
+            "sound",
+            False,
+            "unbounded: a net that can always complete properly is bounded",
+        )
+    if len(parts) == len(SOUND_PARTS) and all(r.holds for r in parts):
+        return CheckResult("sound", True)
+    undecided = [r.name for r in parts if r.holds is None]
+    return CheckResult("sound", None, "not decided: " + ", ".join(undecided))
+
+
 def check_all(space: StateSpace) -> list[CheckResult]:
     """All checks of :data:`CHECKS`, in that order, sharing one formula context."""
     enabled_gc = gc.isenabled()
@@ -519,7 +634,7 @@ def check_all(space: StateSpace) -> list[CheckResult]:
 
 def _check_all(space: StateSpace) -> list[CheckResult]:
     ctx = _Ctx(space)
-    return [
+    results = [
         check_bounded(space),
         check_safe(space),
         check_deadlock_free(space, _ctx=ctx),
@@ -529,3 +644,4 @@ def _check_all(space: StateSpace) -> list[CheckResult]:
         check_invariants(space, _ctx=ctx),
         check_category_properties(space, _ctx=ctx),
     ]
+    return [*results, check_sound(space.net, results)]

@@ -1,12 +1,32 @@
-"""ISO/IEC 15909-2 PNML export and import of place/transition nets (net type
-``http://www.pnml.org/version-2009/grammar/ptnet``), so nets open in other Petri-net tools
+"""PNML export and import of place/transition nets, so nets open in other Petri-net tools
 and nets from them can be verified here.
 
-Export writes the standard elements (``place`` with ``initialMarking``, ``transition``,
-``arc`` with ``inscription``, all on one ``page``) and keeps our metadata in
-``toolspecific tool="bimanual"`` elements: a place's hand, segment and role; a transition's
-segment, kind, category and guard (as text for people and as structured atoms); the net's
-final marking. Other tools ignore them.
+Export writes ISO/IEC 15909-2 PNML (net type ``http://www.pnml.org/version-2009/grammar/ptnet``):
+``place`` with ``initialMarking``, ``transition``, ``arc`` with ``inscription``, all on one
+``page``. Our metadata goes into ``toolspecific tool="bimanual"`` elements: a place's hand,
+segment and role; a transition's segment, kind, category and guard (as text for people and
+as structured atoms); the net's final marking. The final marking is also written the way
+pm4py and ProM write it (``<finalmarkings>``), and an invisible transition gets ProM's
+``activity="$invisible$"`` mark, so those tools read both. Other tools ignore the rest.
+
+Import reads the dialects found in the wild (see :data:`DIALECTS`):
+
+- ISO ``ptnet`` and ``pnmlcoremodel`` (pm4py and ProM export the latter), labels as
+  ``<text>``; pm4py/ProM ``<finalmarkings>`` and ProM's invisible transitions
+  (``toolspecific tool="ProM" activity="$invisible$"``, kept as transitions of kind
+  ``invisible``);
+- PIPE (``type="P/T net"``, labels as ``<value>``, token counts as ``N`` or
+  ``Default,N``); PIPE's rates, priorities and timed flags are performance annotations:
+  the net is verified as the underlying place/transition net, with a warning where they
+  would change which markings are reachable (immediate and timed transitions mixed, or
+  immediate priorities that differ);
+- the attribute form of TAPAAL's untimed nets (``initialMarking="N"``, ``weight="N"``).
+
+Anything that would change the meaning of a place/transition net and cannot be
+interpreted is an error naming the element, never a silent zero: a marking or inscription
+that is not a count, a second ``initialMarking``, an inhibitor, reset or timed arc, a place
+capacity, coloured (high-level) content, time invariants. Coloured and timed nets are
+refused with the reason.
 
 Import treats the file as untrusted. It is parsed here, never by ``snakes.pnml.loads``
 (which unpickles ``<object type="pickle">`` and executes ``<declare>`` at load time):
@@ -19,7 +39,8 @@ Import treats the file as untrusted. It is parsed here, never by ``snakes.pnml.l
 - guards are rebuilt from the structured atoms (enumerations checked, numbers parsed with
   ``float`` and required finite); the guard text is informational and never evaluated.
 
-Refusals raise :class:`PnmlRefused`, malformed content :class:`PnmlError`.
+Refusals raise :class:`PnmlRefused`, unsupported net classes :class:`PnmlUnsupported`,
+malformed content :class:`PnmlError`; each carries a ``code`` and the ``element`` at fault.
 
 Examples
 --------
@@ -32,6 +53,12 @@ True
 Traceback (most recent call last):
 ...
 petrinet_bim.pnml.PnmlRefused: PNML refused: DOCTYPE declarations are not accepted
+>>> doc = read_document(
+...     '<pnml><net id="n" type="P/T net"><place id="P0"><initialMarking>'
+...     '<value>Default,2</value></initialMarking></place></net></pnml>'
+... )
+>>> doc.dialect, doc.net.initial
+('PIPE', (('P0', 2),))
 """
 
 from __future__ import annotations
@@ -40,21 +67,29 @@ import math
 import os
 import tempfile
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 from xml.parsers import expat
 
 from petrinet_bim.guards import TRUE, Atom, Comparison, Guard, Quantity
-from petrinet_bim.net import NetError, PetriNet, Place, Role, Transition, normalise
+from petrinet_bim.net import Marking, NetError, PetriNet, Place, Role, Transition, normalise
 from spatial_graph.vocabulary import Category, Hand
 
 __all__ = [
     "PTNET",
+    "PNMLCORE",
     "PNML_NS",
+    "DIALECTS",
+    "INVISIBLE",
     "PnmlError",
     "PnmlRefused",
+    "PnmlUnsupported",
+    "PnmlDocument",
     "to_pnml",
     "from_pnml",
+    "read_document",
     "read_pnml",
+    "read_pnml_document",
     "write_pnml",
     "write_atomic",
     "MAX_BYTES",
@@ -64,6 +99,20 @@ __all__ = [
 
 PNML_NS = "http://www.pnml.org/version-2009/grammar/pnml"
 PTNET = "http://www.pnml.org/version-2009/grammar/ptnet"
+PNMLCORE = "http://www.pnml.org/version-2009/grammar/pnmlcoremodel"
+PIPE_TYPE = "P/T net"
+#: Net types read as place/transition nets, with the dialect each stands for.
+DIALECTS: dict[str, str] = {
+    PTNET: "ISO ptnet",
+    PNMLCORE: "ISO pnmlcoremodel",
+    "http://www.pnml.org/version-2009/grammar/ptnet.pntd": "ISO ptnet",
+    "http://www.informatik.hu-berlin.de/top/pntd/ptNetb": "PNML 2004 ptnet",
+    PIPE_TYPE: "PIPE",
+}
+#: Net types of coloured (high-level) nets, refused with this reason.
+_COLOURED_TYPES = ("symmetricnet", "highlevelnet", "hlpn", "pt-hlpng", "coloured", "colored")
+#: ``Transition.kind`` of a ProM/pm4py invisible (silent) transition.
+INVISIBLE = "invisible"
 TOOL = "bimanual"
 TOOL_VERSION = "1"
 #: Largest PNML file accepted [bytes].
@@ -76,15 +125,50 @@ _FORBIDDEN = {"object", "declare"}
 
 
 class PnmlError(ValueError):
-    """A PNML document that is malformed or not a place/transition net."""
+    """A PNML document that is malformed or not a place/transition net.
+
+    ``code`` names the kind of problem (``syntax``, ``marking``, ``inscription``, ``arc``,
+    ``structure``, ``refused``, ``unsupported``), ``element`` the element at fault (for
+    instance ``place 'P0'``) or ``None``.
+    """
+
+    def __init__(self, message: str, *, code: str = "syntax", element: str | None = None) -> None:
+        super().__init__(message)
+        self.code = code
+        self.element = element
 
 
 class PnmlRefused(PnmlError):
     """A PNML document refused for safety (DOCTYPE/ENTITY, executable content, too big)."""
 
     def __init__(self, reason: str) -> None:
-        super().__init__(f"PNML refused: {reason}")
+        super().__init__(f"PNML refused: {reason}", code="refused")
         self.reason = reason
+
+
+class PnmlUnsupported(PnmlError):
+    """A net of a class we do not verify (coloured, timed, inhibitor or reset arcs,
+    capacities): ``reason`` says which."""
+
+    def __init__(self, reason: str, *, element: str | None = None) -> None:
+        where = f"{element}: " if element else ""
+        super().__init__(
+            f"{where}not a place/transition net: {reason}", code="unsupported", element=element
+        )
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class PnmlDocument:
+    """An imported net with what the reader knows about its file: the ``dialect`` it was
+    read as (a value of :data:`DIALECTS`, or ``"bimanual"`` for our own exports),
+    ``warnings`` (sentences about content read with a caveat) and ``final_source`` (where
+    the final marking came from: ``"bimanual"``, ``"finalmarkings"`` or ``None``)."""
+
+    net: PetriNet
+    dialect: str
+    warnings: tuple[str, ...] = ()
+    final_source: str | None = None
 
 
 # ----------------------------------------------------------------------------- export
@@ -129,6 +213,10 @@ def to_pnml(net: PetriNet) -> str:
             attrs["segment"] = str(t.segment)
         if t.category is not None:
             attrs["category"] = t.category.value
+        if t.kind == INVISIBLE:
+            ET.SubElement(
+                el, "toolspecific", tool="ProM", version="6.4", activity="$invisible$"
+            ).set("localNodeID", tid)
         meta = ET.SubElement(_tool(el), "transition", attrs)
         g = ET.SubElement(meta, "guard", text=str(t.guard))
         for a in t.guard.atoms:
@@ -153,6 +241,9 @@ def to_pnml(net: PetriNet) -> str:
         fin = ET.SubElement(_tool(n), "finalMarking")
         for p, k in normalise(net.final):
             ET.SubElement(fin, "place", idref=pid[p], tokens=str(k))
+        marking = ET.SubElement(ET.SubElement(n, "finalmarkings"), "marking")
+        for p, k in normalise(net.final):
+            ET.SubElement(ET.SubElement(marking, "place", idref=pid[p]), "text").text = str(k)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
@@ -235,20 +326,72 @@ def _children(el: ET.Element, name: str) -> list[ET.Element]:
     return [c for c in el if _local(c.tag) == name]
 
 
+def _label(el: ET.Element, name: str, owner: str, *, strict: bool = True) -> str | None:
+    """The text of label ``name`` of ``el``: ``<name><text>..</text></name>`` (ISO) or
+    ``<name><value>..</value></name>`` (PIPE); ``None`` when the label is absent.
+
+    ``strict``: a repeated label, or one with neither ``<text>`` nor ``<value>``, is an
+    error naming ``owner`` (for names it is ignored instead).
+    """
+    found = _children(el, name)
+    if not found:
+        return None
+    if len(found) > 1:
+        if not strict:
+            return None
+        raise PnmlError(
+            f"{owner}: {len(found)} <{name}> elements (one expected)", code=name, element=owner
+        )
+    texts = _children(found[0], "text") + _children(found[0], "value")
+    if len(texts) != 1:
+        if not strict:
+            return None
+        raise PnmlError(
+            f"{owner}: <{name}> holds no single <text> or <value> element",
+            code=name,
+            element=owner,
+        )
+    return (texts[0].text or "").strip()
+
+
 def _child_text(el: ET.Element, name: str) -> str | None:
-    for c in _children(el, name):
-        for t in _children(c, "text"):
-            return (t.text or "").strip()
-    return None
+    return _label(el, name, "", strict=False)
+
+
+def _digits(value: str) -> bool:
+    return value.isascii() and value.isdigit()
+
+
+def _count(text: str, what: str, owner: str, code: str, minimum: int) -> int:
+    """A token count or arc weight: ``N`` (ISO, PIPE) or PIPE's ``Class,N[,Class,N...]``
+    with tokens of one class only."""
+    parts = [s.strip() for s in text.split(",")]
+    if len(parts) > 1:
+        if len(parts) % 2 or not all(_digits(n) for n in parts[1::2]):
+            raise PnmlError(f"{owner}: {what} {text!r} is not a count", code=code, element=owner)
+        classes = {c for c, n in zip(parts[::2], parts[1::2], strict=True) if int(n)}
+        if len(classes) > 1:
+            raise PnmlUnsupported(
+                f"{what} {text!r} has tokens of several colours ({', '.join(sorted(classes))})",
+                element=owner,
+            )
+        n = sum(int(x) for x in parts[1::2])
+    elif _digits(parts[0]):
+        n = int(parts[0])
+    else:
+        raise PnmlError(f"{owner}: {what} {text!r} is not a count", code=code, element=owner)
+    if n < minimum:
+        raise PnmlError(f"{owner}: {what} {n} < {minimum}", code=code, element=owner)
+    return n
 
 
 def _int(value: str | None, what: str, minimum: int) -> int:
     try:
         n = int(value or "")
     except ValueError:
-        raise PnmlError(f"{what}: not an integer: {value!r}") from None
+        raise PnmlError(f"{what}: not an integer: {value!r}", code="structure") from None
     if n < minimum:
-        raise PnmlError(f"{what}: {n} < {minimum}")
+        raise PnmlError(f"{what}: {n} < {minimum}", code="structure")
     return n
 
 
@@ -257,7 +400,7 @@ def _enum(cls: type, value: str | None, what: str) -> object:
         return cls(value)
     except ValueError:
         choices = ", ".join(m.value for m in cls)  # type: ignore[attr-defined]
-        raise PnmlError(f"{what}: {value!r} is not one of {choices}") from None
+        raise PnmlError(f"{what}: {value!r} is not one of {choices}", code="structure") from None
 
 
 def _our_tool(el: ET.Element) -> ET.Element | None:
@@ -287,9 +430,11 @@ def _guard(g: ET.Element | None) -> Guard:
         try:
             offset = float(a.get("offset", ""))
         except ValueError:
-            raise PnmlError(f"guard atom offset {a.get('offset')!r} is not a number") from None
+            raise PnmlError(
+                f"guard atom offset {a.get('offset')!r} is not a number", code="structure"
+            ) from None
         if not math.isfinite(offset):
-            raise PnmlError("guard atom offset is not finite")
+            raise PnmlError("guard atom offset is not finite", code="structure")
         other = a.get("other")
         atoms.append(
             Atom(
@@ -312,8 +457,199 @@ def _nodes(page: ET.Element, out: dict[str, list[ET.Element]]) -> None:
             _nodes(c, out)
 
 
-def from_pnml(document: str | bytes) -> PetriNet:
-    """The place/transition net of a PNML document (the first ``net`` element).
+def _net_dialect(root: ET.Element, n: ET.Element) -> str:
+    """The dialect of net element ``n`` from its ``type``; coloured, timed and unknown
+    types raise."""
+    ntype = (n.get("type") or "").strip()
+    where = f"net {n.get('id', '')!r}"
+    dialect = DIALECTS.get(ntype) or DIALECTS.get(ntype.rstrip("/"))
+    if dialect is None:
+        low = ntype.lower()
+        if any(word in low for word in _COLOURED_TYPES):
+            raise PnmlUnsupported(
+                f"net type {ntype!r} is a coloured (high-level) net", element=where
+            )
+        if "time" in low or "tapn" in low:
+            raise PnmlUnsupported(f"net type {ntype!r} is a timed net", element=where)
+        known = ", ".join(sorted({k for k in DIALECTS}))
+        raise PnmlError(
+            f"{where}: net type {ntype!r} is not a place/transition net (read: {known})",
+            code="structure",
+            element=where,
+        )
+    for feature in _children(root, "feature"):  # TAPAAL's net classes
+        for attr, what in (("isTimed", "a timed-arc net"), ("isColored", "a coloured net")):
+            if feature.get(attr, "false").lower() == "true":
+                raise PnmlUnsupported(f"TAPAAL {what} ({attr}=true)", element=where)
+    if _children(root, "shared-place") or _children(root, "shared-transition"):
+        raise PnmlUnsupported("TAPAAL shared places or transitions join several components")
+    if dialect == "PIPE" and (_children(root, "feature") or _local(root.tag) != root.tag):
+        dialect = "TAPAAL"
+    if _children(n, "declaration") or _children(n, "declarations"):
+        raise PnmlUnsupported("<declaration> of sorts and variables (coloured net)", element=where)
+    return dialect
+
+
+def _arc_weight(el: ET.Element, what: str) -> int:
+    """The weight of arc ``el``; arcs that are not plain place/transition arcs raise."""
+    for c in el:
+        tag = _local(c.tag)
+        if tag == "hlinscription":
+            raise PnmlUnsupported("coloured arc (<hlinscription>)", element=what)
+        if tag in ("type", "arctype"):  # PIPE <type value=...>, pm4py <arctype><text>
+            kind = c.get("value") or _child_text(el, tag) or ""
+            if kind.strip().lower() != "normal":
+                raise PnmlUnsupported(f"{kind.strip() or 'unknown'} arc", element=what)
+        if tag == "tagged" and (_child_text(el, "tagged") or "").lower() == "true":
+            raise PnmlUnsupported("PIPE tagged arc", element=what)
+    kind = el.get("type")
+    attr_inscription = el.get("inscription")
+    if kind is not None and kind.lower() != "normal":
+        trivial = kind.lower() == "timed" and (attr_inscription or "").replace(" ", "") in (
+            "[0,inf)",
+            "",
+        )
+        if not trivial:
+            raise PnmlUnsupported(f"{kind} arc", element=what)
+        attr_inscription = None
+    weights = []
+    text = _label(el, "inscription", what)
+    for label, value in (
+        ("inscription", text),
+        ("weight", el.get("weight")),
+        ("inscription", attr_inscription),
+    ):
+        if value is not None:
+            weights.append(_count(value, label, what, "inscription", 1))
+    if len(set(weights)) > 1:
+        raise PnmlError(
+            f"{what}: inscriptions disagree ({', '.join(map(str, weights))})",
+            code="inscription",
+            element=what,
+        )
+    return weights[0] if weights else 1
+
+
+def _place_marking(el: ET.Element, what: str) -> int:
+    """Initial tokens of place ``el``; coloured places, capacities and time invariants
+    raise."""
+    for c in el:
+        tag = _local(c.tag)
+        if tag in ("hlinitialMarking", "type"):
+            raise PnmlUnsupported(f"coloured place (<{tag}>)", element=what)
+    cap = _label(el, "capacity", what)
+    if cap is not None and _count(cap, "capacity", what, "capacity", 0) != 0:
+        raise PnmlUnsupported(
+            f"place capacity {cap} (a capacity changes the firing rule)", element=what
+        )
+    invariant = el.get("invariant")
+    if invariant is not None and invariant.replace(" ", "") not in ("<inf", ""):
+        raise PnmlUnsupported(f"time invariant {invariant!r} (timed net)", element=what)
+    counts = []
+    text = _label(el, "initialMarking", what)
+    if text is not None:
+        counts.append(_count(text, "initial marking", what, "marking", 0))
+    if el.get("initialMarking") is not None:
+        counts.append(_count(el.get("initialMarking", ""), "initial marking", what, "marking", 0))
+    if len(set(counts)) > 1:
+        raise PnmlError(
+            f"{what}: initial markings disagree ({', '.join(map(str, counts))})",
+            code="marking",
+            element=what,
+        )
+    return counts[0] if counts else 0
+
+
+def _timing_warnings(timing: dict[str, tuple[bool, int]], dialect: str) -> list[str]:
+    """Where PIPE's stochastic semantics reaches fewer markings than the P/T net."""
+    if not timing:
+        return []
+    immediate = sorted(t for t, (timed, _) in timing.items() if not timed)
+    timed = [t for t, (is_timed, _) in timing.items() if is_timed]
+    out = []
+    if immediate and timed:
+        out.append(
+            f"{dialect} timing ignored: immediate transitions ({', '.join(immediate[:5])}"
+            f"{', ...' if len(immediate) > 5 else ''}) take priority over timed ones in its "
+            "stochastic semantics; verified as the place/transition net, which may reach "
+            "markings that semantics never visits"
+        )
+    if len({timing[t][1] for t in immediate}) > 1:
+        out.append(
+            f"{dialect} priorities ignored: immediate transitions of different priority; "
+            "verified as the place/transition net"
+        )
+    return out
+
+
+def _final_markings(
+    n: ET.Element, pname: dict[str, str], warnings: list[str]
+) -> tuple[Marking | None, str | None]:
+    """Our final marking, else the first of pm4py/ProM's ``<finalmarkings>``."""
+    ours = None
+    tool = _our_tool(n)
+    if tool is not None:
+        for fin in _children(tool, "finalMarking"):
+            entries = []
+            for pl in _children(fin, "place"):
+                ref = pl.get("idref", "")
+                if ref not in pname:
+                    raise PnmlError(
+                        f"final marking refers to unknown place {ref!r}", code="marking"
+                    )
+                entries.append((pname[ref], _int(pl.get("tokens"), "final tokens", 1)))
+            ours = normalise(entries)
+    theirs: list[Marking] = []
+    for fms in _children(n, "finalmarkings"):
+        for k, marking in enumerate(_children(fms, "marking")):
+            what = f"final marking {k + 1}"
+            entries = []
+            for pl in _children(marking, "place"):
+                ref = pl.get("idref", "")
+                if ref not in pname:
+                    raise PnmlError(
+                        f"{what}: refers to unknown place {ref!r}", code="marking", element=what
+                    )
+                texts = _children(pl, "text") + _children(pl, "value")
+                if len(texts) != 1:
+                    raise PnmlError(
+                        f"{what}: place {ref!r} holds no single <text> token count",
+                        code="marking",
+                        element=what,
+                    )
+                tokens = (texts[0].text or "").strip()
+                entries.append((pname[ref], _count(tokens, "tokens", what, "marking", 0)))
+            theirs.append(normalise(entries))
+    if ours is not None:
+        if theirs and theirs[0] != ours:
+            warnings.append("<finalmarkings> differs from our final marking; ours is used")
+        return ours, TOOL
+    nonempty = [m for m in theirs if m]
+    if len(nonempty) < len(theirs):
+        warnings.append("an empty final marking in <finalmarkings> is ignored")
+    if not nonempty:
+        return None, None
+    if len(set(nonempty)) > 1:
+        warnings.append(
+            f"{len(set(nonempty))} different final markings in <finalmarkings>; the first is used"
+        )
+    return nonempty[0], "finalmarkings"
+
+
+def _is_invisible(el: ET.Element) -> bool:
+    """ProM/pm4py mark of a silent transition."""
+    for c in _children(el, "toolspecific"):
+        if c.get("activity") == "$invisible$":
+            return True
+        for prop in _children(c, "property"):
+            if prop.get("key") == "invisible" and (prop.text or "").strip().lower() == "true":
+                return True
+    return False
+
+
+def read_document(document: str | bytes) -> PnmlDocument:
+    """The place/transition net of a PNML document (its first ``net`` element), with the
+    dialect it was read as and the reader's warnings.
 
     Place and transition names are the ``name`` texts where present and unique, else the
     ids. Reference nodes are resolved to the nodes they refer to; parallel arcs add up.
@@ -326,18 +662,24 @@ def from_pnml(document: str | bytes) -> PetriNet:
         raise PnmlError(f"not well-formed XML: {exc}") from None
     nets = [root] if _local(root.tag) == "net" else _children(root, "net")
     if _local(root.tag) not in ("pnml", "net") or not nets:
-        raise PnmlError("no <pnml><net> element")
+        raise PnmlError("no <pnml><net> element", code="structure")
+    warnings: list[str] = []
     n = nets[0]
-    if n.get("type") != PTNET:
-        raise PnmlError(f"net type {n.get('type')!r} is not a place/transition net ({PTNET})")
+    if len(nets) > 1:
+        warnings.append(f"the file holds {len(nets)} nets; the first ({n.get('id')!r}) is read")
+    dialect = _net_dialect(root, n)
     nodes: dict[str, list[ET.Element]] = {}
     _nodes(n, nodes)
+    if not nodes.get("place") and not nodes.get("transition"):
+        raise PnmlError(
+            "the net has no <place> or <transition> elements", code="structure", element="net"
+        )
     ids: set[str] = set()
     for tag in nodes:
         for el in nodes[tag]:
             i = el.get("id")
             if not i or i in ids:
-                raise PnmlError(f"<{tag}> with missing or duplicate id {i!r}")
+                raise PnmlError(f"<{tag}> with missing or duplicate id {i!r}", code="structure")
             ids.add(i)
 
     def names(elements: list[ET.Element]) -> dict[str, str]:
@@ -356,25 +698,27 @@ def from_pnml(document: str | bytes) -> PetriNet:
                 seen.add(cur)
                 cur = refs[cur]
             if cur not in table:
-                raise PnmlError(f"<{tag} id={rid!r}> refers to no {tag[9:].lower()}")
+                raise PnmlError(
+                    f"<{tag} id={rid!r}> refers to no {tag[9:].lower()}", code="structure"
+                )
             table[rid] = table[cur]
+    ours = _our_tool(n) is not None
     places = []
     initial = []
     for el in nodes.get("place", []):
         hand, seg, role = _place_meta(el)
+        ours = ours or _our_tool(el) is not None
         name = pname[el.get("id", "")]
         places.append(Place(name, hand, seg, role))
-        text = _child_text(el, "initialMarking")
-        if text:
-            k = _int(text, f"initial marking of {name}", 0)
-            if k:
-                initial.append((name, k))
+        k = _place_marking(el, f"place {el.get('id')!r}")
+        if k:
+            initial.append((name, k))
     pre: dict[str, dict[str, int]] = {t: {} for t in tname.values()}
     post: dict[str, dict[str, int]] = {t: {} for t in tname.values()}
     for el in nodes.get("arc", []):
+        what = f"arc {el.get('id')!r}"
         src, dst = el.get("source", ""), el.get("target", "")
-        w_text = _child_text(el, "inscription")
-        w = 1 if w_text in (None, "") else _int(w_text, f"arc {el.get('id')} inscription", 1)
+        w = _arc_weight(el, what)
         if src in pname and dst in tname:
             d = pre[tname[dst]]
             d[pname[src]] = d.get(pname[src], 0) + w
@@ -382,20 +726,37 @@ def from_pnml(document: str | bytes) -> PetriNet:
             d = post[tname[src]]
             d[pname[dst]] = d.get(pname[dst], 0) + w
         else:
-            raise PnmlError(f"arc {el.get('id')!r} does not join a place and a transition")
+            raise PnmlError(
+                f"{what} does not join a place and a transition", code="arc", element=what
+            )
     transitions = []
+    timing: dict[str, tuple[bool, int]] = {}
+    guarded = []
     for el in nodes.get("transition", []):
-        name = tname[el.get("id", "")]
+        tid = el.get("id", "")
+        what = f"transition {tid!r}"
+        name = tname[tid]
+        if _children(el, "condition"):
+            raise PnmlUnsupported("coloured transition guard (<condition>)", element=what)
+        timed = _child_text(el, "timed")
+        if timed is not None:  # PIPE: exponential (timed) or immediate transition
+            prio = _child_text(el, "priority")
+            timing[name] = (timed.lower() == "true", int(prio) if prio and _digits(prio) else 1)
+        if el.get("guard") is not None:
+            guarded.append(name)
         tool = _our_tool(el)
         meta = _children(tool, "transition") if tool is not None else []
         seg, kind, cat, guard = None, "", None, TRUE
         if meta:
+            ours = True
             m = meta[0]
             seg = _int(m.get("segment"), "transition segment", 0) if m.get("segment") else None
             kind = m.get("kind", "")
             cat = _enum(Category, m.get("category"), "category") if m.get("category") else None
             gs = _children(m, "guard")
             guard = _guard(gs[0] if gs else None)
+        elif _is_invisible(el):
+            kind = INVISIBLE
         transitions.append(
             Transition(
                 name,
@@ -407,19 +768,15 @@ def from_pnml(document: str | bytes) -> PetriNet:
                 cat,  # type: ignore[arg-type]
             )
         )
-    final = None
-    tool = _our_tool(n)
-    if tool is not None:
-        for fin in _children(tool, "finalMarking"):
-            entries = []
-            for pl in _children(fin, "place"):
-                ref = pl.get("idref", "")
-                if ref not in pname:
-                    raise PnmlError(f"final marking refers to unknown place {ref!r}")
-                entries.append((pname[ref], _int(pl.get("tokens"), "final tokens", 1)))
-            final = normalise(entries)
+    warnings.extend(_timing_warnings(timing, dialect))
+    if guarded:
+        warnings.append(
+            f"data guards of {len(guarded)} transitions ({', '.join(guarded[:3])}"
+            f"{', ...' if len(guarded) > 3 else ''}) are treated as free choices"
+        )
+    final, final_source = _final_markings(n, pname, warnings)
     try:
-        return PetriNet(
+        net = PetriNet(
             _child_text(n, "name") or n.get("id", "net"),
             tuple(places),
             tuple(transitions),
@@ -427,7 +784,22 @@ def from_pnml(document: str | bytes) -> PetriNet:
             final,
         )
     except NetError as exc:
-        raise PnmlError(str(exc)) from None
+        raise PnmlError(str(exc), code="structure") from None
+    return PnmlDocument(net, TOOL if ours else dialect, tuple(warnings), final_source)
+
+
+def from_pnml(document: str | bytes) -> PetriNet:
+    """The place/transition net of a PNML document (see :func:`read_document`)."""
+    return read_document(document).net
+
+
+def read_pnml_document(path: str | os.PathLike[str]) -> PnmlDocument:
+    """:func:`read_document` of the file at ``path`` (refused before reading when too
+    large)."""
+    p = Path(path)
+    if p.stat().st_size > MAX_BYTES:
+        raise PnmlRefused(f"file larger than {MAX_BYTES} bytes")
+    return read_document(p.read_bytes())
 
 
 def read_pnml(path: str | os.PathLike[str]) -> PetriNet:

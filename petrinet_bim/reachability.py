@@ -90,8 +90,11 @@ class StateSpace:
     ``k`` in ``range(offsets[i], offsets[i + 1])`` (transition indices into
     ``net.transitions``). ``parent`` / ``parent_transition`` give the BFS tree (-1 at the
     root). When ``bounded`` is false the exploration stopped early at state
-    ``unbounded_at``; the lists then hold the part explored so far and must not be used for
-    the other checks. The lists are owned by this object: do not mutate them.
+    ``unbounded_at``; when ``truncated`` is true it stopped at the state cap (see
+    :func:`explore`'s ``partial``). In both cases the lists hold the part explored so far:
+    every marking in them is reachable and every edge is a real firing, but only states
+    ``0 .. expanded - 1`` have all their edges (the others have none listed). The lists
+    are owned by this object: do not mutate them.
     """
 
     net: PetriNet
@@ -104,9 +107,21 @@ class StateSpace:
     parent_transition: list[int]
     bounded: bool = True
     unbounded_at: int | None = None
+    truncated: bool = False
+    expanded_states: int | None = None
 
     def __len__(self) -> int:
         return len(self.markings)
+
+    @property
+    def complete(self) -> bool:
+        """Every reachable marking was explored with all its edges."""
+        return self.bounded and not self.truncated
+
+    @property
+    def expanded(self) -> int:
+        """States ``0 .. expanded - 1`` have all their outgoing edges listed."""
+        return len(self.markings) if self.expanded_states is None else self.expanded_states
 
     @property
     def edge_count(self) -> int:
@@ -156,6 +171,38 @@ class StateSpace:
             return None
 
 
+def _cut(
+    net: PetriNet,
+    encoding: str,
+    markings: list,
+    offsets: list[int],
+    et: list[int],
+    ed: list[int],
+    parent: list[int],
+    ptrans: list[int],
+    expanded: int,
+    **flags: object,
+) -> StateSpace:
+    """A partial :class:`StateSpace`: the edges of states ``>= expanded`` are dropped and
+    ``offsets`` padded so that every state has an (empty) edge range."""
+    del offsets[expanded + 1 :]
+    del et[offsets[expanded] :]
+    del ed[offsets[expanded] :]
+    offsets.extend([len(et)] * (len(markings) + 1 - len(offsets)))
+    return StateSpace(
+        net,
+        encoding,
+        markings,
+        offsets,
+        et,
+        ed,
+        parent,
+        ptrans,
+        expanded_states=expanded,
+        **flags,  # type: ignore[arg-type]
+    )
+
+
 def _unit_safe(net: PetriNet) -> bool:
     if any(n > 1 for _, n in net.initial):
         return False
@@ -181,7 +228,7 @@ def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) ->
     return safe
 
 
-def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
+def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:
     """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe).
 
     The BFS works on *keys*: the marking in the low ``len(places)`` bits and above them a
@@ -248,7 +295,15 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
     low_mask = (1 << np_) - 1
     n = 1
 
-    def too_large(i: int) -> StateSpaceTooLarge:
+    class _Cap(Exception):
+        """The cap was reached while expanding state ``i``."""
+
+        def __init__(self, i: int) -> None:
+            self.i = i
+
+    def too_large(i: int) -> Exception:
+        if partial:
+            return _Cap(i)
         markings = [k & low_mask for k in keys]
         space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
         return StateSpaceTooLarge(
@@ -256,63 +311,67 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
         )
 
     has_always = bool(always)
-    for i, m in enumerate(keys):  # keys grows while it is iterated: that is the BFS queue
-        for need, q, d, t in always if has_always else ():
-            if m & need != need:
-                continue
-            if m & q:
-                return None
-            j = setdefault(m ^ d, n)
-            if j == n:
-                if n >= max_states:
-                    raise too_large(i)
-                add_key(m ^ d)
-                add_parent(i)
-                add_ptrans(t)
-                n += 1
-            add_t(t)
-            add_d(j)
-        bits = m & live
-        while bits:
-            low = bits & -bits
-            bits ^= low
-            fast, ts, entries = groups[low.bit_length() - 1]
-            if fast:
-                ext_t(ts)
-                for d, t in entries:
-                    m2 = m ^ d
-                    j = setdefault(m2, n)
-                    if j == n:
-                        if n >= max_states:
-                            raise too_large(i)
-                        add_key(m2)
-                        add_parent(i)
-                        add_ptrans(t)
-                        n += 1
-                    add_d(j)
-            else:
-                for need, q, d, t in entries:
-                    if m & need != need:
-                        continue
-                    if m & q:
-                        return None
-                    m2 = m ^ d
-                    j = setdefault(m2, n)
-                    if j == n:
-                        if n >= max_states:
-                            raise too_large(i)
-                        add_key(m2)
-                        add_parent(i)
-                        add_ptrans(t)
-                        n += 1
-                    add_t(t)
-                    add_d(j)
-        add_off(len(ed))
+    try:
+        for i, m in enumerate(keys):  # keys grows while it is iterated: that is the BFS queue
+            for need, q, d, t in always if has_always else ():
+                if m & need != need:
+                    continue
+                if m & q:
+                    return None
+                j = setdefault(m ^ d, n)
+                if j == n:
+                    if n >= max_states:
+                        raise too_large(i)
+                    add_key(m ^ d)
+                    add_parent(i)
+                    add_ptrans(t)
+                    n += 1
+                add_t(t)
+                add_d(j)
+            bits = m & live
+            while bits:
+                low = bits & -bits
+                bits ^= low
+                fast, ts, entries = groups[low.bit_length() - 1]
+                if fast:
+                    ext_t(ts)
+                    for d, t in entries:
+                        m2 = m ^ d
+                        j = setdefault(m2, n)
+                        if j == n:
+                            if n >= max_states:
+                                raise too_large(i)
+                            add_key(m2)
+                            add_parent(i)
+                            add_ptrans(t)
+                            n += 1
+                        add_d(j)
+                else:
+                    for need, q, d, t in entries:
+                        if m & need != need:
+                            continue
+                        if m & q:
+                            return None
+                        m2 = m ^ d
+                        j = setdefault(m2, n)
+                        if j == n:
+                            if n >= max_states:
+                                raise too_large(i)
+                            add_key(m2)
+                            add_parent(i)
+                            add_ptrans(t)
+                            n += 1
+                        add_t(t)
+                        add_d(j)
+            add_off(len(ed))
+    except _Cap as cap:
+        markings = [k & low_mask for k in keys]
+        return _cut(net, "bits", markings, offsets, et, ed, parent, ptrans, cap.i, truncated=True)
     markings = [k & low_mask for k in keys]
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
 
-def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
+def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace:
     """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors."""
     idx = net.place_index
     n = len(net.places)
@@ -364,10 +423,7 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
                     while a >= 0:
                         ma = markings[a]
                         if all(x >= y for x, y in zip(m2, ma, strict=True)):
-                            et.append(t)
-                            ed.append(j)
-                            offsets.append(len(et))
-                            return StateSpace(
+                            return _cut(
                                 net,
                                 "counts",
                                 markings,
@@ -376,10 +432,24 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
                                 ed,
                                 parent,
                                 ptrans,
+                                i,
                                 bounded=False,
                                 unbounded_at=j,
                             )
                         a = parent[a]
+                    if j >= max_states and partial:
+                        return _cut(
+                            net,
+                            "counts",
+                            markings,
+                            offsets,
+                            et,
+                            ed,
+                            parent,
+                            ptrans,
+                            i,
+                            truncated=True,
+                        )
                     if j >= max_states:
                         space = StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
                         raise StateSpaceTooLarge(
@@ -394,20 +464,31 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
     return StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
 
 
-def explore(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> StateSpace:
+def explore(
+    net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES, partial: bool = False
+) -> StateSpace:
     """The reachability graph of ``net`` in compact form (see the module docstring).
 
-    Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net; raises
-    :class:`StateSpaceTooLarge` when more than ``max_states`` markings are reachable.
+    Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net. When more
+    than ``max_states`` markings are reachable it raises :class:`StateSpaceTooLarge`, or,
+    with ``partial``, returns the part explored so far with ``truncated=True`` (memory
+    stays bounded by the cap either way).
+
+    >>> from petrinet_bim.compose import SegmentKind, compose_kinds
+    >>> from spatial_graph.vocabulary import Category
+    >>> part = explore(compose_kinds([SegmentKind(Category.UNCOORD_BI)]), max_states=5,
+    ...                partial=True)
+    >>> part.truncated, len(part), part.expanded < len(part)
+    (True, 5, True)
     """
     enabled_gc = gc.isenabled()
     gc.disable()  # millions of small acyclic objects: the cyclic collector only costs time
     try:
         if _unit_safe(net):
-            space = _explore_bits(net, max_states)
+            space = _explore_bits(net, max_states, partial)
             if space is not None:
                 return space
-        return _explore_counts(net, max_states)
+        return _explore_counts(net, max_states, partial)
     finally:
         if enabled_gc:
             gc.enable()
