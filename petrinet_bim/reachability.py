@@ -38,6 +38,7 @@ Examples
 from __future__ import annotations
 
 import gc
+import math
 import random
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -228,6 +229,65 @@ def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) ->
     return safe
 
 
+#: Most intermediate rows :func:`_semiflow_safe` keeps before it gives up.
+SEMIFLOW_ROWS = 400
+
+
+def _semiflow_safe(net: PetriNet, m0: int) -> int:
+    """Bit mask of places proved 1-safe by a P-semiflow (a non-negative place weighting
+    ``y`` that no transition changes) with ``y . M0 = 1``: every reachable marking keeps
+    ``y . M = 1``, so a place with weight at least one never holds two tokens.
+
+    The semiflows come from the Farkas (Fourier-Motzkin) elimination on the incidence
+    matrix, with rows of non-minimal support dropped; it gives up (proving nothing) when
+    more than :data:`SEMIFLOW_ROWS` rows build up, which keeps the cost small for foreign
+    nets of any shape. Used for nets without hand places (whose one-token groups
+    :func:`_safe_places` already knows).
+    """
+    idx = net.place_index
+    n_t = len(net.transitions)
+    rows: list[tuple[list[int], dict[int, int]]] = []
+    for i in range(len(net.places)):
+        rows.append(([0] * n_t, {i: 1}))
+    for j, t in enumerate(net.transitions):
+        for p, w in t.pre:
+            rows[idx(p)][0][j] -= w
+        for p, w in t.post:
+            rows[idx(p)][0][j] += w
+    for j in range(n_t):
+        pos = [r for r in rows if r[0][j] > 0]
+        neg = [r for r in rows if r[0][j] < 0]
+        new = [r for r in rows if r[0][j] == 0]
+        for ca, ya in pos:
+            for cb, yb in neg:
+                ka, kb = -cb[j], ca[j]
+                c = [ka * x + kb * y for x, y in zip(ca, cb, strict=True)]
+                y = {p: ka * ya.get(p, 0) + kb * yb.get(p, 0) for p in ya.keys() | yb.keys()}
+                g = math.gcd(*c, *y.values())
+                if g > 1:
+                    c = [x // g for x in c]
+                    y = {p: v // g for p, v in y.items()}
+                new.append((c, y))
+        supports = [frozenset(y) for _, y in new]
+        keep = []
+        for k, (row, sup) in enumerate(zip(new, supports, strict=True)):
+            if not any(
+                other < sup or (other == sup and q < k)
+                for q, other in enumerate(supports)
+                if q != k
+            ):
+                keep.append(row)
+        if len(keep) > SEMIFLOW_ROWS:
+            return 0
+        rows = keep
+    safe = 0
+    for _, y in rows:
+        if sum(v for p, v in y.items() if m0 >> p & 1) == 1:
+            for p in y:
+                safe |= 1 << p
+    return safe
+
+
 def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:
     """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe).
 
@@ -245,7 +305,10 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
     post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
     m0 = sum(1 << idx(p) for p, _ in net.initial)
-    unsafe = ~_safe_places(net, pre_m, post_m, m0)
+    safe = _safe_places(net, pre_m, post_m, m0)
+    if not any(p.hand is not None for p in net.places):
+        safe |= _semiflow_safe(net, m0)
+    unsafe = ~safe
     rnd = random.Random(0x5EED)
     words = [rnd.getrandbits(61) << np_ for _ in range(np_)]
 
@@ -268,14 +331,18 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
             by_first[(pm & -pm).bit_length() - 1].append(entry)
         else:
             always.append(entry)
-    groups: list[tuple[bool, tuple[int, ...], tuple]] = []
+    # fast is None for a fast group of one transition (entries is then its (toggle, index))
+    groups: list[tuple[bool | None, tuple[int, ...], tuple]] = []
     live = 0
     for p, es in enumerate(by_first):
         if es:
             live |= 1 << p
         fast = all(need == 0 and q == 0 for need, q, _, _ in es)
         ts = tuple(t for *_, t in es)
-        groups.append((fast, ts, tuple((d, t) for _, _, d, t in es) if fast else tuple(es)))
+        if fast and len(es) == 1:
+            groups.append((None, ts, (es[0][2], es[0][3])))
+        else:
+            groups.append((fast, ts, tuple((d, t) for _, _, d, t in es) if fast else tuple(es)))
     k0 = key(m0)
     keys = [k0]
     index = {k0: 0}
@@ -333,7 +400,20 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
                 low = bits & -bits
                 bits ^= low
                 fast, ts, entries = groups[low.bit_length() - 1]
-                if fast:
+                if fast is None:  # one transition, no test: the commonest case
+                    d, t = entries
+                    m2 = m ^ d
+                    j = setdefault(m2, n)
+                    if j == n:
+                        if n >= max_states:
+                            raise too_large(i)
+                        add_key(m2)
+                        add_parent(i)
+                        add_ptrans(t)
+                        n += 1
+                    add_t(t)
+                    add_d(j)
+                elif fast:
                     ext_t(ts)
                     for d, t in entries:
                         m2 = m ^ d
