@@ -479,6 +479,7 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
     ed: list[int] = []
     parent = [-1]
     ptrans = [-1]
+    pumped: int | None = None  # a state strictly covering an ancestor: unbounded
     i = 0
     while i < len(markings):
         m = markings[i]
@@ -500,24 +501,12 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                     parent.append(i)
                     ptrans.append(t)
                     a = i
-                    while a >= 0:
+                    while a >= 0 and pumped is None:
                         ma = markings[a]
                         if all(x >= y for x, y in zip(m2, ma, strict=True)):
-                            return _cut(
-                                net,
-                                "counts",
-                                markings,
-                                offsets,
-                                et,
-                                ed,
-                                parent,
-                                ptrans,
-                                i,
-                                bounded=False,
-                                unbounded_at=j,
-                            )
+                            pumped = j  # finish expanding state i, then stop
                         a = parent[a]
-                    if j >= max_states and partial:
+                    if j >= max_states and partial and pumped is None:
                         return _cut(
                             net,
                             "counts",
@@ -530,7 +519,7 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                             i,
                             truncated=True,
                         )
-                    if j >= max_states:
+                    if j >= max_states and pumped is None:
                         space = StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
                         raise StateSpaceTooLarge(
                             f"more than {max_states} reachable markings",
@@ -541,6 +530,20 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                 ed.append(j)
         offsets.append(len(et))
         i += 1
+        if pumped is not None:
+            return _cut(
+                net,
+                "counts",
+                markings,
+                offsets,
+                et,
+                ed,
+                parent,
+                ptrans,
+                i,
+                bounded=False,
+                unbounded_at=pumped,
+            )
     return StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
 
 
