@@ -58,6 +58,7 @@ __all__ = [
     "enabled",
     "replay",
     "DEFAULT_MAX_STATES",
+    "places_safe_by_semiflows",
 ]
 
 #: Default cap on explored states; beyond it :class:`StateSpaceTooLarge` is raised.
@@ -286,6 +287,23 @@ def _semiflow_safe(net: PetriNet, m0: int) -> int:
             for p in y:
                 safe |= 1 << p
     return safe
+
+
+def places_safe_by_semiflows(net: PetriNet) -> frozenset[str]:
+    """The places that no reachable marking can give two tokens, by one-token P-semiflows
+    (see :func:`_semiflow_safe`); empty when the elimination gives up.
+
+    >>> from petrinet_bim.net import Place, Transition
+    >>> ring = PetriNet("ring", (Place("a"), Place("b")), (Transition("t", (("a", 1),),
+    ...     (("b", 1),)), Transition("u", (("b", 1),), (("a", 1),))), (("a", 1),))
+    >>> sorted(places_safe_by_semiflows(ring))
+    ['a', 'b']
+    """
+    if any(n > 1 for _, n in net.initial):
+        return frozenset()
+    m0 = sum(1 << net.place_index(p) for p, _ in net.initial)
+    mask = _semiflow_safe(net, m0)
+    return frozenset(p.name for i, p in enumerate(net.places) if mask >> i & 1)
 
 
 def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:

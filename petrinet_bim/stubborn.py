@@ -23,8 +23,9 @@ so a search whose stubborn sets contain all of them reaches such a marking whene
 is reachable: take a shortest path to it; its first transition in ``S`` (there is one,
 the up-set lies in ``S``) can by (D1) be fired first, which shortens the path by one.
 The search stops at the first marking with two tokens on any place, which is a
-counterexample in its own right. A net in which no place can get a second token is
-1-safe and therefore bounded.
+counterexample in its own right. Places that a one-token P-semiflow already proves safe
+(:func:`~petrinet_bim.reachability.places_safe_by_semiflows`) need no search at all. A
+net in which no place can get a second token is 1-safe and therefore bounded.
 
 Every counterexample is a firing sequence of the full net. Each search is breadth-first
 (short counterexamples) and stops at ``max_states`` markings, giving ``None``.
@@ -49,7 +50,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from petrinet_bim.net import Marking, PetriNet
-from petrinet_bim.reachability import DEFAULT_MAX_STATES
+from petrinet_bim.reachability import DEFAULT_MAX_STATES, places_safe_by_semiflows
 
 __all__ = ["ReducedVerdict", "reduced_deadlock", "reduced_safe"]
 
@@ -203,9 +204,10 @@ def reduced_safe(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> Redu
             "safe", False, 1, f"two or more tokens on a place in {_fmt(m0)} after []", m0, ()
         )
     total = 0
-    for ups in x.producers:
-        if not ups:
-            continue  # p never gains a token: it keeps its initial count, at most one
+    proved = places_safe_by_semiflows(net)
+    for place, ups in zip(net.places, x.producers, strict=True):
+        if not ups or place.name in proved:
+            continue  # p never gains a token, or a one-token semiflow bounds it by one
         parent: dict[tuple[int, ...], tuple[tuple[int, ...] | None, int]] = {x.m0: (None, -1)}
         queue = [x.m0]
         for m in queue:
@@ -229,4 +231,5 @@ def reduced_safe(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> Redu
                     return ReducedVerdict("safe", False, total + len(parent), detail, marking, seq)
                 queue.append(m2)
         total += len(parent)
-    return ReducedVerdict("safe", True, total, "no place can get a second token (reduced search)")
+    how = "reduced search" if total else "one-token P-semiflows"
+    return ReducedVerdict("safe", True, total, f"no place can get a second token ({how})")
