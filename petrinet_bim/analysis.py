@@ -405,13 +405,13 @@ def _lowest(bits: int) -> int:
 def check_invariants(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """One token per hand and one leader token in every reachable marking."""
     net = space.net
-    if not space.complete:
-        return _unchecked("invariants", space)
     hands = [(h, hand_places(net, h)) for h in (Hand.LEFT, Hand.RIGHT)]
     hands = [(h, ps) for h, ps in hands if ps]
     leaders = leader_invariants(net)
     if not hands and not leaders:
         return CheckResult("invariants", None, "no hand or leader places")
+    if not space.complete:
+        return _unchecked("invariants", space)
     idx = net.place_index
     if space.encoding == "bits":
         # on bit sets over the states: a marking breaks a hand invariant when no place of
@@ -579,11 +579,11 @@ def category_formulas(net: PetriNet) -> list[tuple[int, str, Formula]]:
 
 def check_category_properties(space: StateSpace, *, _ctx: _Ctx | None = None) -> CheckResult:
     """Every formula of :func:`category_formulas` holds in the initial marking."""
-    if not space.complete:
-        return _unchecked("category_properties", space)
     formulas = category_formulas(space.net)
     if not formulas:
         return CheckResult("category_properties", None, "no category segments")
+    if not space.complete:
+        return _unchecked("category_properties", space)
     ctx = _ctx or _Ctx(space)
     for k, what, f in formulas:
         r = check(space, f, _ctx=ctx)
