@@ -234,16 +234,15 @@ def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) ->
 SEMIFLOW_ROWS = 400
 
 
-def _semiflow_safe(net: PetriNet, m0: int) -> int:
-    """Bit mask of places proved 1-safe by a P-semiflow (a non-negative place weighting
-    ``y`` that no transition changes) with ``y . M0 = 1``: every reachable marking keeps
-    ``y . M = 1``, so a place with weight at least one never holds two tokens.
+def _semiflows(net: PetriNet) -> list[dict[int, int]] | None:
+    """The minimal P-semiflows of ``net`` (non-negative place weightings ``y``, as
+    ``{place index: weight}``, that no transition changes), or ``None`` when the
+    elimination gives up.
 
-    The semiflows come from the Farkas (Fourier-Motzkin) elimination on the incidence
-    matrix, with rows of non-minimal support dropped; it gives up (proving nothing) when
-    more than :data:`SEMIFLOW_ROWS` rows build up, which keeps the cost small for foreign
-    nets of any shape. Used for nets without hand places (whose one-token groups
-    :func:`_safe_places` already knows).
+    They come from the Farkas (Fourier-Motzkin) elimination on the incidence matrix, with
+    rows of non-minimal support dropped; it gives up when more than
+    :data:`SEMIFLOW_ROWS` rows build up, which keeps the cost small for foreign nets of any
+    shape.
     """
     idx = net.place_index
     n_t = len(net.transitions)
@@ -279,10 +278,21 @@ def _semiflow_safe(net: PetriNet, m0: int) -> int:
             ):
                 keep.append(row)
         if len(keep) > SEMIFLOW_ROWS:
-            return 0
+            return None
         rows = keep
+    return [y for _, y in rows]
+
+
+def _semiflow_safe(net: PetriNet, m0: int) -> int:
+    """Bit mask of places proved 1-safe by a P-semiflow ``y`` with ``y . M0 = 1``: every
+    reachable marking keeps ``y . M = 1``, so a place with weight at least one never holds
+    two tokens. Used for nets without hand places (whose one-token groups
+    :func:`_safe_places` already knows)."""
+    flows = _semiflows(net)
+    if flows is None:
+        return 0
     safe = 0
-    for _, y in rows:
+    for y in flows:
         if sum(v for p, v in y.items() if m0 >> p & 1) == 1:
             for p in y:
                 safe |= 1 << p
@@ -470,9 +480,17 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
 
 
 def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace:
-    """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors."""
+    """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors.
+
+    The test is skipped when P-semiflows cover every place (the net is then structurally
+    bounded: no marking strictly covers another reachable one on a path), and otherwise
+    only ancestors with fewer tokens are compared (a strictly covered marking has fewer).
+    """
     idx = net.place_index
     n = len(net.places)
+    flows = _semiflows(net)
+    covered = set().union(*flows) if flows else set()
+    test_cover = len(covered) < n
     pre = [tuple((idx(p), w) for p, w in t.pre) for t in net.transitions]
     delta = []
     for t in net.transitions:
@@ -498,6 +516,7 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
     parent = [-1]
     ptrans = [-1]
     pumped: int | None = None  # a state strictly covering an ancestor: unbounded
+    sums = [sum(m0)]
     i = 0
     while i < len(markings):
         m = markings[i]
@@ -518,10 +537,13 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                     markings.append(m2)
                     parent.append(i)
                     ptrans.append(t)
-                    a = i
+                    s2 = sum(m2)
+                    sums.append(s2)
+                    a = i if test_cover else -1
                     while a >= 0 and pumped is None:
-                        ma = markings[a]
-                        if all(x >= y for x, y in zip(m2, ma, strict=True)):
+                        if sums[a] < s2 and all(
+                            x >= y for x, y in zip(m2, markings[a], strict=True)
+                        ):
                             pumped = j  # finish expanding state i, then stop
                         a = parent[a]
                     if j >= max_states and partial and pumped is None:
