@@ -291,7 +291,14 @@ def check_proper_completion(space: StateSpace, *, _ctx: _Ctx | None = None) -> C
         return CheckResult("proper_completion", None, "no final marking")
     vec = space.net.marking_vector(final)
     s: int | None
-    if space.encoding == "bits":
+    if space.encoding == "bits" and not any(p.hand is not None for p in space.net.places):
+        # a foreign net: no formula needs the per-place state sets, so one scan is cheaper
+        fm = sum(1 << i for i, n in enumerate(vec) if n)
+        if any(n > 1 for n in vec):
+            s = None  # no 1-safe marking covers two tokens on a place
+        else:
+            s = next((t for t, m in enumerate(space.markings) if m & fm == fm and m != fm), None)
+    elif space.encoding == "bits":
         fm = sum(1 << i for i, n in enumerate(vec) if n)
         ctx = _ctx or _Ctx(space)
         atoms = ctx.atoms()

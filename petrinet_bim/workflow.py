@@ -29,12 +29,22 @@ True
 
 from __future__ import annotations
 
-import networkx as nx
-
 from petrinet_bim.analysis import CheckResult
 from petrinet_bim.net import PetriNet
 
 __all__ = ["check_workflow_net"]
+
+
+def _reach(edges: dict[tuple[str, str], set[tuple[str, str]]], start: tuple[str, str]) -> set:
+    """The nodes reachable from ``start`` along ``edges`` (``start`` included)."""
+    seen = {start}
+    stack = [start]
+    while stack:
+        for nxt in edges[stack.pop()]:
+            if nxt not in seen:
+                seen.add(nxt)
+                stack.append(nxt)
+    return seen
 
 
 def check_workflow_net(net: PetriNet) -> CheckResult:
@@ -60,16 +70,19 @@ def check_workflow_net(net: PetriNet) -> CheckResult:
         return CheckResult(
             name, False, f"initial and final markings are not one token on {i} and on {o}"
         )
-    g = nx.DiGraph()
-    g.add_nodes_from(("p", p.name) for p in net.places)
+    succ: dict[tuple[str, str], set[tuple[str, str]]] = {("p", p.name): set() for p in net.places}
     for t in net.transitions:
-        g.add_node(("t", t.name))
-        g.add_edges_from((("p", p), ("t", t.name)) for p, _ in t.pre)
-        g.add_edges_from((("t", t.name), ("p", p)) for p, _ in t.post)
-    g.add_edge(("p", o), ("p", i))  # the short-circuit
-    reach = nx.descendants(g, ("p", i)) | {("p", i)}
-    back = nx.ancestors(g, ("p", i)) | {("p", i)}
-    off = sorted(n for _, n in set(g) - (reach & back))
+        node = ("t", t.name)
+        succ[node] = {("p", p) for p, _ in t.post}
+        for p, _ in t.pre:
+            succ[("p", p)].add(node)
+    succ[("p", o)].add(("p", i))  # the short-circuit
+    pred: dict[tuple[str, str], set[tuple[str, str]]] = {n: set() for n in succ}
+    for a, bs in succ.items():
+        for b in bs:
+            pred[b].add(a)
+    both = _reach(succ, ("p", i)) & _reach(pred, ("p", i))
+    off = sorted(n for _, n in set(succ) - both)
     if off:
         return CheckResult(name, False, f"not on a path from {i} to {o}: {', '.join(off[:6])}")
     return CheckResult(name, True, f"source {i}, sink {o}")
