@@ -11,7 +11,8 @@ the method that gave it, and what is known when the state space is too large.
   the checks keep every verdict the explored part proves (see
   :mod:`petrinet_bim.analysis`), and the ``reduced`` method
   (:mod:`petrinet_bim.stubborn`) decides ``deadlock_free`` and ``safe`` where they are
-  still open; a net found 1-safe that way is also bounded.
+  still open (each search within a tenth of the cap); a net found 1-safe that way is
+  also bounded.
 
 The report always exists: ``states`` is the exact count or ``None``, with
 ``states_lower_bound`` (markings known reachable) and ``reason`` saying why.
@@ -45,7 +46,12 @@ from petrinet_bim.soundness import DEFAULT_EXPLICIT_LIMIT, check_soundness, deco
 from petrinet_bim.stubborn import ReducedVerdict, reduced_deadlock, reduced_safe
 from petrinet_bim.workflow import check_workflow_net
 
-__all__ = ["NetReport", "verify_net"]
+__all__ = ["NetReport", "verify_net", "REDUCED_SHARE"]
+
+#: Each reduced search may explore ``max_states // REDUCED_SHARE`` markings (at least
+#: 1000): on the concurrent nets it is for, it needs far fewer; where it would need more,
+#: it is unlikely to finish, and the report should not wait for it.
+REDUCED_SHARE = 10
 
 
 @dataclass(frozen=True)
@@ -172,7 +178,7 @@ def verify_net(
         reduced_states = 0
         for name, search in (("deadlock_free", reduced_deadlock), ("safe", reduced_safe)):
             if by_name[name].holds is None:
-                r = search(net, max_states=max_states)
+                r = search(net, max_states=max(1000, max_states // REDUCED_SHARE))
                 reduced_states += r.states
                 if r.holds is not None:
                     by_name[name] = _from_reduced(r)
