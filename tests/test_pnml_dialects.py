@@ -314,3 +314,50 @@ def test_shipped_nets_read_with_tokens_and_agree_with_snakes(path: Path):
     space = explore(doc.net, max_states=20_000, partial=True)
     if space.complete and len(space) <= 3000:
         assert snakes_state_count(doc.net) == len(space)
+
+
+# A net as ProM 6 writes it: every place listed in the final marking (zeros included),
+# arcs with a name and an explicit normal arctype, layout and local node ids.
+PROM = f"""<?xml version="1.0" encoding="ISO-8859-1"?>
+<pnml>
+<net id="net1" type="{PNMLCORE}">
+<name><text>claims</text></name>
+<page id="n0">
+<name><text/></name>
+<place id="n1"><name><text>source</text></name>
+<toolspecific tool="ProM" version="6.4" localNodeID="a1"/>
+<graphics><position x="11.25" y="11.25"/><dimension x="12.5" y="12.5"/></graphics>
+<initialMarking><text>1</text></initialMarking></place>
+<place id="n2"><name><text>sink</text></name>
+<toolspecific tool="ProM" version="6.4" localNodeID="a2"/></place>
+<place id="n3"><name><text>p1</text></name></place>
+<transition id="n4"><name><text>open</text></name>
+<toolspecific tool="ProM" version="6.4" activity="open" localNodeID="a4"/></transition>
+<transition id="n5"><name><text>tau</text></name>
+<toolspecific tool="ProM" version="6.4" activity="$invisible$" localNodeID="a5"/></transition>
+<arc id="arc6" source="n1" target="n4"><name><text>1</text></name>
+<toolspecific tool="ProM" version="6.4" localNodeID="a6"/>
+<arctype><text>normal</text></arctype></arc>
+<arc id="arc7" source="n4" target="n3"><name><text>1</text></name>
+<arctype><text>normal</text></arctype></arc>
+<arc id="arc8" source="n3" target="n5"><name><text>1</text></name>
+<arctype><text>normal</text></arctype></arc>
+<arc id="arc9" source="n5" target="n2"><name><text>1</text></name>
+<arctype><text>normal</text></arctype></arc>
+</page>
+<finalmarkings><marking>
+<place idref="n1"><text>0</text></place><place idref="n2"><text>1</text></place>
+<place idref="n3"><text>0</text></place>
+</marking></finalmarkings>
+</net>
+</pnml>
+"""
+
+
+def test_prom_export_reads_final_marking_without_its_zeros():
+    doc = read_document(PROM)
+    net = doc.net
+    assert net.initial == (("source", 1),) and net.final == (("sink", 1),)
+    assert net.transition("tau").kind == INVISIBLE and net.transition("open").kind == ""
+    space = explore(net)
+    assert len(space) == 3 and space.sequence(2) == ("open", "tau")
