@@ -38,6 +38,7 @@ Examples
 from __future__ import annotations
 
 import gc
+import math
 import random
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -57,6 +58,7 @@ __all__ = [
     "enabled",
     "replay",
     "DEFAULT_MAX_STATES",
+    "places_safe_by_semiflows",
 ]
 
 #: Default cap on explored states; beyond it :class:`StateSpaceTooLarge` is raised.
@@ -90,8 +92,11 @@ class StateSpace:
     ``k`` in ``range(offsets[i], offsets[i + 1])`` (transition indices into
     ``net.transitions``). ``parent`` / ``parent_transition`` give the BFS tree (-1 at the
     root). When ``bounded`` is false the exploration stopped early at state
-    ``unbounded_at``; the lists then hold the part explored so far and must not be used for
-    the other checks. The lists are owned by this object: do not mutate them.
+    ``unbounded_at``; when ``truncated`` is true it stopped at the state cap (see
+    :func:`explore`'s ``partial``). In both cases the lists hold the part explored so far:
+    every marking in them is reachable and every edge is a real firing, but only states
+    ``0 .. expanded - 1`` have all their edges (the others have none listed). The lists
+    are owned by this object: do not mutate them.
     """
 
     net: PetriNet
@@ -104,9 +109,21 @@ class StateSpace:
     parent_transition: list[int]
     bounded: bool = True
     unbounded_at: int | None = None
+    truncated: bool = False
+    expanded_states: int | None = None
 
     def __len__(self) -> int:
         return len(self.markings)
+
+    @property
+    def complete(self) -> bool:
+        """Every reachable marking was explored with all its edges."""
+        return self.bounded and not self.truncated
+
+    @property
+    def expanded(self) -> int:
+        """States ``0 .. expanded - 1`` have all their outgoing edges listed."""
+        return len(self.markings) if self.expanded_states is None else self.expanded_states
 
     @property
     def edge_count(self) -> int:
@@ -156,6 +173,38 @@ class StateSpace:
             return None
 
 
+def _cut(
+    net: PetriNet,
+    encoding: str,
+    markings: list,
+    offsets: list[int],
+    et: list[int],
+    ed: list[int],
+    parent: list[int],
+    ptrans: list[int],
+    expanded: int,
+    **flags: object,
+) -> StateSpace:
+    """A partial :class:`StateSpace`: the edges of states ``>= expanded`` are dropped and
+    ``offsets`` padded so that every state has an (empty) edge range."""
+    del offsets[expanded + 1 :]
+    del et[offsets[expanded] :]
+    del ed[offsets[expanded] :]
+    offsets.extend([len(et)] * (len(markings) + 1 - len(offsets)))
+    return StateSpace(
+        net,
+        encoding,
+        markings,
+        offsets,
+        et,
+        ed,
+        parent,
+        ptrans,
+        expanded_states=expanded,
+        **flags,  # type: ignore[arg-type]
+    )
+
+
 def _unit_safe(net: PetriNet) -> bool:
     if any(n > 1 for _, n in net.initial):
         return False
@@ -181,7 +230,93 @@ def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) ->
     return safe
 
 
-def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
+#: Most intermediate rows :func:`_semiflow_safe` keeps before it gives up.
+SEMIFLOW_ROWS = 400
+
+
+def _semiflows(net: PetriNet) -> list[dict[int, int]] | None:
+    """The minimal P-semiflows of ``net`` (non-negative place weightings ``y``, as
+    ``{place index: weight}``, that no transition changes), or ``None`` when the
+    elimination gives up.
+
+    They come from the Farkas (Fourier-Motzkin) elimination on the incidence matrix, with
+    rows of non-minimal support dropped; it gives up when more than
+    :data:`SEMIFLOW_ROWS` rows build up, which keeps the cost small for foreign nets of any
+    shape.
+    """
+    idx = net.place_index
+    n_t = len(net.transitions)
+    rows: list[tuple[list[int], dict[int, int]]] = []
+    for i in range(len(net.places)):
+        rows.append(([0] * n_t, {i: 1}))
+    for j, t in enumerate(net.transitions):
+        for p, w in t.pre:
+            rows[idx(p)][0][j] -= w
+        for p, w in t.post:
+            rows[idx(p)][0][j] += w
+    for j in range(n_t):
+        pos = [r for r in rows if r[0][j] > 0]
+        neg = [r for r in rows if r[0][j] < 0]
+        new = [r for r in rows if r[0][j] == 0]
+        for ca, ya in pos:
+            for cb, yb in neg:
+                ka, kb = -cb[j], ca[j]
+                c = [ka * x + kb * y for x, y in zip(ca, cb, strict=True)]
+                y = {p: ka * ya.get(p, 0) + kb * yb.get(p, 0) for p in ya.keys() | yb.keys()}
+                g = math.gcd(*c, *y.values())
+                if g > 1:
+                    c = [x // g for x in c]
+                    y = {p: v // g for p, v in y.items()}
+                new.append((c, y))
+        supports = [frozenset(y) for _, y in new]
+        keep = []
+        for k, (row, sup) in enumerate(zip(new, supports, strict=True)):
+            if not any(
+                other < sup or (other == sup and q < k)
+                for q, other in enumerate(supports)
+                if q != k
+            ):
+                keep.append(row)
+        if len(keep) > SEMIFLOW_ROWS:
+            return None
+        rows = keep
+    return [y for _, y in rows]
+
+
+def _semiflow_safe(net: PetriNet, m0: int) -> int:
+    """Bit mask of places proved 1-safe by a P-semiflow ``y`` with ``y . M0 = 1``: every
+    reachable marking keeps ``y . M = 1``, so a place with weight at least one never holds
+    two tokens. Used for nets without hand places (whose one-token groups
+    :func:`_safe_places` already knows)."""
+    flows = _semiflows(net)
+    if flows is None:
+        return 0
+    safe = 0
+    for y in flows:
+        if sum(v for p, v in y.items() if m0 >> p & 1) == 1:
+            for p in y:
+                safe |= 1 << p
+    return safe
+
+
+def places_safe_by_semiflows(net: PetriNet) -> frozenset[str]:
+    """The places that no reachable marking can give two tokens, by one-token P-semiflows
+    (see :func:`_semiflow_safe`); empty when the elimination gives up.
+
+    >>> from petrinet_bim.net import Place, Transition
+    >>> ring = PetriNet("ring", (Place("a"), Place("b")), (Transition("t", (("a", 1),),
+    ...     (("b", 1),)), Transition("u", (("b", 1),), (("a", 1),))), (("a", 1),))
+    >>> sorted(places_safe_by_semiflows(ring))
+    ['a', 'b']
+    """
+    if any(n > 1 for _, n in net.initial):
+        return frozenset()
+    m0 = sum(1 << net.place_index(p) for p, _ in net.initial)
+    mask = _semiflow_safe(net, m0)
+    return frozenset(p.name for i, p in enumerate(net.places) if mask >> i & 1)
+
+
+def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:
     """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe).
 
     The BFS works on *keys*: the marking in the low ``len(places)`` bits and above them a
@@ -198,7 +333,10 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
     pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
     post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
     m0 = sum(1 << idx(p) for p, _ in net.initial)
-    unsafe = ~_safe_places(net, pre_m, post_m, m0)
+    safe = _safe_places(net, pre_m, post_m, m0)
+    if not any(p.hand is not None for p in net.places):
+        safe |= _semiflow_safe(net, m0)
+    unsafe = ~safe
     rnd = random.Random(0x5EED)
     words = [rnd.getrandbits(61) << np_ for _ in range(np_)]
 
@@ -221,14 +359,18 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
             by_first[(pm & -pm).bit_length() - 1].append(entry)
         else:
             always.append(entry)
-    groups: list[tuple[bool, tuple[int, ...], tuple]] = []
+    # fast is None for a fast group of one transition (entries is then its (toggle, index))
+    groups: list[tuple[bool | None, tuple[int, ...], tuple]] = []
     live = 0
     for p, es in enumerate(by_first):
         if es:
             live |= 1 << p
         fast = all(need == 0 and q == 0 for need, q, _, _ in es)
         ts = tuple(t for *_, t in es)
-        groups.append((fast, ts, tuple((d, t) for _, _, d, t in es) if fast else tuple(es)))
+        if fast and len(es) == 1:
+            groups.append((None, ts, (es[0][2], es[0][3])))
+        else:
+            groups.append((fast, ts, tuple((d, t) for _, _, d, t in es) if fast else tuple(es)))
     k0 = key(m0)
     keys = [k0]
     index = {k0: 0}
@@ -248,7 +390,15 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
     low_mask = (1 << np_) - 1
     n = 1
 
-    def too_large(i: int) -> StateSpaceTooLarge:
+    class _Cap(Exception):
+        """The cap was reached while expanding state ``i``."""
+
+        def __init__(self, i: int) -> None:
+            self.i = i
+
+    def too_large(i: int) -> Exception:
+        if partial:
+            return _Cap(i)
         markings = [k & low_mask for k in keys]
         space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
         return StateSpaceTooLarge(
@@ -256,46 +406,30 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
         )
 
     has_always = bool(always)
-    for i, m in enumerate(keys):  # keys grows while it is iterated: that is the BFS queue
-        for need, q, d, t in always if has_always else ():
-            if m & need != need:
-                continue
-            if m & q:
-                return None
-            j = setdefault(m ^ d, n)
-            if j == n:
-                if n >= max_states:
-                    raise too_large(i)
-                add_key(m ^ d)
-                add_parent(i)
-                add_ptrans(t)
-                n += 1
-            add_t(t)
-            add_d(j)
-        bits = m & live
-        while bits:
-            low = bits & -bits
-            bits ^= low
-            fast, ts, entries = groups[low.bit_length() - 1]
-            if fast:
-                ext_t(ts)
-                for d, t in entries:
-                    m2 = m ^ d
-                    j = setdefault(m2, n)
-                    if j == n:
-                        if n >= max_states:
-                            raise too_large(i)
-                        add_key(m2)
-                        add_parent(i)
-                        add_ptrans(t)
-                        n += 1
-                    add_d(j)
-            else:
-                for need, q, d, t in entries:
-                    if m & need != need:
-                        continue
-                    if m & q:
-                        return None
+    try:
+        for i, m in enumerate(keys):  # keys grows while it is iterated: that is the BFS queue
+            for need, q, d, t in always if has_always else ():
+                if m & need != need:
+                    continue
+                if m & q:
+                    return None
+                j = setdefault(m ^ d, n)
+                if j == n:
+                    if n >= max_states:
+                        raise too_large(i)
+                    add_key(m ^ d)
+                    add_parent(i)
+                    add_ptrans(t)
+                    n += 1
+                add_t(t)
+                add_d(j)
+            bits = m & live
+            while bits:
+                low = bits & -bits
+                bits ^= low
+                fast, ts, entries = groups[low.bit_length() - 1]
+                if fast is None:  # one transition, no test: the commonest case
+                    d, t = entries
                     m2 = m ^ d
                     j = setdefault(m2, n)
                     if j == n:
@@ -307,15 +441,56 @@ def _explore_bits(net: PetriNet, max_states: int) -> StateSpace | None:
                         n += 1
                     add_t(t)
                     add_d(j)
-        add_off(len(ed))
+                elif fast:
+                    ext_t(ts)
+                    for d, t in entries:
+                        m2 = m ^ d
+                        j = setdefault(m2, n)
+                        if j == n:
+                            if n >= max_states:
+                                raise too_large(i)
+                            add_key(m2)
+                            add_parent(i)
+                            add_ptrans(t)
+                            n += 1
+                        add_d(j)
+                else:
+                    for need, q, d, t in entries:
+                        if m & need != need:
+                            continue
+                        if m & q:
+                            return None
+                        m2 = m ^ d
+                        j = setdefault(m2, n)
+                        if j == n:
+                            if n >= max_states:
+                                raise too_large(i)
+                            add_key(m2)
+                            add_parent(i)
+                            add_ptrans(t)
+                            n += 1
+                        add_t(t)
+                        add_d(j)
+            add_off(len(ed))
+    except _Cap as cap:
+        markings = [k & low_mask for k in keys]
+        return _cut(net, "bits", markings, offsets, et, ed, parent, ptrans, cap.i, truncated=True)
     markings = [k & low_mask for k in keys]
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
 
-def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
-    """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors."""
+def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace:
+    """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors.
+
+    The test is skipped when P-semiflows cover every place (the net is then structurally
+    bounded: no marking strictly covers another reachable one on a path), and otherwise
+    only ancestors with fewer tokens are compared (a strictly covered marking has fewer).
+    """
     idx = net.place_index
     n = len(net.places)
+    flows = _semiflows(net)
+    covered = set().union(*flows) if flows else set()
+    test_cover = len(covered) < n
     pre = [tuple((idx(p), w) for p, w in t.pre) for t in net.transitions]
     delta = []
     for t in net.transitions:
@@ -340,6 +515,8 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
     ed: list[int] = []
     parent = [-1]
     ptrans = [-1]
+    pumped: int | None = None  # a state strictly covering an ancestor: unbounded
+    sums = [sum(m0)]
     i = 0
     while i < len(markings):
         m = markings[i]
@@ -360,27 +537,29 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
                     markings.append(m2)
                     parent.append(i)
                     ptrans.append(t)
-                    a = i
-                    while a >= 0:
-                        ma = markings[a]
-                        if all(x >= y for x, y in zip(m2, ma, strict=True)):
-                            et.append(t)
-                            ed.append(j)
-                            offsets.append(len(et))
-                            return StateSpace(
-                                net,
-                                "counts",
-                                markings,
-                                offsets,
-                                et,
-                                ed,
-                                parent,
-                                ptrans,
-                                bounded=False,
-                                unbounded_at=j,
-                            )
+                    s2 = sum(m2)
+                    sums.append(s2)
+                    a = i if test_cover else -1
+                    while a >= 0 and pumped is None:
+                        if sums[a] < s2 and all(
+                            x >= y for x, y in zip(m2, markings[a], strict=True)
+                        ):
+                            pumped = j  # finish expanding state i, then stop
                         a = parent[a]
-                    if j >= max_states:
+                    if j >= max_states and partial and pumped is None:
+                        return _cut(
+                            net,
+                            "counts",
+                            markings,
+                            offsets,
+                            et,
+                            ed,
+                            parent,
+                            ptrans,
+                            i,
+                            truncated=True,
+                        )
+                    if j >= max_states and pumped is None:
                         space = StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
                         raise StateSpaceTooLarge(
                             f"more than {max_states} reachable markings",
@@ -391,23 +570,48 @@ def _explore_counts(net: PetriNet, max_states: int) -> StateSpace:
                 ed.append(j)
         offsets.append(len(et))
         i += 1
+        if pumped is not None:
+            return _cut(
+                net,
+                "counts",
+                markings,
+                offsets,
+                et,
+                ed,
+                parent,
+                ptrans,
+                i,
+                bounded=False,
+                unbounded_at=pumped,
+            )
     return StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
 
 
-def explore(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> StateSpace:
+def explore(
+    net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES, partial: bool = False
+) -> StateSpace:
     """The reachability graph of ``net`` in compact form (see the module docstring).
 
-    Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net; raises
-    :class:`StateSpaceTooLarge` when more than ``max_states`` markings are reachable.
+    Returns a :class:`StateSpace` with ``bounded=False`` for an unbounded net. When more
+    than ``max_states`` markings are reachable it raises :class:`StateSpaceTooLarge`, or,
+    with ``partial``, returns the part explored so far with ``truncated=True`` (memory
+    stays bounded by the cap either way).
+
+    >>> from petrinet_bim.compose import SegmentKind, compose_kinds
+    >>> from spatial_graph.vocabulary import Category
+    >>> part = explore(compose_kinds([SegmentKind(Category.UNCOORD_BI)]), max_states=5,
+    ...                partial=True)
+    >>> part.truncated, len(part), part.expanded < len(part)
+    (True, 5, True)
     """
     enabled_gc = gc.isenabled()
     gc.disable()  # millions of small acyclic objects: the cyclic collector only costs time
     try:
         if _unit_safe(net):
-            space = _explore_bits(net, max_states)
+            space = _explore_bits(net, max_states, partial)
             if space is not None:
                 return space
-        return _explore_counts(net, max_states)
+        return _explore_counts(net, max_states, partial)
     finally:
         if enabled_gc:
             gc.enable()
