@@ -169,7 +169,8 @@ def build_spec(robot: RobotProfile | str | None = None) -> mujoco.MjSpec:
     # URDF mimic joints (PR2's gripper fingers) arrive as joint equalities: drop those
     # that name a deleted joint
     for eq in list(spec.equalities):
-        if eq.type == mujoco.mjtEq.mjEQ_JOINT and not {eq.name1, eq.name2 or eq.name1} <= set(names):
+        named = {eq.name1, eq.name2 or eq.name1}
+        if eq.type == mujoco.mjtEq.mjEQ_JOINT and not named <= set(names):
             spec.delete(eq)
     if not np.allclose(t_base_task, np.eye(4)):
         for body in spec.worldbody.bodies:

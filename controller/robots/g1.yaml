@@ -32,11 +32,15 @@ nominal:
 # The URDF's limits (25 Nm shoulder, elbow, wrist roll; 5 Nm wrist pitch and yaw; 22-37
 # rad/s) are usable as they are: no overrides.
 # G1's hands are light (0.25 kg, rotational inertia about 2e-4 kg m^2): TALOS's rotational
-# gains (200 Nm/rad, 5 Nms/rad) make the wrists oscillate at 1 kHz. Measured with ArmLoop
-# (hold 1 s, then 30 N on the left wrist for 1 s): rotational 20/0.5 holds, 40/1 limit-cycles;
-# with rotational 10/0.25 the translational stiffness holds up to 2000 N/m (1500 is used).
-gains: {stiffness: 1500.0, damping: 80.0, rot_stiffness: 10.0, rot_damping: 0.25,
+# damping (5 Nms/rad) makes the wrists oscillate at 1 kHz. Measured with ArmLoop (hold 1 s,
+# then 40 N on the left wrist for 1 s): rotational damping 0.5 holds, 0.8 limit-cycles;
+# rotational stiffness 300 holds, 600 limit-cycles; 100/0.3 is used (the pushed hand turns
+# 2 degrees; with 10 Nm/rad it turned 20, which moves a relative follower 0.44 m away by
+# centimetres). As on TALOS, the translational stiffness is chosen so that the experiments'
+# push moves the hand about 40 mm (past the 30 mm pause threshold): 1000 N/m against 40 N
+# gives 40 mm; 2000 N/m holds as well.
+gains: {stiffness: 1000.0, damping: 60.0, rot_stiffness: 100.0, rot_damping: 0.3,
         nullspace_stiffness: 2.0, nullspace_damping: 0.2}
-# Held against 40 N on a wrist, the controller's torques peak at 73 % of a joint's limit
-# (29 mm deflection); against 100 N they would need 23 times the limits.
+# Held against 40 N on a wrist, the controller's torques peak at 72 % of a joint's limit;
+# against 100 N they would need 22 times the limits (the hand is pushed 0.18 m away).
 experiments: {push_N: 40.0}

@@ -1,4 +1,5 @@
-"""``bimanual experiment NAME [--seeds N] [--jobs N] [--out DIR] [--json]``.
+"""``bimanual experiment NAME [--robot NAME|PROFILE.yaml] [--seeds N] [--jobs N] [--out DIR]
+[--json]``.
 
 NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 
@@ -11,6 +12,10 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 * ``robustness``: pushes up to 300 N and impulses on either wrist in every category; the
   state stays finite, MuJoCo raises no warning, the scheduler's invariants hold
   (:mod:`sim.experiments.robustness`); ``--seeds`` is not used (seed 0).
+
+Every experiment runs on ``--robot`` (a bundled profile name or a profile YAML file; default
+``talos``). The pushes come from the robot's profile (``experiments.push_N``: 100 N on
+TALOS); the outputs name the robot and the push.
 
 Independent simulations run in ``--jobs`` processes (default: the machine's cores); the
 numbers do not depend on it. Files go to ``--out`` (default ``out/experiment-<name>``),
@@ -50,9 +55,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "experiment",
         help="reproduce the paper's evaluation (Table V, Sec. V-A scenarios, Sec. VI baselines) "
         "and the robustness sweep",
-        description="Run one of the paper's experiments on the simulated TALOS.",
+        description="Run one of the paper's experiments on a simulated robot (default TALOS).",
     )
     parser.add_argument("name", choices=EXPERIMENTS, help="which experiment")
+    parser.add_argument(
+        "--robot",
+        metavar="NAME|PROFILE.yaml",
+        default=None,
+        help="robot profile: a bundled name (talos, g1, pr2) or a profile file (default talos)",
+    )
     parser.add_argument("--seeds", type=_positive, default=None, help="number of seeds (default 5)")
     parser.add_argument(
         "--jobs",
@@ -69,7 +80,7 @@ def _table5(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], st
     from sim.experiments import table5
 
     cfg = table5.Table5Config(seeds=args.seeds or 5)
-    result = table5.run_table5(cfg, workers=args.jobs)
+    result = table5.run_table5(cfg, workers=args.jobs, robot=args.profile)
     return table5.to_json(result), table5.write_outputs(result, out), table5.format_table(result)
 
 
@@ -77,7 +88,7 @@ def _baselines(args: argparse.Namespace, out: Path) -> tuple[object, list[Path],
     from sim.experiments import baselines
 
     cfg = baselines.BaselinesConfig(seeds=args.seeds or 5)
-    result = baselines.run_baselines(cfg, workers=args.jobs)
+    result = baselines.run_baselines(cfg, workers=args.jobs, robot=args.profile)
     return (
         baselines.to_json(result),
         baselines.write_outputs(result, out),
@@ -88,8 +99,9 @@ def _baselines(args: argparse.Namespace, out: Path) -> tuple[object, list[Path],
 def _scenarios(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], str]:
     from sim.experiments import scenarios
 
-    runs = scenarios.run_scenarios(workers=args.jobs)
+    runs = scenarios.run_scenarios(workers=args.jobs, robot=args.profile)
     data = {
+        "robot": args.profile.name,
         "scenarios": [
             {"scenario": r.scenario.name, "task": r.scenario.task, **r.numbers} for r in runs
         ]
@@ -101,7 +113,7 @@ def _scenarios(args: argparse.Namespace, out: Path) -> tuple[object, list[Path],
 def _robustness(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], str]:
     from sim.experiments import robustness
 
-    results = robustness.run_sweep(workers=args.jobs)
+    results = robustness.run_sweep(workers=args.jobs, robot=args.profile)
     return (
         robustness.to_json(results),
         robustness.write_outputs(results, out),
@@ -111,9 +123,16 @@ def _robustness(args: argparse.Namespace, out: Path) -> tuple[object, list[Path]
 
 def run(args: argparse.Namespace) -> int:
     """Run the named experiment; exit code as in the module docstring."""
+    from controller.profile import resolve_profile
     from sim.experiments.parallel import JobError
+    from spatial_graph.errors import RobotError
 
     prog = f"bimanual experiment {args.name}"
+    try:
+        args.profile = resolve_profile(args.robot)
+    except RobotError as exc:
+        print(f"{prog}: error: --robot: {exc.message} [{exc.code.value}]", file=sys.stderr)
+        return 2
     if args.name in ("scenarios", "robustness") and args.seeds is not None:
         print(f"{prog}: note: --seeds is not used by scenarios (seed 0)", file=sys.stderr)
     try:

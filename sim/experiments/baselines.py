@@ -22,6 +22,10 @@ uses the run's own categories, under which A has no coupled rows and B has all o
 The paper's claim under test: ours is close to A in time and close to B in constraint
 satisfaction.
 
+The robot (``robot=``: a profile, a bundled name or a profile path; default ``talos``) is
+passed to every worker as a profile value; the push magnitude defaults to its profile's
+``experiments.push_N`` (100 N on TALOS), and the results name the robot and the push.
+
 Examples
 --------
 >>> from spatial_graph.bundled import load_bundled
@@ -42,6 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
+from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.experiments.parallel import Job, run_jobs
 from sim.perturbation import Perturbation
@@ -77,12 +82,13 @@ _G, _R = SpatialType.GLOBAL, SpatialType.RELATIVE
 @dataclass(frozen=True)
 class BaselinesConfig:
     """``task``: bundled task name; ``seeds`` (0 .. seeds-1); per seed ``pushes`` pushes of
-    ``push_force_n`` [N] for ``push_duration_s`` [s] each (see :func:`seeded_pushes`)."""
+    ``push_force_n`` [N] (``None``: the robot profile's ``experiments.push_N``, see
+    :meth:`for_robot`) for ``push_duration_s`` [s] each (see :func:`seeded_pushes`)."""
 
     task: str = "roll-dough"
     seeds: int = 5
     pushes: int = 3
-    push_force_n: float = 100.0
+    push_force_n: float | None = None
     push_duration_s: float = 1.0
 
     def __post_init__(self) -> None:
@@ -90,10 +96,25 @@ class BaselinesConfig:
             raise ValueError(f"seeds must be at least 1, got {self.seeds}")
         if self.pushes < 0:
             raise ValueError(f"pushes must be non-negative, got {self.pushes}")
-        if not (math.isfinite(self.push_force_n) and self.push_force_n >= 0):
-            raise ValueError(f"push_force_n must be finite and >= 0, got {self.push_force_n}")
+        push = self.push_force_n
+        if push is not None and not (math.isfinite(push) and push >= 0):
+            raise ValueError(f"push_force_n must be finite and >= 0, got {push}")
         if not (math.isfinite(self.push_duration_s) and self.push_duration_s > 0):
             raise ValueError(f"push_duration_s must be positive, got {self.push_duration_s}")
+
+    def for_robot(self, robot: RobotProfile | str | None = None) -> BaselinesConfig:
+        """This setup with the push filled in: ``push_force_n`` as given, else ``robot``'s
+        ``experiments.push_N``."""
+        if self.push_force_n is not None:
+            return self
+        return replace(self, push_force_n=resolve_profile(robot).experiments.push_N)
+
+    @property
+    def push_n(self) -> float:
+        """The push [N]; ``ValueError`` while it is not resolved (see :meth:`for_robot`)."""
+        if self.push_force_n is None:
+            raise ValueError("push_force_n is not resolved: call for_robot() first")
+        return self.push_force_n
 
 
 def _hold(pose: Pose, duration: float) -> tuple[Waypoint, ...]:
@@ -180,14 +201,20 @@ class BaselineRun:
         }
 
 
-def run_one(strategy: str, seed: int, config: BaselinesConfig) -> BaselineRun:
-    """Simulate ``strategy`` for ``seed`` (a pure function of its arguments)."""
-    original = load_bundled(config.task)
+def run_one(
+    strategy: str,
+    seed: int,
+    config: BaselinesConfig,
+    robot: RobotProfile | str | None = None,
+) -> BaselineRun:
+    """Simulate ``strategy`` for ``seed`` on ``robot`` (a pure function of its arguments)."""
+    profile = resolve_profile(robot)
+    cfg = config.for_robot(profile)
+    original = load_bundled(cfg.task)
     coupled = np.array([is_tightly_coupled(s.category) for s in original.segments])
-    pushes = seeded_pushes(
-        seed, original.duration, config.pushes, config.push_force_n, config.push_duration_s
-    )
-    result = simulate(validate_task(baseline_task(original, strategy)), pushes, seed=seed)
+    pushes = seeded_pushes(seed, original.duration, cfg.pushes, cfg.push_n, cfg.push_duration_s)
+    validated = validate_task(baseline_task(original, strategy))
+    result = simulate(validated, pushes, seed=seed, robot=profile)
     seg = result.segment
     mask = (seg[:, 0] == seg[:, 1]) & coupled[seg[:, 0]]
     rel = 1e3 * result.e_rel[mask]
@@ -208,10 +235,12 @@ def run_one(strategy: str, seed: int, config: BaselinesConfig) -> BaselineRun:
 
 @dataclass(frozen=True)
 class BaselinesResult:
-    """Every run, sorted by (strategy order, seed)."""
+    """Every run, sorted by (strategy order, seed), on the robot ``robot`` (its profile's
+    name); ``config`` holds the push used."""
 
     config: BaselinesConfig
     runs: tuple[BaselineRun, ...]
+    robot: str = "talos"
 
     def of(self, strategy: str) -> tuple[BaselineRun, ...]:
         """The runs of one strategy."""
@@ -228,19 +257,22 @@ def run_baselines(
     strategies: Sequence[str] = STRATEGIES,
     workers: int | None = None,
     desc: str | None = "baselines",
+    robot: RobotProfile | str | None = None,
 ) -> BaselinesResult:
-    """Every (strategy, seed) in parallel."""
-    cfg = config if config is not None else BaselinesConfig()
+    """Every (strategy, seed) on ``robot`` (default ``talos``) in parallel."""
+    profile = resolve_profile(robot)
+    cfg = (config if config is not None else BaselinesConfig()).for_robot(profile)
     for s in strategies:
         if s not in STRATEGIES:
             raise ValueError(f"unknown strategy {s!r}; valid: {', '.join(STRATEGIES)}")
     order = {s: i for i, s in enumerate(STRATEGIES)}
     jobs = [
-        Job((order[s], seed), run_one, (s, seed, cfg))
+        Job((order[s], seed), run_one, (s, seed, cfg, profile))
         for s in strategies
         for seed in range(cfg.seeds)
     ]
-    return BaselinesResult(cfg, tuple(r for _, r in run_jobs(jobs, workers, desc=desc)))
+    runs = tuple(r for _, r in run_jobs(jobs, workers, desc=desc))
+    return BaselinesResult(cfg, runs, profile.name)
 
 
 def claim_check(result: BaselinesResult) -> dict[str, object]:
@@ -274,8 +306,9 @@ def _fmt(v: float) -> str:
 def format_table(result: BaselinesResult) -> str:
     """Per strategy and seed, then the means and the claim check, as printed text."""
     lines = [
-        f"Baselines on {result.config.task}: {result.config.pushes} seeded push(es) of "
-        f"{result.config.push_force_n:g} N per run; e_rel [mm] over the original coupled segments",
+        f"Baselines on {result.config.task} ({result.robot}): {result.config.pushes} seeded "
+        f"push(es) of {result.config.push_n:g} N per run; e_rel [mm] over the original "
+        "coupled segments",
         f"{'strategy':11}{'seed':>5}{'done':>6}{'time [s]':>10}{'e_rel max':>11}"
         f"{'e_rel mean':>12}{'pauses':>8}{'switches':>9}",
     ]
@@ -301,9 +334,9 @@ def format_table(result: BaselinesResult) -> str:
 def markdown_table(result: BaselinesResult) -> str:
     """The runs, the means and the claim check in Markdown."""
     lines = [
-        f"# Baselines (paper Sec. VI) on `{result.config.task}`",
+        f"# Baselines (paper Sec. VI) on `{result.config.task}`, simulated {result.robot}",
         "",
-        f"{result.config.pushes} push(es) per run of {result.config.push_force_n:g} N for "
+        f"{result.config.pushes} push(es) per run of {result.config.push_n:g} N for "
         f"{result.config.push_duration_s:g} s, times, hands and directions drawn from the seed "
         "(the same for every strategy). `e_rel` in mm over the segments that are tightly "
         "coupled in the original task. A: every segment uncoord_bi; B: every segment sym.",
@@ -359,7 +392,11 @@ def to_json(result: BaselinesResult) -> dict[str, object]:
     def clean(d: dict[str, object]) -> dict[str, object]:
         return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in d.items()}
 
-    return {"rows": [clean(r.as_dict()) for r in result.runs]}
+    return {
+        "robot": result.robot,
+        "push_N": result.config.push_n,
+        "rows": [clean(r.as_dict()) for r in result.runs],
+    }
 
 
 def figure(result: BaselinesResult):  # type: ignore[no-untyped-def]
@@ -391,7 +428,9 @@ def figure(result: BaselinesResult):  # type: ignore[no-untyped-def]
         ax.set_xticks(range(len(names)), ["ours" if s == "categories" else s for s in names])
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, axis="y")
-    fig.suptitle(f"{result.config.task}: ours vs A (all uncoord_bi) vs B (all sym)")
+    fig.suptitle(
+        f"{result.config.task} on {result.robot}: ours vs A (all uncoord_bi) vs B (all sym)"
+    )
     return fig
 
 

@@ -11,7 +11,11 @@ Each case runs one bundled single-category task with one push on one wrist and c
   one token and, in ``sym`` segments, the left hand is paused exactly when the right is;
 * ``completed``: the final marking was reached within the run's time limit.
 
-``bimanual experiment robustness [--jobs N] [--out DIR] [--json]`` runs the full sweep.
+``bimanual experiment robustness [--robot R] [--jobs N] [--out DIR] [--json]`` runs the
+full sweep. The magnitudes are written for TALOS (100-300 N, 5 Ns, its reference push being
+100 N); on another robot the default sweep scales them by its profile's
+``experiments.push_N`` / 100 N (:func:`robot_cases`), so each robot is pushed up to three
+times what its arms resist.
 
 Examples
 --------
@@ -30,6 +34,7 @@ from pathlib import Path
 
 import networkx as nx
 
+from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.eventlog import ReplayError, replay
 from petrinet_bim.net import PetriNet, Role
 from petrinet_bim.reachability import reachability_graph
@@ -45,6 +50,7 @@ __all__ = [
     "CaseResult",
     "DEFAULT_TASKS",
     "sweep_cases",
+    "robot_cases",
     "run_case",
     "run_sweep",
     "invariant_violations",
@@ -106,6 +112,7 @@ class CaseResult:
     completed: bool
     max_error_mm: float
     error: str | None = None
+    robot: str = "talos"
 
     @property
     def ok(self) -> bool:
@@ -129,6 +136,13 @@ def sweep_cases(
             for j in impulses_ns:
                 cases.append(RobustnessCase(task, hand, "impulse", float(j), "-z"))
     return tuple(cases)
+
+
+def robot_cases(robot: RobotProfile | str | None = None) -> tuple[RobustnessCase, ...]:
+    """The default sweep for ``robot``: 1, 2 and 3 times its ``experiments.push_N`` and
+    impulses of 0.05 s times it (100-300 N and 5 Ns on TALOS)."""
+    push = resolve_profile(robot).experiments.push_N
+    return sweep_cases(forces_n=(push, 2.0 * push, 3.0 * push), impulses_ns=(0.05 * push,))
 
 
 @lru_cache(maxsize=32)
@@ -167,13 +181,24 @@ def invariant_violations(
     return problems
 
 
-def run_case(case: RobustnessCase, seed: int = 0) -> CaseResult:
-    """Simulate one case and check it (never raises for a failed run: it is recorded)."""
+def run_case(
+    case: RobustnessCase, seed: int = 0, robot: RobotProfile | str | None = None
+) -> CaseResult:
+    """Simulate one case on ``robot`` and check it (never raises for a failed run: it is
+    recorded)."""
+    profile = resolve_profile(robot)
     validated = _validated(case.task)
     try:
-        result = simulate(validated, [case.perturbation()], seed=seed, config=SimConfig())
+        result = simulate(
+            validated, [case.perturbation()], seed=seed, config=SimConfig(), robot=profile
+        )
     except Exception as exc:  # a diverged run is a finding, not a crash of the sweep
-        return CaseResult(case, False, -1, False, False, math.nan, f"{type(exc).__name__}: {exc}")
+        message = f"{type(exc).__name__}: {exc}"
+        return CaseResult(case, False, -1, False, False, math.nan, message, profile.name)
+    if result.outcome == "diverged":
+        return CaseResult(
+            case, False, result.warnings, False, False, math.nan, result.cause, profile.name
+        )
     try:
         markings = replay(validated.net, result.events)
         bad = invariant_violations(validated.net, markings)
@@ -188,6 +213,7 @@ def run_case(case: RobustnessCase, seed: int = 0) -> CaseResult:
         result.completed,
         float(1e3 * result.e_abs.max()),
         "; ".join(bad[:3]) if bad else None,
+        profile.name,
     )
 
 
@@ -195,17 +221,24 @@ def run_sweep(
     cases: Sequence[RobustnessCase] | None = None,
     workers: int | None = None,
     desc: str | None = "robustness",
+    robot: RobotProfile | str | None = None,
 ) -> list[CaseResult]:
-    """Run every case (default: :func:`sweep_cases`) in parallel; results in case order."""
-    cases = sweep_cases() if cases is None else tuple(cases)
-    jobs = [Job(c, run_case, (c,)) for c in cases]
+    """Run every case (default: :func:`robot_cases`) on ``robot`` (default ``talos``) in
+    parallel; results in case order."""
+    profile = resolve_profile(robot)
+    cases = robot_cases(profile) if cases is None else tuple(cases)
+    jobs = [Job(c, run_case, (c, 0, profile)) for c in cases]
     return [r for _, r in run_jobs(jobs, workers, desc=desc)]
 
 
 def format_table(results: Sequence[CaseResult]) -> str:
     """Per task: cases run, cases ok, completed, worst error; then the failures."""
+    forces = sorted({r.case.magnitude for r in results if r.case.kind == "force"})
+    impulses = sorted({r.case.magnitude for r in results if r.case.kind == "impulse"})
+    robots = ", ".join(dict.fromkeys(r.robot for r in results))
     lines = [
-        "Robustness: pushes of 100-300 N (0.5 s, -z/+x/+y) and 5 Ns impulses on either wrist",
+        f"Robustness on {robots}: pushes of {', '.join(f'{f:g}' for f in forces)} N (0.5 s, "
+        f"-z/+x/+y) and {', '.join(f'{j:g}' for j in impulses)} Ns impulses on either wrist",
         f"{'task':<20}{'cases':>6}{'ok':>5}{'completed':>11}{'max e_a [mm]':>14}",
     ]
     for task in dict.fromkeys(r.case.task for r in results):
@@ -231,7 +264,13 @@ def to_json(results: Sequence[CaseResult]) -> dict[str, object]:
         if isinstance(row["max_error_mm"], float) and math.isnan(row["max_error_mm"]):
             row["max_error_mm"] = None
         rows.append(row)
-    return {"cases": rows, "ok": sum(r.ok for r in results), "total": len(results)}
+    robots = list(dict.fromkeys(r.robot for r in results))
+    return {
+        "robot": robots[0] if len(robots) == 1 else robots,
+        "cases": rows,
+        "ok": sum(r.ok for r in results),
+        "total": len(results),
+    }
 
 
 def write_outputs(results: Sequence[CaseResult], out: Path) -> list[Path]:

@@ -16,6 +16,11 @@ defined here, in :data:`SCENARIOS`:
 
 Each writes a Fig. 8-style plot (actual and desired positions) and a short summary.
 
+The pushes are written for TALOS, whose reference push is 100 N; on another robot (``robot=``:
+a profile, a bundled name or a profile path) every push is scaled by its profile's
+``experiments.push_N`` / 100 N, so a robot with weaker arms is pushed as hard relative to
+what it can resist (:meth:`Scenario.pushes_for`).
+
 Examples
 --------
 >>> sorted(SCENARIOS)
@@ -27,11 +32,12 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.experiments.parallel import Job, run_jobs
 from sim.perturbation import Perturbation
@@ -50,6 +56,8 @@ __all__ = [
 ]
 
 _L, _R = Hand.LEFT, Hand.RIGHT
+#: The push [N] the scenarios' forces are written for (TALOS's ``experiments.push_N``).
+REFERENCE_PUSH_N = 100.0
 
 
 @dataclass(frozen=True)
@@ -60,6 +68,17 @@ class Scenario:
     task: str
     pushes: tuple[Perturbation, ...]
     what: str
+
+    def pushes_for(self, robot: RobotProfile | str | None = None) -> tuple[Perturbation, ...]:
+        """The pushes on ``robot``: :attr:`pushes` scaled by its ``experiments.push_N`` over
+        TALOS's 100 N (unchanged on TALOS)."""
+        scale = resolve_profile(robot).experiments.push_N / REFERENCE_PUSH_N
+        if scale == 1.0:
+            return self.pushes
+        return tuple(
+            replace(p, force=(scale * p.force[0], scale * p.force[1], scale * p.force[2]))
+            for p in self.pushes
+        )
 
 
 #: The Sec. V-A scenarios, by name.
@@ -99,11 +118,14 @@ SCENARIOS: dict[str, Scenario] = {
 
 @dataclass(frozen=True)
 class ScenarioRun:
-    """One scenario's result and the numbers of its summary."""
+    """One scenario's result and the numbers of its summary, on the robot ``robot`` (its
+    profile's name) with the ``pushes`` applied there."""
 
     scenario: Scenario
     result: SimResult
     numbers: dict[str, object]
+    robot: str = "talos"
+    pushes: tuple[Perturbation, ...] = ()
 
 
 def _numbers(scenario: Scenario, r: SimResult) -> dict[str, object]:
@@ -130,13 +152,18 @@ def _numbers(scenario: Scenario, r: SimResult) -> dict[str, object]:
     return numbers
 
 
-def run_scenario(name: str, seed: int = 0) -> ScenarioRun:
-    """Simulate the scenario ``name`` (a pure function of its arguments)."""
+def run_scenario(
+    name: str, seed: int = 0, robot: RobotProfile | str | None = None
+) -> ScenarioRun:
+    """Simulate the scenario ``name`` on ``robot`` (a pure function of its arguments)."""
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; valid: {', '.join(sorted(SCENARIOS))}")
     scenario = SCENARIOS[name]
-    result = simulate(validate_task(load_bundled(scenario.task)), scenario.pushes, seed=seed)
-    return ScenarioRun(scenario, result, _numbers(scenario, result))
+    profile = resolve_profile(robot)
+    pushes = scenario.pushes_for(profile)
+    validated = validate_task(load_bundled(scenario.task))
+    result = simulate(validated, pushes, seed=seed, robot=profile)
+    return ScenarioRun(scenario, result, _numbers(scenario, result), profile.name, pushes)
 
 
 def run_scenarios(
@@ -145,10 +172,13 @@ def run_scenarios(
     seed: int = 0,
     workers: int | None = None,
     desc: str | None = "scenarios",
+    robot: RobotProfile | str | None = None,
 ) -> tuple[ScenarioRun, ...]:
-    """Every scenario (or ``names``) in parallel, sorted by name."""
+    """Every scenario (or ``names``) on ``robot`` (default ``talos``) in parallel, sorted by
+    name."""
+    profile = resolve_profile(robot)
     chosen = sorted(SCENARIOS) if names is None else sorted(names)
-    jobs = [Job(n, run_scenario, (n, seed)) for n in chosen]
+    jobs = [Job(n, run_scenario, (n, seed, profile)) for n in chosen]
     return tuple(r for _, r in run_jobs(jobs, workers, desc=desc))
 
 
@@ -172,8 +202,8 @@ def format_summary(run: ScenarioRun) -> str:
     )
     return "\n".join(
         [
-            f"{s.name} ({s.task}): {s.what}",
-            "  pushes: " + "; ".join(_push_text(p) for p in s.pushes),
+            f"{s.name} ({s.task}) on {run.robot}: {s.what}",
+            "  pushes: " + "; ".join(_push_text(p) for p in run.pushes),
             f"  {done}",
             f"  during the pushes: mean e_a,L {n['e_a_L_mean_during_push_mm']:.1f} mm, "
             f"e_a,R {n['e_a_R_mean_during_push_mm']:.1f} mm, e_rel "
@@ -192,17 +222,19 @@ def write_outputs(runs: Sequence[ScenarioRun], out: Path) -> list[Path]:
     from sim.plots import positions_figure
 
     paths = []
-    text = ["# Sec. V-A scenarios in simulation", ""]
+    robots = ", ".join(dict.fromkeys(r.robot for r in runs))
+    text = [f"# Sec. V-A scenarios in simulation ({robots})", ""]
     for run in runs:
         s = run.scenario
-        fig = positions_figure(run.result, title=f"{s.name}: {s.what}")
+        fig = positions_figure(run.result, title=f"{s.name} on {run.robot}: {s.what}")
         paths.append(write_figure(out / f"{s.name}.png", fig))
         data = {
             "scenario": s.name,
             "task": s.task,
+            "robot": run.robot,
             "pushes": [
                 {"hand": p.hand.value, "t0": p.t0, "t1": p.t1, "force": list(p.force)}
-                for p in s.pushes
+                for p in run.pushes
             ],
             **run.numbers,
         }

@@ -1,13 +1,18 @@
-"""The reference experiment of paper Sec. V-B: Table V and Fig. 10, on the simulated TALOS.
+"""The reference experiment of paper Sec. V-B: Table V and Fig. 10, on a simulated robot.
 
 Setup (built here as :class:`~spatial_graph.model.Task` values, not read from files): both
 hands move downwards for ``duration_s`` (10 s) with a constant offset between them, from
-``z_start`` to ``z_end`` in ``base_link`` (left at ``y = +y_offset``, right at ``-y_offset``,
-identity orientation), in one segment of each category ``uncoord_bi``, ``asym_l_dom``,
-``asym_r_dom`` and ``sym`` (leader-switch grounding); spatial types are the category's
-Table II defaults. Each category runs unperturbed and perturbed, the perturbation being
-``push_force_n`` (100 N) in -z on the left wrist for ``push_t0 <= t < push_t1`` ([3, 7] s),
-once per seed.
+``z_start`` to ``z_end`` in the task frame (the robot profile's workspace frame; TALOS's
+``base_link``), left at ``y = +y_offset``, right at ``-y_offset``, identity orientation, in
+one segment of each category ``uncoord_bi``, ``asym_l_dom``, ``asym_r_dom`` and ``sym``
+(leader-switch grounding); spatial types are the category's Table II defaults. Each category
+runs unperturbed and perturbed, the perturbation being ``push_force_n`` in -z on the left
+wrist for ``push_t0 <= t < push_t1`` ([3, 7] s), once per seed. The push defaults to the
+robot profile's ``experiments.push_N``: 100 N (the paper's) on TALOS, less on robots whose
+arms cannot resist 100 N within their torque limits.
+
+The robot (``robot=``: a profile, a bundled name or a profile path; default ``talos``) is
+passed to every worker as a profile value, and the results name it and the push used.
 
 Metrics (DESIGN section 8), means over the whole run in mm: ``e_a,h = |p(xi_h,d) -
 p(xi_h,c)|`` per hand and ``e_rel = |p(inv(xi_L,c) xi_R,c) - p(xi_rel)|``, as recorded by
@@ -40,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.experiments.parallel import Job, run_jobs
 from sim.perturbation import Perturbation
@@ -119,8 +125,9 @@ class Table5Config:
     """The experiment's setup.
 
     ``duration_s`` [s] of the downward motion; ``x`` [m], ``y_offset`` [m] (left at +y,
-    right at -y), ``z_start`` / ``z_end`` [m] in ``base_link``; the push on the left wrist:
-    ``push_force_n`` [N] in -z for ``push_t0 <= t < push_t1`` [s]; ``seeds`` (0 .. seeds-1).
+    right at -y), ``z_start`` / ``z_end`` [m] in the task frame; the push on the left wrist:
+    ``push_force_n`` [N] in -z for ``push_t0 <= t < push_t1`` [s] (``None``: the robot
+    profile's ``experiments.push_N``, see :meth:`for_robot`); ``seeds`` (0 .. seeds-1).
     """
 
     duration_s: float = 10.0
@@ -130,19 +137,36 @@ class Table5Config:
     z_end: float = 0.0
     push_t0: float = 3.0
     push_t1: float = 7.0
-    push_force_n: float = 100.0
+    push_force_n: float | None = None
     seeds: int = 5
 
     def __post_init__(self) -> None:
-        for name in ("duration_s", "x", "y_offset", "z_start", "z_end", "push_force_n"):
+        for name in ("duration_s", "x", "y_offset", "z_start", "z_end"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite")
+        push = self.push_force_n
+        if push is not None and not (math.isfinite(push) and push >= 0):
+            raise ValueError(f"push_force_n must be finite and >= 0, got {push}")
         if self.duration_s <= 0:
             raise ValueError(f"duration_s must be positive, got {self.duration_s}")
         if not 0 <= self.push_t0 < self.push_t1:
             raise ValueError(f"need 0 <= push_t0 < push_t1, got {self.push_t0}, {self.push_t1}")
         if self.seeds < 1:
             raise ValueError(f"seeds must be at least 1, got {self.seeds}")
+
+    def for_robot(self, robot: RobotProfile | str | None = None) -> Table5Config:
+        """This setup with the push filled in: ``push_force_n`` as given, else ``robot``'s
+        ``experiments.push_N``."""
+        if self.push_force_n is not None:
+            return self
+        return replace(self, push_force_n=resolve_profile(robot).experiments.push_N)
+
+    @property
+    def push_n(self) -> float:
+        """The push [N]; ``ValueError`` while it is not resolved (see :meth:`for_robot`)."""
+        if self.push_force_n is None:
+            raise ValueError("push_force_n is not resolved: call for_robot() first")
+        return self.push_force_n
 
 
 def reference_task(category: str, config: Table5Config | None = None) -> Task:
@@ -171,10 +195,13 @@ def reference_task(category: str, config: Table5Config | None = None) -> Task:
 _SIDES = ((Hand.LEFT, 1.0), (Hand.RIGHT, -1.0))
 
 
-def left_push(config: Table5Config | None = None) -> Perturbation:
-    """The Sec. V-B perturbation: ``push_force_n`` in -z on the left wrist."""
-    cfg = config if config is not None else Table5Config()
-    return Perturbation(Hand.LEFT, cfg.push_t0, cfg.push_t1, (0.0, 0.0, -cfg.push_force_n))
+def left_push(
+    config: Table5Config | None = None, robot: RobotProfile | str | None = None
+) -> Perturbation:
+    """The Sec. V-B perturbation: ``push_force_n`` (default: ``robot``'s push) in -z on the
+    left wrist."""
+    cfg = (config if config is not None else Table5Config()).for_robot(robot)
+    return Perturbation(Hand.LEFT, cfg.push_t0, cfg.push_t1, (0.0, 0.0, -cfg.push_n))
 
 
 def relevant_cells(category: str) -> tuple[str, ...]:
@@ -200,12 +227,18 @@ class Table5Run:
 
 
 def run_one(
-    category: str, perturbed: bool, seed: int, config: Table5Config, keep_trace: bool = False
+    category: str,
+    perturbed: bool,
+    seed: int,
+    config: Table5Config,
+    keep_trace: bool = False,
+    robot: RobotProfile | str | None = None,
 ) -> Table5Run:
-    """Simulate one cell for one seed (a pure function of its arguments)."""
+    """Simulate one cell for one seed on ``robot`` (a pure function of its arguments)."""
+    profile = resolve_profile(robot)
     validated = validate_task(reference_task(category, config))
-    pushes = (left_push(config),) if perturbed else ()
-    result = simulate(validated, pushes, seed=seed)
+    pushes = (left_push(config, profile),) if perturbed else ()
+    result = simulate(validated, pushes, seed=seed, robot=profile)
     names = [e.transition.split(".", 1)[-1] for e in result.events.events]
     return Table5Run(
         category=category,
@@ -224,11 +257,13 @@ def run_one(
 
 @dataclass(frozen=True)
 class Table5Result:
-    """Means over seeds (``rows``, Table V order) and every run (``runs``, sorted)."""
+    """Means over seeds (``rows``, Table V order) and every run (``runs``, sorted) on the
+    robot ``robot`` (its profile's name); ``config`` holds the push used."""
 
     config: Table5Config
     rows: tuple[Table5Row, ...]
     runs: tuple[Table5Run, ...]
+    robot: str = "talos"
 
     def row(self, category: str, perturbed: bool) -> Table5Row:
         """The mean row of one cell."""
@@ -244,15 +279,18 @@ def run_table5(
     categories: Sequence[str] = CATEGORIES,
     workers: int | None = None,
     desc: str | None = "table5",
+    robot: RobotProfile | str | None = None,
 ) -> Table5Result:
-    """Every (category, perturbed, seed) run in parallel; traces kept for perturbed seed 0."""
-    cfg = config if config is not None else Table5Config()
+    """Every (category, perturbed, seed) run on ``robot`` (default ``talos``) in parallel;
+    traces kept for perturbed seed 0."""
+    profile = resolve_profile(robot)
+    cfg = (config if config is not None else Table5Config()).for_robot(profile)
     for c in categories:
         if c not in CATEGORIES:
             raise ValueError(f"unknown Table V category {c!r}; valid: {', '.join(CATEGORIES)}")
     order = {c: i for i, c in enumerate(CATEGORIES)}
     jobs = [
-        Job((order[c], p, s), run_one, (c, p, s, cfg, p and s == 0))
+        Job((order[c], p, s), run_one, (c, p, s, cfg, p and s == 0, profile))
         for c in categories
         for p in (False, True)
         for s in range(cfg.seeds)
@@ -264,7 +302,7 @@ def run_table5(
             cell = [r for r in runs if r.category == c and r.perturbed == p]
             means = {m: float(np.mean([getattr(r, m) for r in cell])) for m in METRICS}
             rows.append(Table5Row(c, p, **means))
-    return Table5Result(cfg, tuple(rows), runs)
+    return Table5Result(cfg, tuple(rows), runs, profile.name)
 
 
 def _paper_row(category: str, perturbed: bool) -> Table5Row:
@@ -313,8 +351,9 @@ def _table_lines(result: Table5Result, markdown: bool) -> list[str]:
 def format_table(result: Table5Result) -> str:
     """Table V as printed text: ours and the paper's per category, relevant cells ``*``."""
     title = (
-        f"Table V: mean errors [mm] over {result.config.seeds} seed(s), simulated TALOS "
-        "(paper: ARMAR-6); * = category-relevant"
+        f"Table V: mean errors [mm] over {result.config.seeds} seed(s), simulated "
+        f"{result.robot}, {result.config.push_n:g} N push (paper: ARMAR-6, 100 N); "
+        "* = category-relevant"
     )
     return "\n".join([title, *_table_lines(result, markdown=False)])
 
@@ -322,12 +361,13 @@ def format_table(result: Table5Result) -> str:
 def markdown_table(result: Table5Result) -> str:
     """Table V in Markdown, relevant cells in bold, with the runs' scheduler facts."""
     lines = [
-        f"# Table V (simulated TALOS), mean over {result.config.seeds} seed(s)",
+        f"# Table V (simulated {result.robot}), mean over {result.config.seeds} seed(s)",
         "",
         f"Both hands move down {result.config.z_start:.2f} -> {result.config.z_end:.2f} m in "
-        f"{result.config.duration_s:g} s; perturbed: {result.config.push_force_n:g} N in -z on "
+        f"{result.config.duration_s:g} s; perturbed: {result.config.push_n:g} N in -z on "
         f"the left wrist for t in [{result.config.push_t0:g}, {result.config.push_t1:g}] s. "
-        "Errors in mm; category-relevant cells in bold; `paper` is ARMAR-6 (paper Table V).",
+        "Errors in mm; category-relevant cells in bold; `paper` is ARMAR-6 (paper Table V, "
+        "100 N).",
         "",
         *_table_lines(result, markdown=True),
         "",
@@ -361,6 +401,8 @@ def csv_table(result: Table5Result) -> str:
 def to_json(result: Table5Result) -> dict[str, object]:
     """``experiment table5 --json`` (DESIGN section 8)."""
     return {
+        "robot": result.robot,
+        "push_N": result.config.push_n,
         "seeds": result.config.seeds,
         "rows": [r.as_dict() for r in result.rows],
         "paper": [r.as_dict() for r in PAPER_TABLE_V],
@@ -390,7 +432,10 @@ def write_outputs(result: Table5Result, out: Path) -> list[Path]:
     paths.append(write_text(out / "runs.csv", buf.getvalue()))
     for r in result.runs:
         if r.result is not None:
-            title = f"{r.category}, 100 N push on the left wrist: actual vs computed"
+            title = (
+                f"{r.category} on {result.robot}, {result.config.push_n:g} N push on the left "
+                "wrist: actual vs computed"
+            )
             fig = computed_figure(r.result, title=title)
             paths.append(write_figure(out / f"fig10-{r.category}.png", fig))
     return paths
