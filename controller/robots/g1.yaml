@@ -20,15 +20,18 @@ tcp:
 # of G1's shorter arms (shoulder to TCP about 0.48 m); found by a grid search over offsets
 # for the largest distance to the joint limits over every bundled task's waypoints by IK.
 workspace: {position: [-0.08, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}
-# TCPs at (0.42, +-0.22, 0.10) in the task frame with identity orientation; found by
-# controller.robot_model.inverse_kinematics from the seed (-0.3, +-0.2, 0, 0.8, 0, 0, 0).
-# G1's elbow zero already bends the forearm forward by 90 degrees, so elbow -0.095 is a
-# bent elbow; the closest joint limit is 0.95 rad away (the elbow).
+# TCPs at (0.40, +-0.22, 0.10) in the task frame with identity orientation (as TALOS's);
+# found by controller.robot_model.inverse_kinematics from the seed
+# (-0.3, +-0.2, 0, 0.8, 0, 0, 0). G1's elbow zero already bends the forearm forward by 90
+# degrees, so elbow -0.22 is a bent elbow; the closest joint limit is 0.82 rad away (the
+# elbow).
 nominal:
-  left: [-0.1798436313898175, 0.2137885301901315, 0.21325506621103166, -0.09501326527420965,
-         -0.1815320244102698, 0.3082659785879304, -0.1452891228453463]
-  right: [-0.17984680427014646, -0.21381298110604097, -0.21328237437012063,
-          -0.0949893184512427, 0.18154905695327464, 0.3082550319618703, 0.14531766682786593]
+  left: [-0.08477349565498765, 0.19672773303415025, 0.22346848903068633,
+         -0.22274471632178325, -0.18459962942921426, 0.3421991768734579,
+         -0.15625427962851876]
+  right: [-0.08477721869204247, -0.19675044664117616, -0.22350022889301807,
+          -0.22272131857724636, 0.1846173233063118, 0.3421894443908494,
+          0.15628422748330964]
 # The URDF's limits (25 Nm shoulder, elbow, wrist roll; 5 Nm wrist pitch and yaw; 22-37
 # rad/s) are usable as they are: no overrides.
 # G1's hands are light (0.25 kg, rotational inertia about 2e-4 kg m^2): TALOS's rotational

@@ -22,14 +22,16 @@ tcp:
 # the shoulders (x 0.61-0.74, z 0.45-0.63 in base_footprint); found by a grid search over
 # offsets for the largest distance to the joint limits over every bundled task by IK.
 workspace: {position: [0.25, 0.0, 0.45], rpy: [0.0, 0.0, 0.0]}
-# TCPs at (0.42, +-0.22, 0.10) in the task frame with identity orientation, elbows out to
-# the side (the PR2 way); found by controller.robot_model.inverse_kinematics from the seed
-# (+-0.6, 0.22, +-2.08, -1.55, -+2.64, -1.13, +-1.01); closest limit 0.74 rad (shoulder lift).
+# TCPs at (0.40, +-0.22, 0.10) in the task frame with identity orientation (as TALOS's),
+# elbows out to the side (the PR2 way); found by controller.robot_model.inverse_kinematics
+# from the seed (+-0.6, 0.22, +-2.08, -1.55, -+2.64, -1.13, +-1.01); closest joint limit
+# 0.70 rad away (the elbow).
 nominal:
-  left: [0.6038245825415444, 0.21840986653912553, 2.079714612828784, -1.5514368570270658,
-         -2.6437270115605664, -1.1324802747769773, 1.0123711288731314]
-  right: [-0.6038245825415444, 0.21840986653912553, -2.079714612828784, -1.5514368570270658,
-          2.6437270115605664, -1.1324802747769773, -1.0123711288731314]
+  left: [0.625602263926793, 0.22464948916237593, 2.0889956562417265, -1.6165435645439037,
+         -2.6366679080328717, -1.1780943718893695, 1.0343527530822283]
+  right: [-0.625602263926793, 0.22464948916237604, -2.0889956562417265,
+          -1.6165435645439037, 2.6366679080328717, -1.1780943718893697,
+          -1.0343527530822283]
 # The URDF's 30 Nm shoulder lift effort is the motor's share: the real PR2 carries its
 # arm's weight with a spring counterbalance the URDF does not model, so gravity alone
 # needs 38 Nm at the nominal posture. We give the shoulder lift 70 Nm (motor plus the
