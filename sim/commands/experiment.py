@@ -104,7 +104,7 @@ def _scenarios(args: argparse.Namespace, out: Path) -> tuple[object, list[Path],
         "robot": args.profile.name,
         "scenarios": [
             {"scenario": r.scenario.name, "task": r.scenario.task, **r.numbers} for r in runs
-        ]
+        ],
     }
     text = "\n".join(scenarios.format_summary(r) for r in runs)
     return data, scenarios.write_outputs(runs, out), text

@@ -152,9 +152,7 @@ def _numbers(scenario: Scenario, r: SimResult) -> dict[str, object]:
     return numbers
 
 
-def run_scenario(
-    name: str, seed: int = 0, robot: RobotProfile | str | None = None
-) -> ScenarioRun:
+def run_scenario(name: str, seed: int = 0, robot: RobotProfile | str | None = None) -> ScenarioRun:
     """Simulate the scenario ``name`` on ``robot`` (a pure function of its arguments)."""
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; valid: {', '.join(sorted(SCENARIOS))}")
