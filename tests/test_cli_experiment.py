@@ -28,7 +28,8 @@ def test_table5_json_shape_and_files(tmp_path: Path) -> None:
     proc = _run("table5", "--seeds", "1", "--jobs", "2", "--out", str(out), "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
-    assert set(data) == {"seeds", "rows", "paper"} and data["seeds"] == 1
+    assert set(data) == {"robot", "push_N", "seeds", "rows", "paper"} and data["seeds"] == 1
+    assert (data["robot"], data["push_N"]) == ("talos", 100.0)
     assert len(data["rows"]) == 8
     cells = {(r["category"], r["perturbed"]) for r in data["rows"]}
     assert cells == {
@@ -60,6 +61,15 @@ def test_baselines_json(tmp_path: Path) -> None:
     assert (tmp_path / "baselines.png").stat().st_size > 0
 
 
+def test_robot_flag_names_the_robot_and_its_push(tmp_path: Path) -> None:
+    proc = _run("baselines", "--robot", "g1", "--seeds", "1", "--out", str(tmp_path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert (data["robot"], data["push_N"]) == ("g1", 40.0)
+    assert all(r["seconds"] > 0 for r in data["rows"])  # every strategy completed
+    assert "simulated g1" in (tmp_path / "baselines.md").read_text()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -67,6 +77,8 @@ def test_baselines_json(tmp_path: Path) -> None:
         (("table5", "--seeds", "0"), "positive integer"),
         (("table5", "--jobs", "two"), "positive integer"),
         ((), "required"),
+        (("table5", "--robot", "tallos"), "unknown robot 'tallos'"),
+        (("table5", "--robot", "missing/robot.yaml"), "not found"),
     ],
 )
 def test_bad_arguments_exit_2_without_traceback(args: tuple[str, ...], message: str) -> None:
