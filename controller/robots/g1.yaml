@@ -15,6 +15,11 @@ arms:
 tcp:
   left: {link: left_rubber_hand, position: [0.07, 0.0, 0.0]}
   right: {link: right_rubber_hand, position: [0.07, 0.0, 0.0]}
+# Pushes act on the wrist roll links (the wrist housing at the end of the forearm), not on
+# the default wrist yaw link: the wrist pitch and yaw joints have 5 Nm, so a push of more
+# than about 75 N on the yaw link (0.07 m from the pitch axis) flips the hand over and
+# spins the wrist past 50 rad/s, which the runner reports as diverged.
+wrist: {left: left_wrist_roll_link, right: right_wrist_roll_link}
 # Task coordinates: the workspace frame sits 0.08 m behind and 0.05 m above the pelvis
 # origin, so the bundled tasks' hands (x 0.36-0.49, y +-0.15-0.25, z 0-0.18) lie in front
 # of G1's shorter arms (shoulder to TCP about 0.48 m); found by a grid search over offsets
@@ -36,14 +41,15 @@ nominal:
 # rad/s) are usable as they are: no overrides.
 # G1's hands are light (0.25 kg, rotational inertia about 2e-4 kg m^2): TALOS's rotational
 # damping (5 Nms/rad) makes the wrists oscillate at 1 kHz. Measured with ArmLoop (hold 1 s,
-# then 40 N on the left wrist for 1 s): rotational damping 0.5 holds, 0.8 limit-cycles;
-# rotational stiffness 300 holds, 600 limit-cycles; 100/0.3 is used (the pushed hand turns
-# 2 degrees; with 10 Nm/rad it turned 20, which moves a relative follower 0.44 m away by
-# centimetres). As on TALOS, the translational stiffness is chosen so that the experiments'
-# push moves the hand about 40 mm (past the 30 mm pause threshold): 1000 N/m against 40 N
-# gives 40 mm; 2000 N/m holds as well.
+# then 40 N on the left wrist yaw link for 1 s): rotational damping 0.5 holds, 0.8
+# limit-cycles; rotational stiffness 300 holds, 600 limit-cycles; 100/0.3 is used (the
+# pushed hand turns 2 degrees; with 10 Nm/rad it turned 20, which moves a relative follower
+# 0.44 m away by centimetres). As on TALOS, the translational stiffness is chosen so that
+# the experiments' push moves the hand about 40 mm (past the 30 mm pause threshold):
+# 1000 N/m against 50 N gives 43 mm; 2000 N/m holds as well.
 gains: {stiffness: 1000.0, damping: 60.0, rot_stiffness: 100.0, rot_damping: 0.3,
         nullspace_stiffness: 2.0, nullspace_damping: 0.2}
-# Held against 40 N on a wrist, the controller's torques peak at 72 % of a joint's limit;
-# against 100 N they would need 22 times the limits (the hand is pushed 0.18 m away).
-experiments: {push_N: 40.0}
+# Held against 50 N on a wrist, the controller's torques peak at 49 % of a joint's limit
+# (43 mm deflection); 100 N needs 93 % already at the nominal posture, which leaves no margin
+# for the motion and the controller's transients.
+experiments: {push_N: 50.0}
