@@ -65,7 +65,7 @@ def test_robot_flag_names_the_robot_and_its_push(tmp_path: Path) -> None:
     proc = _run("baselines", "--robot", "g1", "--seeds", "1", "--out", str(tmp_path), "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
-    assert (data["robot"], data["push_N"]) == ("g1", 40.0)
+    assert (data["robot"], data["push_N"]) == ("g1", 50.0)
     assert all(r["seconds"] > 0 for r in data["rows"])  # every strategy completed
     assert "simulated g1" in (tmp_path / "baselines.md").read_text()
 

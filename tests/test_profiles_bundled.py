@@ -2,7 +2,8 @@
 user for a new robot, asserted here for ``talos``, ``g1`` and ``pr2``.
 
 * the model compiles in MuJoCo and in Pinocchio;
-* both see the same robot: TCP poses (nominal and a random posture) and gravity torques agree;
+* both see the same robot: TCP poses and gravity torques agree (nominal posture and any
+  posture inside the joint limits);
 * the nominal posture is "hands in front": both TCPs at (0.40, +-0.22, 0.10) in the task
   frame with identity orientation, well inside the joint limits;
 * the nominal posture holds still for 1 s under the impedance loop, with no MuJoCo warning;
@@ -14,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from controller.profile import bundled_profile_names, load_profile
 from controller.robot_model import HANDS, load_arm_model
@@ -48,35 +51,38 @@ def test_compiles_in_mujoco_and_pinocchio(name: str) -> None:
     assert np.all(arm.torque_limits > 0) and np.all(arm.velocity_limits > 0)
 
 
-def _random_posture(name: str, seed: int) -> np.ndarray:
+def _posture(name: str, fractions: list[float]) -> np.ndarray:
+    """A posture inside the joint limits (the +-2 pi rolls of PR2 within +-3 rad)."""
     arm = load_arm_model(name)
-    rng = np.random.default_rng(seed)
-    return rng.uniform(np.maximum(arm.q_lower, -3.0), np.minimum(arm.q_upper, 3.0))
+    lower, upper = np.maximum(arm.q_lower, -3.0), np.minimum(arm.q_upper, 3.0)
+    return lower + np.array(fractions) * (upper - lower)
 
 
-@pytest.mark.parametrize("name", ROBOTS)
-@pytest.mark.parametrize("posture", ["nominal", "random"])
-def test_tcp_forward_kinematics_agree(name: str, posture: str) -> None:
+def _agree(name: str, q: np.ndarray) -> None:
     robot = load_robot(name)
     arm = robot.arm
-    q = arm.nominal_q if posture == "nominal" else _random_posture(name, 1)
-    data = robot.make_data(q)
+    data = robot.make_data(q)  # at rest: the bias force is gravity alone
     for k, pose in enumerate(arm.tcp_poses(q)):
         site = robot.tcp_site_ids[k]
         assert np.linalg.norm(data.site_xpos[site] - pose[:3, 3]) < 1e-6
         assert np.abs(data.site_xmat[site].reshape(3, 3) - pose[:3, :3]).max() < 1e-6
+    np.testing.assert_allclose(data.qfrc_bias[robot.qvel_index], arm.gravity(q), atol=1e-6)
 
 
 @pytest.mark.parametrize("name", ROBOTS)
-@pytest.mark.parametrize("posture", ["nominal", "random"])
-def test_gravity_torques_agree(name: str, posture: str) -> None:
-    robot = load_robot(name)
-    q = robot.arm.nominal_q if posture == "nominal" else _random_posture(name, 2)
-    data = robot.make_data(q)  # at rest: the bias force is gravity alone
-    mujoco_gravity = data.qfrc_bias[robot.qvel_index]
-    pinocchio_gravity = robot.arm.gravity(q)
-    assert np.abs(pinocchio_gravity).max() > 1.0  # the arms have weight
-    np.testing.assert_allclose(mujoco_gravity, pinocchio_gravity, atol=1e-6)
+def test_tcp_poses_and_gravity_agree_at_the_nominal_posture(name: str) -> None:
+    arm = load_arm_model(name)
+    assert np.abs(arm.gravity(arm.nominal_q)).max() > 1.0  # the arms have weight
+    _agree(name, arm.nominal_q)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+@settings(max_examples=15)
+@given(data=st.data())
+def test_tcp_poses_and_gravity_agree_anywhere_in_the_limits(name: str, data: st.DataObject) -> None:
+    n = load_arm_model(name).nq
+    fractions = data.draw(st.lists(st.floats(0.0, 1.0), min_size=n, max_size=n))
+    _agree(name, _posture(name, fractions))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
