@@ -49,7 +49,8 @@ nominal:
 # 1000 N/m against 50 N gives 43 mm; 2000 N/m holds as well.
 gains: {stiffness: 1000.0, damping: 60.0, rot_stiffness: 100.0, rot_damping: 0.3,
         nullspace_stiffness: 2.0, nullspace_damping: 0.2}
-# Held against 50 N on a wrist, the controller's torques peak at 49 % of a joint's limit
-# (43 mm deflection); 100 N needs 93 % already at the nominal posture, which leaves no margin
-# for the motion and the controller's transients.
+# The push: holding 50 N on a wrist at the nominal posture takes 37 % of a joint's torque
+# limit (gravity included); the controller's torques peak at 49 % and the hand moves 43 mm.
+# 100 N would take 65 % statically, but at its onset the controller's torques exceed the
+# limits (peak 103 % even with 2000 N/m) and the hand turns 7.5 degrees: too much for G1.
 experiments: {push_N: 50.0}

@@ -46,6 +46,6 @@ limits:
 # damping scaled by the square root of the stiffness (170 -> 107 Ns/m).
 gains: {stiffness: 1000.0, damping: 107.0, rot_stiffness: 200.0, rot_damping: 5.0,
         nullspace_stiffness: 10.0, nullspace_damping: 1.0}
-# Held against 40 N on a wrist, the controller's torques peak at 77 % of a joint's limit;
-# against 100 N they would need 2.3 times the limits (the hand is pushed 0.17 m away).
+# The push: holding 40 N on a wrist at the nominal posture takes 73 % of a joint's torque
+# limit (gravity included; the controller's torques peak at 77 %); 100 N would take 127 %.
 experiments: {push_N: 40.0}
