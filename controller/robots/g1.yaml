@@ -20,23 +20,25 @@ tcp:
 # than about 75 N on the yaw link (0.07 m from the pitch axis) flips the hand over and
 # spins the wrist past 50 rad/s, which the runner reports as diverged.
 wrist: {left: left_wrist_roll_link, right: right_wrist_roll_link}
-# Task coordinates: the workspace frame sits 0.08 m behind and 0.05 m above the pelvis
+# Task coordinates: the workspace frame sits 0.06 m behind and 0.08 m above the pelvis
 # origin, so the bundled tasks' hands (x 0.36-0.49, y +-0.15-0.25, z 0-0.18) lie in front
-# of G1's shorter arms (shoulder to TCP about 0.48 m); found by a grid search over offsets
-# for the largest distance to the joint limits over every bundled task's waypoints by IK.
-workspace: {position: [-0.08, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}
+# of G1's shorter arms (shoulder to TCP about 0.48 m). Found by a grid search over offsets
+# for the largest distance to the joint limits over every bundled task's waypoints by IK,
+# then checked with the feasibility check (at (-0.08, 0, 0.05) it finds the right upper arm
+# touching the torso in the stirring scenario).
+workspace: {position: [-0.06, 0.0, 0.08], rpy: [0.0, 0.0, 0.0]}
 # TCPs at (0.40, +-0.22, 0.10) in the task frame with identity orientation (as TALOS's);
 # found by controller.robot_model.inverse_kinematics from the seed
 # (-0.3, +-0.2, 0, 0.8, 0, 0, 0). G1's elbow zero already bends the forearm forward by 90
-# degrees, so elbow -0.22 is a bent elbow; the closest joint limit is 0.82 rad away (the
+# degrees, so elbow -0.25 is a bent elbow; the closest joint limit is 0.80 rad away (the
 # elbow).
 nominal:
-  left: [-0.08477349565498765, 0.19672773303415025, 0.22346848903068633,
-         -0.22274471632178325, -0.18459962942921426, 0.3421991768734579,
-         -0.15625427962851876]
-  right: [-0.08477721869204247, -0.19675044664117616, -0.22350022889301807,
-          -0.22272131857724636, 0.1846173233063118, 0.3421894443908494,
-          0.15628422748330964]
+  left: [-0.22886559756706296, 0.22766368790635738, 0.24958471184564904,
+         -0.24594291047195813, -0.19183991697428818, 0.5125514492855643,
+         -0.13943793820619688]
+  right: [-0.22886754990205108, -0.2276863036927927, -0.24961598180836145,
+          -0.2459191807009842, 0.1918527330265346, 0.5125402628392492,
+          0.13946966927701415]
 # The URDF's limits (25 Nm shoulder, elbow, wrist roll; 5 Nm wrist pitch and yaw; 22-37
 # rad/s) are usable as they are: no overrides.
 # G1's hands are light (0.25 kg, rotational inertia about 2e-4 kg m^2): TALOS's rotational
@@ -49,8 +51,8 @@ nominal:
 # 1000 N/m against 50 N gives 43 mm; 2000 N/m holds as well.
 gains: {stiffness: 1000.0, damping: 60.0, rot_stiffness: 100.0, rot_damping: 0.3,
         nullspace_stiffness: 2.0, nullspace_damping: 0.2}
-# The push: holding 50 N on a wrist at the nominal posture takes 37 % of a joint's torque
-# limit (gravity included); the controller's torques peak at 49 % and the hand moves 43 mm.
-# 100 N would take 65 % statically, but at its onset the controller's torques exceed the
-# limits (peak 103 % even with 2000 N/m) and the hand turns 7.5 degrees: too much for G1.
+# The push: holding 50 N on a wrist at the nominal posture takes 44 % of a joint's torque
+# limit (gravity included); the controller's torques peak at 56 % and the hand moves 43 mm.
+# 100 N would take 75 % statically, but at its onset the controller's torques exceed the
+# limits (peak 106 %) and the hand turns 7.4 degrees: too much for G1.
 experiments: {push_N: 50.0}
