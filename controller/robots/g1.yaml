@@ -48,11 +48,13 @@ nominal:
 # pushed hand turns 2 degrees; with 10 Nm/rad it turned 20, which moves a relative follower
 # 0.44 m away by centimetres). As on TALOS, the translational stiffness is chosen so that
 # the experiments' push moves the hand about 40 mm (past the 30 mm pause threshold):
-# 1000 N/m against 50 N gives 43 mm; 2000 N/m holds as well.
-gains: {stiffness: 1000.0, damping: 60.0, rot_stiffness: 100.0, rot_damping: 0.3,
+# 1000 N/m against 50 N gives 43 mm; 2000 N/m holds as well. The damping (100 Ns/m) is what
+# keeps a compliant (free) arm below 50 rad/s under the robustness sweep's 150 N push; with
+# 60 Ns/m the push swings it to 51 rad/s, which the runner reports as diverged.
+gains: {stiffness: 1000.0, damping: 100.0, rot_stiffness: 100.0, rot_damping: 0.3,
         nullspace_stiffness: 2.0, nullspace_damping: 0.2}
 # The push: holding 50 N on a wrist at the nominal posture takes 44 % of a joint's torque
-# limit (gravity included); the controller's torques peak at 56 % and the hand moves 43 mm.
+# limit (gravity included); the controller's torques peak at 58 % and the hand moves 43 mm.
 # 100 N would take 75 % statically, but at its onset the controller's torques exceed the
 # limits (peak 106 %) and the hand turns 7.4 degrees: too much for G1.
 experiments: {push_N: 50.0}
