@@ -25,7 +25,10 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 
 def test_table5_json_shape_and_files(tmp_path: Path) -> None:
     out = tmp_path / "t5"
-    proc = _run("table5", "--seeds", "1", "--jobs", "2", "--out", str(out), "--json")
+    # a shortened configuration: the shape of the outputs, not the paper's numbers
+    proc = _run(
+        "table5", "--seeds", "1", "--duration", "2", "--jobs", "2", "--out", str(out), "--json"
+    )
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert set(data) == {"robot", "push_N", "seeds", "rows", "paper"} and data["seeds"] == 1
@@ -94,3 +97,20 @@ def test_output_path_that_is_a_file(tmp_path: Path) -> None:
     proc = _run("scenarios", "--out", str(target))
     assert proc.returncode == 2
     assert "not a directory" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_an_experiment_infeasible_on_the_robot_is_refused(tmp_path: Path) -> None:
+    import yaml
+
+    from controller.profile import load_profile
+
+    talos = load_profile("talos")
+    data = yaml.safe_load(Path(talos.source_dir, "talos.yaml").read_text())
+    data["name"] = "talos-far"
+    data["workspace"] = {"position": [-1.0, 0.0, 0.0], "rpy": [0, 0, 0]}  # tasks 1 m further
+    profile = tmp_path / "far.yaml"
+    profile.write_text(yaml.safe_dump(data))
+    proc = _run("table5", "--robot", str(profile), "--out", str(tmp_path / "o"))
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert "[unreachable]" in proc.stderr and "--no-feasibility" in proc.stderr
+    assert not (tmp_path / "o" / "table5.json").exists()

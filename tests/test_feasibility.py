@@ -15,6 +15,7 @@ from controller.feasibility import (
     nominal_plan,
     timeline,
 )
+from controller.profile import bundled_profile_names
 from petrinet_bim.scheduler import Scheduler
 from petrinet_bim.validation import validate_task
 from spatial_graph.bundled import bundled_task_names, load_bundled
@@ -55,11 +56,12 @@ def test_a_handover_too_close_makes_the_grippers_touch() -> None:
     assert report.problems[0].message.count("gripper") == 2
 
 
-@pytest.mark.parametrize("name", bundled_task_names())
-def test_every_bundled_task_is_feasible_on_talos(name: str) -> None:
-    report = check_feasibility(load_bundled(name), "talos")
-    assert report.feasible, [p.describe() for p in report.problems]
-    assert report.robot == "talos" and report.samples > 0
+@pytest.mark.parametrize("robot", bundled_profile_names())
+def test_every_bundled_task_is_feasible_on_every_bundled_robot(robot: str) -> None:
+    for name in bundled_task_names():
+        report = check_feasibility(load_bundled(name), robot)
+        assert report.feasible, (name, [p.describe() for p in report.problems])
+        assert report.robot == robot and report.samples > 0
 
 
 def test_an_unreachable_start_is_reported_without_a_segment() -> None:

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -50,6 +51,17 @@ def _positive(text: str) -> int:
     return value
 
 
+def _positive_seconds(text: str) -> float:
+    """``--duration``: a finite number of seconds in (0, 600]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and 0 < value <= 600):
+        raise argparse.ArgumentTypeError(f"must be in (0, 600] s, got {text}")
+    return value
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add the ``experiment`` sub-command."""
     parser = subparsers.add_parser(
@@ -65,7 +77,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=None,
         help="robot profile: a bundled name (talos, g1, pr2) or a profile file (default talos)",
     )
+    parser.add_argument(
+        "--no-feasibility",
+        action="store_true",
+        help="run even when the kinematic feasibility check finds problems in the "
+        "experiment's tasks on this robot",
+    )
     parser.add_argument("--seeds", type=_positive, default=None, help="number of seeds (default 5)")
+    parser.add_argument(
+        "--duration",
+        type=_positive_seconds,
+        default=None,
+        metavar="S",
+        help="table5 only: the motion's duration [s] (default 10, the paper's), the push "
+        "window scaled with it (from 30 %% to 70 %% of it); a short run for a quick look",
+    )
     parser.add_argument(
         "--jobs",
         type=_positive,
@@ -81,6 +107,9 @@ def _table5(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], st
     from sim.experiments import table5
 
     cfg = table5.Table5Config(seeds=args.seeds or 5)
+    if args.duration is not None:
+        d = args.duration
+        cfg = table5.Table5Config(seeds=cfg.seeds, duration_s=d, push_t0=0.3 * d, push_t1=0.7 * d)
     result = table5.run_table5(cfg, workers=args.jobs, robot=args.profile)
     return table5.to_json(result), table5.write_outputs(result, out), table5.format_table(result)
 
@@ -122,6 +151,56 @@ def _robustness(args: argparse.Namespace, out: Path) -> tuple[object, list[Path]
     )
 
 
+def experiment_tasks(name: str) -> list[tuple[str, object]]:
+    """(label, task) of every task the experiment ``name`` runs, for the feasibility gate."""
+    from spatial_graph.bundled import load_bundled
+
+    if name == "table5":
+        from sim.experiments import table5
+
+        return [(f"table5 {c}", table5.reference_task(c)) for c in table5.CATEGORIES]
+    if name == "baselines":
+        from sim.experiments import baselines
+
+        task = load_bundled(baselines.BaselinesConfig().task)
+        return [
+            (f"baselines {s}", task if s == "categories" else baselines.baseline_task(task, s))
+            for s in ("categories", "B")  # A has B's poses (only its categories differ)
+        ]
+    if name == "scenarios":
+        from sim.experiments import scenarios
+
+        return [(f"scenario {n}", load_bundled(s.task)) for n, s in scenarios.SCENARIOS.items()]
+    if name == "robustness":
+        from sim.experiments import robustness
+
+        return [(f"robustness {t}", load_bundled(t)) for t in robustness.DEFAULT_TASKS]
+    return []
+
+
+def _gate(args: argparse.Namespace, prog: str) -> bool:
+    """The feasibility check of every task the experiment runs; prints the problems as
+    ``validate --robot`` does. ``False`` (exit 1) when one is infeasible and the user did
+    not pass ``--no-feasibility``."""
+    from controller.feasibility import check_feasibility
+
+    bad = 0
+    for label, task in experiment_tasks(args.name):
+        report = check_feasibility(task, args.profile)  # type: ignore[arg-type]
+        for problem in report.problems:
+            prefix = "warning: " if args.no_feasibility else ""
+            print(prefix + problem.describe(label), file=sys.stderr)
+        bad += bool(report.problems)
+    if bad and not args.no_feasibility:
+        print(
+            f"{prog}: {bad} of its tasks are not feasible on {args.profile.name}; choose "
+            "another --robot or pass --no-feasibility to run it anyway",
+            file=sys.stderr,
+        )
+        return False
+    return True
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the named experiment; exit code as in the module docstring."""
     from controller.profile import resolve_profile
@@ -134,6 +213,8 @@ def run(args: argparse.Namespace) -> int:
     except RobotError as exc:
         print(f"{prog}: error: --robot: {exc.message} [{exc.code.value}]", file=sys.stderr)
         return 2
+    if not _gate(args, prog):
+        return 1
     if args.name in ("scenarios", "robustness") and args.seeds is not None:
         print(f"{prog}: note: --seeds is not used by scenarios (seed 0)", file=sys.stderr)
     try:
