@@ -367,7 +367,7 @@ class _Clearance:
         if not len(due):
             return None
         m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
-        pin.framesForwardKinematics(m, d, q_pin)
+        pin.forwardKinematics(m, d, q_pin)  # joint placements: all the geometry needs
         pin.updateGeometryPlacements(m, d, g, gd)
         hit = None
         for k in due.tolist():
@@ -477,24 +477,24 @@ class _Solver:
             g[1] = other
             n = 2
         gv = g[:n]
-        ep = (gv[:, :, :3, 3] - poses[:, :3, 3]).reshape(2 * n, 3)
-        e = np.matmul(gv[:, :, :3, :3], self._poses_rt).reshape(2 * n, 9)
-        vee = e[:, _VEE_PLUS] - e[:, _VEE_MINUS]  # 2 sin(theta) axis
-        tr = e[:, _TRACE].sum(axis=1)
+        ep = (gv[:, :, :3, 3] - poses[:, :3, 3]).reshape(2 * n, 3).tolist()
+        mats = np.matmul(gv[:, :, :3, :3], self._poses_rt).reshape(2 * n, 9).tolist()
         out: list[list[float]] = []
-        scale = [0.5, 0.5]
-        for r, (p, v, t) in enumerate(zip(ep.tolist(), vee.tolist(), tr.tolist(), strict=True)):
-            s2 = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-            theta = math.atan2(s2, t - 1.0)
-            if r < 2 and s2 > 1e-12:
-                scale[r] = theta / s2
+        fill_values: list[float] = []
+        for r in range(2 * n):
+            e0, e1, e2, e3, e4, e5, e6, e7, e8 = mats[r]
+            v0, v1, v2 = e7 - e5, e2 - e6, e3 - e1  # vee(E - E^T) = 2 sin(theta) axis
+            s2 = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+            theta = math.atan2(s2, e0 + e4 + e8 - 1.0)
+            p0, p1, p2 = ep[r]
             if r % 2 == 0:
                 out.append([])
-            out[-1] += [math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]), theta]
+            out[-1] += [math.sqrt(p0 * p0 + p1 * p1 + p2 * p2), theta]
+            if fill and r < 2:
+                k = theta / s2 if s2 > 1e-12 else 0.5
+                fill_values += [p0, p1, p2, k * v0, k * v1, k * v2]
         if fill:
-            err = self._err2
-            err[:, :3] = ep[:2]
-            np.multiply(vee[:2], np.array(scale)[:, None], out=err[:, 3:])
+            self.err[:] = fill_values
         return out[0], (out[1] if other is not None else None)
 
     def newton(self, q: np.ndarray) -> np.ndarray:
