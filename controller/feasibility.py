@@ -344,6 +344,9 @@ def collision_model(robot: RobotProfile | str | None = None) -> CollisionModel:
     )
 
 
+_REFRESH = 0.5  # a query also refreshes the pairs that have used this share of their budget
+
+
 class _Clearance:
     """Per-pair conservative advancement: a pair is queried again only once the joint
     motion since its last query could have closed its clearance."""
@@ -360,24 +363,32 @@ class _Clearance:
         ``|dq|`` (arm-joint order) since the previous call."""
         c = self.coll
         if dq_abs is not None:
-            self.used += c.levers @ dq_abs
-            due = np.flatnonzero(self.used >= self.clearance)
-        else:
-            due = np.arange(len(self.clearance))
-        if not len(due):
-            return None
+            used = self.used
+            used += c.levers @ dq_abs
+            if not (used >= self.clearance).any():
+                return None
+            # the kinematics are paid for now: refresh every pair past half its budget too,
+            # so that the next queries come in fewer, larger batches
+            due = np.flatnonzero(used >= _REFRESH * self.clearance)
+        else:  # the first call: every pair, in one C++ loop
+            m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+            pin.computeDistances(m, d, g, gd, q_pin)
+            dists = np.array([r.min_distance for r in gd.distanceResults])
+            self.queries += len(dists)
+            self.clearance[:] = np.maximum(dists, 0.0)
+            self.used[:] = 0.0
+            touching = np.flatnonzero(dists <= 0.0)
+            return int(touching[0]) if len(touching) else None
         m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
         pin.forwardKinematics(m, d, q_pin)  # joint placements: all the geometry needs
         pin.updateGeometryPlacements(m, d, g, gd)
-        hit = None
-        for k in due.tolist():
-            dist = pin.computeDistance(g, gd, k).min_distance
-            self.queries += 1
-            self.clearance[k] = max(dist, 0.0)
-            self.used[k] = 0.0
-            if dist <= 0.0 and hit is None:
-                hit = k
-        return hit
+        distance = pin.computeDistance
+        dists = np.array([distance(g, gd, k).min_distance for k in due.tolist()])
+        self.queries += len(due)
+        self.clearance[due] = np.maximum(dists, 0.0)
+        self.used[due] = 0.0
+        touching = np.flatnonzero(dists <= 0.0)
+        return int(due[touching[0]]) if len(touching) else None
 
 
 # --------------------------------------------------------------------------- the check
