@@ -59,13 +59,18 @@ def _read_text(profile: RobotProfile) -> str:
         raise RobotError(f"robot {profile.name!r}: cannot read the model {path} ({exc})") from None
 
 
-def _urdf(profile: RobotProfile, text: str) -> RobotDescription:
+def _parse(profile: RobotProfile, text: str) -> ET.Element:
+    """The model's XML root; a clear error naming the file when it is not XML."""
     try:
-        root = ET.fromstring(text)
+        return ET.fromstring(text)
     except ET.ParseError as exc:
         raise RobotError(
             f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})"
         ) from None
+
+
+def _urdf(profile: RobotProfile, text: str) -> RobotDescription:
+    root = _parse(profile, text)
     if root.tag != "robot":
         raise RobotError(f"robot {profile.name!r}: {profile.model_path} is not a URDF <robot>")
     arm = set(profile.arm_joints)
@@ -91,12 +96,7 @@ def _urdf(profile: RobotProfile, text: str) -> RobotDescription:
 
 
 def _mjcf(profile: RobotProfile, text: str) -> RobotDescription:
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise RobotError(
-            f"robot {profile.name!r}: {profile.model_path} is not XML ({exc})"
-        ) from None
+    root = _parse(profile, text)
     child, parent, kind = {}, {}, {}
 
     def walk(body: ET.Element, parent_name: str) -> None:
