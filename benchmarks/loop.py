@@ -12,11 +12,19 @@ impedance loop alone (:meth:`sim.robot_loop.ArmLoop.step`, holding the pose).
 Timings are medians over blocks of steps, measured alternately in the same process; when a
 task run ends it restarts (the restart is not timed). The goal is a ratio of at most 3 on
 every robot.
+
+With held objects (``--objects-task``, default ``roll-dough-objects``: a table, the bowl,
+the 0.8 kg rolling pin held in ``sym``): ``objects_loop_step_us`` is the loop step of that
+task (grasps, loads, slip and drop checks included) and ``objects_mj_step_us`` a bare
+``mj_step`` of the same scene in the same states: the run's ``MjData`` is copied every
+simulated second (parked, held and released objects, their welds and contacts) and each copy
+stepped bare; ``objects_ratio`` is their ratio. Goal: at most :data:`OBJECTS_RATIO_GOAL`.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import statistics
 import time
@@ -32,6 +40,7 @@ from spatial_graph.bundled import bundled_task_path
 from spatial_graph.loader import load_task
 
 _BLOCK = 200
+OBJECTS_RATIO_GOAL = 3.5
 
 
 def _median_us(fn: Callable[[], object], blocks: int) -> float:
@@ -95,6 +104,49 @@ def measure(steps: int = 20000, task: str = "roll-dough", robot: str = "talos") 
     }
 
 
+def measure_objects(steps: int = 20000, task: str = "roll-dough-objects") -> dict[str, float]:
+    """Medians [us] of the loop step of a task with objects and of a bare ``mj_step`` of
+    its scene in the states the run goes through (module docs)."""
+    validated = validate_task(load_task(bundled_task_path(task)))
+    loop = TaskLoop(validated, seed=0)
+    snapshots = []
+    while loop.step():
+        if loop.n % 1000 == 0:
+            snapshots.append(copy.copy(loop.plant.data))
+    model = loop.robot.model
+    act = loop.robot.actuator_index
+    dofs = loop.robot.qvel_index
+
+    def bare_blocks(blocks: int) -> list[float]:
+        out = []
+        for k in range(blocks):
+            data = copy.copy(snapshots[k % len(snapshots)])
+            start = time.perf_counter()
+            for _ in range(_BLOCK):
+                data.ctrl[act] = data.qfrc_bias[dofs]
+                mujoco.mj_step(model, data)
+            out.append((time.perf_counter() - start) / _BLOCK * 1e6)
+        return out
+
+    blocks = max(len(snapshots), steps // _BLOCK)
+    step = task_step(validated)
+    _median_us(step, 5)
+    bare_blocks(2)
+    bare_us: list[float] = []
+    loop_us: list[float] = []
+    for _ in range(5):
+        bare_us += bare_blocks(blocks // 5 or 1)
+        loop_us.append(_median_us(step, blocks // 5 or 1))
+    mj = statistics.median(bare_us)
+    lp = statistics.median(loop_us)
+    return {
+        "objects_mj_step_us": mj,
+        "objects_loop_step_us": lp,
+        "objects_ratio": lp / mj,
+        "objects_ratio_goal": OBJECTS_RATIO_GOAL,
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -104,6 +156,11 @@ def main(argv: list[str] | None = None) -> int:
         "--robots",
         default=",".join(bundled_profile_names()),
         help="comma-separated robots for the per-robot rows (default: every bundled one)",
+    )
+    parser.add_argument(
+        "--objects-task",
+        default="roll-dough-objects",
+        help="bundled task with held objects to run (empty: skip)",
     )
     args = parser.parse_args(argv)
     result: dict[str, object] = dict(measure(args.steps, args.task))
@@ -121,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
             }
         )
     result["robots"] = rows
+    if args.objects_task:
+        result.update(measure_objects(args.steps, args.objects_task))
     if args.json:
         print(json.dumps(result))
     else:

@@ -31,6 +31,7 @@ import numpy as np
 from controller.gains import ImpedanceGains
 from controller.impedance import ControlOutput, ImpedanceController
 from controller.motion import MotionBuffers, MotionGenerator, MotionParams
+from controller.payload import Payload
 from controller.plant import SensedState
 from petrinet_bim.modes import StepResult
 from petrinet_bim.scheduler import Scheduler
@@ -127,6 +128,9 @@ class TaskController:
     :attr:`step_result` (the scheduler's output), :attr:`phases` (left, right),
     :attr:`errors` (the ``e_h`` [m] the scheduler read), :attr:`buffers` (measured,
     computed, desired poses and ``xi_rel``) and :attr:`done` (final marking reached).
+
+    ``payload`` (optional, :class:`controller.payload.Payload`): the held objects whose
+    weight the law compensates; while it holds nothing the law is exactly the plain one.
     """
 
     def __init__(
@@ -140,6 +144,7 @@ class TaskController:
         initial_targets: np.ndarray | None = None,
         params: MotionParams | None = None,
         dt: float = 0.001,
+        payload: Payload | None = None,
     ) -> None:
         if not isinstance(validated, ValidatedTask):
             raise ConfigurationError(
@@ -149,6 +154,8 @@ class TaskController:
             raise ConfigurationError(f"control period dt must be finite and > 0 [s], got {dt}")
         self.dt = dt
         self.validated = validated
+        self.payload = payload
+        self._payload_bias = np.zeros(0)
         self.impedance = ImpedanceController(gains, posture, torque_limits, arm_sizes)
         self.scheduler = Scheduler(validated)
         self.generator = MotionGenerator(validated.task, params or MotionParams())
@@ -198,6 +205,13 @@ class TaskController:
         """One control period (module docs); returns the torques to apply (the impedance
         law's buffers: copy what you keep). Raises :class:`DivergenceError` when the
         measured state is not finite."""
+        bias = state.bias
+        payload = self.payload
+        if payload is not None and payload.active:
+            # the plant's bias may be a view of the simulator's own state: never add in place
+            bias = self._payload_bias = np.add(
+                state.bias, payload.torques(state.jacobian, state.tcp_position, state.tcp_rotation)
+            )
         out = self.impedance.compute(
             state.jacobian,
             state.tcp_position,
@@ -206,7 +220,7 @@ class TaskController:
             self._target_rot,
             state.q,
             state.qvel,
-            state.bias,
+            bias,
             self._twist.twist,
         )
         # the position error is target minus measured position (targets are finite), so

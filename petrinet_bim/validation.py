@@ -26,7 +26,7 @@ from petrinet_bim.net import PetriNet
 from spatial_graph.errors import ErrorCode, Problem, TaskInvalid
 from spatial_graph.model import Task
 
-__all__ = ["ValidatedTask", "validate_task", "temporal_problems"]
+__all__ = ["ValidatedTask", "validate_task", "validate_task_ignoring_objects", "temporal_problems"]
 
 _TOKEN = object()
 
@@ -65,6 +65,25 @@ def validate_task(task: Task) -> ValidatedTask:
     from spatial_graph.validate import spatial_problems
 
     problems = spatial_problems(task)
+    if problems:
+        raise TaskInvalid(problems)
+    net = task_net(task)
+    problems = _net_problems(net)
+    if problems:
+        raise TaskInvalid(problems)
+    return ValidatedTask(task, net, _TOKEN)
+
+
+def validate_task_ignoring_objects(task: Task) -> ValidatedTask:
+    """``task`` validated with every check except the held-object rules (code ``object``).
+
+    Only for experiments that measure what validation prevents (a baseline that holds one
+    object in two independent hands, which :func:`validate_task` rejects) and say so in
+    their report; a user's task always goes through :func:`validate_task`.
+    """
+    from spatial_graph.validate import spatial_problems
+
+    problems = tuple(p for p in spatial_problems(task) if p.code is not ErrorCode.OBJECT)
     if problems:
         raise TaskInvalid(problems)
     net = task_net(task)

@@ -5,6 +5,8 @@
 * :func:`computed_figure` (Fig. 10): per hand, actual and computed (target) x, y, z.
 * :func:`errors_figure`: ``e_a,L``, ``e_a,R``, ``e_rel`` over time with the pause/resume
   thresholds of each segment, and below them the orientation errors [deg].
+* :func:`internal_force_figure`: per held object the internal force over time against its
+  ``max_force``, slips and drops marked (a run with objects, :mod:`sim.objects`).
 
 Every time axis marks the segment boundaries (dotted, with the segment's number, name and
 category), shades pushes (red) and paused intervals (grey), and has a legend for both.
@@ -23,7 +25,7 @@ from petrinet_bim.modes import Mode
 from sim.runner import MODE_CODES, SimResult
 from spatial_graph.vocabulary import Hand
 
-__all__ = ["positions_figure", "computed_figure", "errors_figure"]
+__all__ = ["positions_figure", "computed_figure", "errors_figure", "internal_force_figure"]
 
 _AXES = "xyz"
 _COLOURS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
@@ -174,4 +176,35 @@ def errors_figure(result: SimResult, title: str | None = None) -> Figure:
     ax_rot.grid(alpha=0.3)
     ax_rot.legend(fontsize=7, ncol=3, loc="upper right")
     fig.suptitle(title or f"{result.task_name}: errors")
+    return fig
+
+
+def internal_force_figure(result: SimResult, title: str | None = None) -> Figure:
+    """Internal force [N] over time on each object both hands hold at some point (zero while
+    fewer than two hands hold it), its ``max_force`` dashed, slips (x) and drops (v)
+    marked, pushes shaded, segment boundaries dotted."""
+    objects = [o for o in result.objects if o.two_handed.any()]  # one hand: no internal force
+    fig = Figure(figsize=(10, 3.5), layout="constrained")
+    ax = fig.subplots()
+    colours = ("tab:blue", "tab:green", "tab:brown", "tab:pink")
+    for i, o in enumerate(objects):
+        c = colours[i % len(colours)]
+        ax.plot(result.t, o.column("f_int"), color=c, lw=1.0, label=f"{o.obj.name} internal force")
+        ax.axhline(o.obj.max_force, color=c, ls="--", lw=0.8, label=f"{o.obj.name} max_force")
+        for e in result.object_events:
+            if e.object == o.obj.name and e.kind in ("object-slipped", "object-dropped"):
+                marker = "x" if e.kind == "object-slipped" else "v"
+                ax.plot([e.t], [o.obj.max_force], marker, color="tab:red", ms=9, label=e.kind)
+    _shade(ax, result)
+    _boundaries(ax, result, label=True)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("internal force [N]")
+    ax.grid(alpha=0.3)
+    if objects:
+        handles, labels = ax.get_legend_handles_labels()
+        unique = dict(zip(labels, handles, strict=True))
+        ax.legend(unique.values(), unique.keys(), fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no object held by both hands", transform=ax.transAxes, ha="center")
+    ax.set_title(title or f"{result.task_name}: internal force on held objects")
     return fig

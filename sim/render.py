@@ -48,9 +48,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from sim.objects import ObjectTrace
 from sim.perturbation import Impulse, Perturbation
 from sim.robot import SimRobot, load_robot
 from sim.runner import MODE_CODES, SimResult
+from sim.scene import OBJECT_PREFIX
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Hand
 
@@ -305,6 +307,17 @@ def _active(pushes: Sequence[Perturbation | Impulse], t: float) -> list[Perturba
     return [p for p in pushes if p.active(t)]
 
 
+def _object_addresses(model: mujoco.MjModel, result: SimResult) -> list[tuple[int, ObjectTrace]]:
+    """(qpos address, trace) of each traced object the model has (a task's scene,
+    :func:`sim.scene.load_scene`; none on the bare robot)."""
+    out = []
+    for o in result.objects:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, OBJECT_PREFIX + o.obj.name)
+        if jid >= 0 and len(o.rows):
+            out.append((int(model.jnt_qposadr[jid]), o))
+    return out
+
+
 def render_frames(
     result: SimResult,
     task: Task | None = None,
@@ -329,6 +342,7 @@ def render_frames(
     floor_z = floor_height(robot)
     centre = np.array(cam.lookat)
     renderer = mujoco.Renderer(model, height, width)
+    objects = _object_addresses(model, result)
     frames = []
     rows = np.searchsorted(result.t, result.frame_t[::every]).clip(0, max(len(result.t) - 1, 0))
     dt = float(np.median(np.diff(result.t))) if len(result.t) > 1 else 1e-3
@@ -338,6 +352,8 @@ def render_frames(
     try:
         for t, q, row in zip(result.frame_t[::every], result.frame_q[::every], rows, strict=True):
             data.qpos[robot.qpos_index] = q
+            for adr, o in objects:  # held objects at their traced poses
+                data.qpos[adr : adr + 7] = o.rows[row, 0:7]
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera=cam)
             scene = renderer.scene

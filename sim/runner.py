@@ -45,15 +45,18 @@ import numpy as np
 
 from controller.gains import ImpedanceGains
 from controller.motion import MotionParams
+from controller.payload import Payload
 from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import HANDS, inverse_kinematics, load_arm_model
 from controller.task_controller import TaskController
 from petrinet_bim.eventlog import EventLog
 from petrinet_bim.modes import Mode
 from petrinet_bim.validation import ValidatedTask
+from sim.objects import TRACE_FIELDS, ObjectEvent, ObjectTrace, ObjectTracker
 from sim.perturbation import Impulse, Perturbation
 from sim.plant import LoopNoise, MujocoPlant
 from sim.robot import SimRobot, load_robot
+from sim.scene import ObjectScene, has_scene, load_scene
 from spatial_graph.errors import ConfigurationError, DivergenceError, RobotError
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
 
@@ -79,6 +82,7 @@ MODE_CODES: dict[Mode, int] = {m: i for i, m in enumerate(Mode)}
 _CODE_OF_VALUE: dict[str, int] = {m._value_: i for m, i in MODE_CODES.items()}
 _MODES = tuple(Mode)
 _PAUSED = MODE_CODES[Mode.PAUSED]
+_READY = MODE_CODES[Mode.READY]
 MAX_SIMULATED_S = 3600.0
 """Longest task [s] (and run budget) a simulation accepts: an hour simulated, which keeps
 the trace under about 3 GB. A longer task is a usage error."""
@@ -185,6 +189,10 @@ class SimResult:
     segment_names: tuple[str, ...] = ()
     segment_categories: tuple[str, ...] = ()
     segment_thresholds: tuple[tuple[float, float], ...] = ()
+    #: per declared object its trace, slip and drop (:mod:`sim.objects`); empty without
+    objects: tuple[ObjectTrace, ...] = ()
+    #: grasps made and released, slips and drops, in time order
+    object_events: tuple[ObjectEvent, ...] = ()
 
     @property
     def coupled_mask(self) -> np.ndarray:
@@ -248,6 +256,8 @@ class SimResult:
                 }
                 for e in self.events.events
             ],
+            "objects": {o.obj.name: o.summary() for o in self.objects},
+            "object_events": [e.to_json() for e in self.object_events],
         }
 
     def csv_header(self) -> list[str]:
@@ -259,6 +269,9 @@ class SimResult:
         cols += ["e_a_L", "e_a_R", "e_rel", "e_L", "e_R", "phi_L", "phi_R"]
         cols += ["segment_L", "segment_R", "mode_L", "mode_R", "leader"]
         cols += ["e_rot_L_deg", "e_rot_R_deg", "e_rel_rot_deg"]
+        # the object columns (none for an object-free run; the docs check calls this unbound)
+        for o in getattr(self, "objects", ()):
+            cols += [f"{o.obj.name}_{f}" for f in TRACE_FIELDS]
         return cols
 
     def csv_rows(self) -> np.ndarray:
@@ -272,6 +285,8 @@ class SimResult:
         rot = self.e_rot if len(self.e_rot) == n else np.zeros((n, 2))
         rel_rot = self.e_rel_rot if len(self.e_rel_rot) == n else np.zeros(n)
         parts += [np.degrees(rot), np.degrees(rel_rot)[:, None]]
+        parts += [self.segment, self.mode, self.leader[:, None]]
+        parts += [o.rows for o in self.objects]
         return np.hstack([np.asarray(p, dtype=float) for p in parts])
 
     def mode_names(self, hand: Hand) -> list[str]:
@@ -392,7 +407,16 @@ class TaskLoop:
                 f"{MAX_SIMULATED_S:g} s (split the task)"
             )
         self.profile = resolve_profile(robot)
-        self.robot: SimRobot = load_robot(self.profile)
+        # a task with a table or objects runs on its scene (sim.scene); others on the robot
+        self.scene: ObjectScene | None = load_scene(task, self.profile) if has_scene(task) else None
+        self.robot: SimRobot = (
+            load_robot(self.profile) if self.scene is None else self.scene.fresh_robot()
+        )
+        payload = (
+            Payload(self.robot.nq, tuple(float(g) for g in self.robot.model.opt.gravity))
+            if task.objects
+            else None
+        )
         posture = initial_posture(validated, self.profile)
         rng = np.random.default_rng(seed)
         q0 = posture + rng.normal(0.0, cfg.noise.initial_q_noise_rad, posture.shape)
@@ -405,12 +429,18 @@ class TaskLoop:
             arm_sizes=self.robot.arm.arm_sizes,
             params=cfg.params,
             dt=DT_S,
+            payload=payload,
         )
         # the plant fills the controller's buffers (its Jacobian and qvel are the law's)
         self.plant = MujocoPlant(
             self.robot, q0, rng, cfg.noise, self.perturbations, state=self.controller.sensed
         )
         self.controller.hold(self.plant.tcp_poses())
+        self.objects: ObjectTracker | None = (
+            None
+            if self.scene is None
+            else ObjectTracker(task, self.scene, self.robot.model, self.plant.data, payload)
+        )
         default_max = (
             3.0 * task.duration + sum(max(0.0, p.t1 - p.t0) for p in self.perturbations) + 2.0
         )
@@ -482,7 +512,15 @@ class TaskLoop:
         self.n = n + 1
         self.last_time = t
         plant.apply(out.tau)
+        objects = self.objects
+        if objects is not None:
+            # a hand ready to start a segment is still in the one before (for its grasps)
+            objects.before_physics(
+                sl.segment - (mode_l == _READY), sr.segment - (mode_r == _READY), t
+            )
         plant.step()
+        if objects is not None:
+            objects.after_physics(t)
         if ctrl.done:
             if self.completion_time_s is None:
                 self.completion_time_s = t
@@ -648,6 +686,8 @@ class TaskLoop:
             segment_thresholds=tuple(
                 (s.thresholds.pause, s.thresholds.resume) for s in task.segments
             ),
+            objects=() if self.objects is None else self.objects.traces(n),
+            object_events=() if self.objects is None else tuple(self.objects.events),
         )
 
 

@@ -73,6 +73,22 @@ def test_robot_flag_names_the_robot_and_its_push(tmp_path: Path) -> None:
     assert "simulated g1" in (tmp_path / "baselines.md").read_text()
 
 
+def test_objects_json(tmp_path: Path) -> None:
+    proc = _run("objects", "--seeds", "1", "--out", str(tmp_path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(proc.stdout)["rows"]
+    assert [(r["strategy"], r["validation"]) for r in rows] == [
+        ("categories", "valid"),
+        ("A", "rejected"),
+        ("B", "valid"),
+    ]
+    keys = {"seed", "seconds", "internal_force_max_N", "internal_force_mean_N", "slipped"}
+    for r in rows:
+        assert keys | {"strategy", "dropped", "validation"} == set(r)
+        assert r["internal_force_max_N"] >= r["internal_force_mean_N"] >= 0
+    assert "| A | rejected |" in (tmp_path / "objects.md").read_text()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

@@ -80,9 +80,13 @@ def test_demo_writes_its_report(tmp_path: Path) -> None:
     report = tmp_path / "demo" / "report.md"
     assert str(report.resolve()) in proc.stdout
     text = report.read_text()
-    assert "| roll-dough | 4 | valid |" in text.replace("`", "")
-    assert "s2.pause_L" in text  # the push during the sym segment pauses both hands
-    for png in ("spatial_graph.png", "petri_net.png", "positions.png", "computed.png"):
+    assert "| roll-dough-objects | 4 | valid |" in text.replace("`", "")
+    # the push acts during the sym segment, while both hands hold the rolling pin
+    assert "during the `sym` segment" in text
+    assert "The rolling-pin survived the push (peak internal force during the push" in text
+    assert "![internal force](internal-force.png)" in text
+    pngs = ("spatial_graph.png", "petri_net.png", "positions.png", "computed.png")
+    for png in (*pngs, "internal-force.png"):
         assert (tmp_path / "demo" / png).stat().st_size > 0
 
 

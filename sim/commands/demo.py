@@ -5,9 +5,12 @@ rolling-dough task.
    robot, TALOS by default) and draws the rolling-dough spatial graph (paper Fig. 6);
 2. verifies the rolling-dough task net (every soundness check, with the method used) and
    draws it;
-3. simulates the task on the robot with one push on the left wrist (the profile's push,
-   100 N on TALOS) while both hands hold the rolling pin (``sym``), so both phases stop and
-   the right hand follows the left;
+3. simulates the task with its objects (``roll-dough-objects``: a table, the bowl the left
+   hand pushes aside, the 0.8 kg rolling pin) on the robot with one push on the left wrist
+   (the profile's push, 100 N on TALOS) while both hands hold the rolling pin (``sym``): the
+   right hand follows the left, and the pin carries what passes between them; the report
+   shows the internal force on the pin and whether it survived the push (no slip, no
+   drop);
 4. writes ``report.md`` with the numbers, the event log and the plots into DIR (default
    ``bimanual-demo``), plus a rendered animation of the robot where offscreen OpenGL works
    (EGL or OSMesa; otherwise the report says why and keeps the plots), a Rerun recording
@@ -33,7 +36,9 @@ from sim.commands.simulate import write_outputs
 from sim.commands.validate import FileResult, check_file
 from sim.outputs import write_text
 from sim.perturbation import Perturbation
+from sim.robot import SimRobot
 from sim.runner import SimResult, simulate
+from sim.scene import has_scene, load_scene
 from spatial_graph.bundled import bundled_task_names, bundled_task_path
 from spatial_graph.draw import draw_spatial_graph
 from spatial_graph.model import Task
@@ -41,7 +46,7 @@ from spatial_graph.vocabulary import Hand
 
 __all__ = ["register", "run", "DEMO_TASK", "DEMO_PUSH"]
 
-DEMO_TASK = "roll-dough"
+DEMO_TASK = "roll-dough-objects"
 #: The demo's push: 100 N down on the left wrist during the rolling (sym) segment.
 DEMO_PUSH = Perturbation(Hand.LEFT, 8.0, 9.5, (0.0, 0.0, -100.0))
 
@@ -165,11 +170,48 @@ def _simulation_section(result: SimResult, nominal_s: float, p: Perturbation) ->
         "",
         "![errors](errors.png)",
         "",
+        *_objects_lines(result, p),
     ]
     return lines
 
 
-def _robot_frames(result: SimResult, out: Path, task: Task) -> list[str]:
+def _objects_lines(result: SimResult, p: Perturbation) -> list[str]:
+    """The held objects: internal force, slips, drops, and the internal-force plot."""
+    if not result.objects:
+        return []
+    lines = [
+        "Held objects (internal force: the part of the two grasps' forces that cancels "
+        "between the hands, squeezing, stretching or shearing the object):",
+        "",
+        "| object | max_force [N] | internal force max [N] | mean [N] | slipped | dropped |",
+        "|---|---|---|---|---|---|",
+    ]
+    for o in result.objects:
+        s = o.summary()
+        lines.append(
+            f"| {o.obj.name} | {o.obj.max_force:g} | {s['internal_force_max_N']:.1f} | "
+            f"{s['internal_force_mean_N']:.1f} | {o.slipped} | {o.dropped} |"
+        )
+    pin = next((o for o in result.objects if o.two_handed.any()), None)
+    if pin is not None:
+        window = (result.t >= p.t0) & (result.t < p.t1)
+        peak = float(pin.column("f_int")[window].max()) if window.any() else 0.0
+        survived = "survived" if not (pin.slipped or pin.dropped) else "did not survive"
+        lines += [
+            "",
+            f"The {pin.obj.name} {survived} the push (peak internal force during the push "
+            f"{peak:.1f} N against its max_force of {pin.obj.max_force:g} N).",
+        ]
+    for e in result.object_events:
+        if e.kind in ("object-slipped", "object-dropped"):
+            hand = f" ({e.hand} hand)" if e.hand else ""
+            lines.append(f"- t = {e.t:.3f} s: {e.kind}{hand}, {e.object}")
+    return [*lines, "", "![internal force](internal-force.png)", ""]
+
+
+def _robot_frames(
+    result: SimResult, out: Path, task: Task, robot: SimRobot | None = None
+) -> list[str]:
     """Render the run (``robot.gif``, and ``robot.png`` in the middle of the push) where
     offscreen OpenGL works; the report's lines about it either way."""
     from sim.render import RenderUnavailable, render_frames, write_frame_png, write_gif
@@ -177,7 +219,7 @@ def _robot_frames(result: SimResult, out: Path, task: Task) -> list[str]:
 
     every = 3
     try:
-        frames = render_frames(result, task, every=every)
+        frames = render_frames(result, task, robot=robot, every=every)
     except RenderUnavailable as exc:
         return ["## 4. The robot", "", f"Not rendered here: no offscreen OpenGL ({exc}).", ""]
     write_gif(frames, out / "robot.gif", fps=1000.0 / (FRAME_EVERY_STEPS * every))
@@ -263,9 +305,11 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar(validated.task.duration, DEMO_TASK) as update:
         result = simulate(validated, [push], seed=0, progress=update, robot=profile)
     write_outputs(result, out)
+    task = validated.task
+    scene_robot = load_scene(task, profile).robot if has_scene(task) else None
     robot_lines = [
-        *_robot_frames(result, out, validated.task),
-        *_replay(result, out, validated.task),
+        *_robot_frames(result, out, task, scene_robot),
+        *_replay(result, out, task),
     ]
     s = result.summary()
     print(
@@ -278,7 +322,8 @@ def run(args: argparse.Namespace) -> int:
         f"# bimanual demo: {DEMO_TASK}",
         "",
         "The rolling-dough sequence of the paper (Sec. III-C): `uni_l`, `uncoord_bi`, `sym`, "
-        "`uncoord_bi`. Regenerate with `bimanual demo`.",
+        "`uncoord_bi`, with a table, the bowl and the rolling pin. Regenerate with "
+        "`bimanual demo`.",
         "",
         *_validation_section(results),
         *_net_section(report),

@@ -12,6 +12,9 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 * ``robustness``: pushes up to 300 N and impulses on either wrist in every category; the
   state stays finite, MuJoCo raises no warning, the scheduler's invariants hold
   (:mod:`sim.experiments.robustness`); ``--seeds`` is not used (seed 0).
+* ``objects``: roll-dough with its rolling pin held in ``sym`` under the same three
+  strategies and pushes as ``baselines``: internal force on the pin, slips and drops
+  (:mod:`sim.experiments.objects`); ``--seeds`` default 5.
 
 Every experiment runs on ``--robot`` (a bundled profile name or a profile YAML file; default
 ``talos``). The pushes come from the robot's profile (``experiments.push_N``: 100 N on
@@ -38,7 +41,7 @@ from sim.commands._common import output_dir
 
 __all__ = ["register", "run"]
 
-EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness")
+EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness", "objects")
 
 
 def _positive(text: str) -> int:
@@ -175,6 +178,11 @@ def experiment_tasks(name: str) -> list[tuple[str, object]]:
         from sim.experiments import robustness
 
         return [(f"robustness {t}", load_bundled(t)) for t in robustness.DEFAULT_TASKS]
+    if name == "objects":
+        from sim.experiments import objects
+
+        task = load_bundled(objects.ObjectsConfig().task)
+        return [(f"objects {s}", objects.strategy_task(task, s)) for s in ("categories", "B")]
     return []
 
 
@@ -199,6 +207,15 @@ def _gate(args: argparse.Namespace, prog: str) -> bool:
         )
         return False
     return True
+
+
+def _objects(args: argparse.Namespace, out: Path) -> tuple[object, list[Path], str]:
+    from sim.experiments import objects
+
+    result = objects.run_objects(
+        objects.ObjectsConfig(seeds=args.seeds or 5), workers=args.jobs, robot=args.profile
+    )
+    return objects.to_json(result), objects.write_outputs(result, out), objects.format_table(result)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -227,6 +244,7 @@ def run(args: argparse.Namespace) -> int:
         "scenarios": _scenarios,
         "baselines": _baselines,
         "robustness": _robustness,
+        "objects": _objects,
     }[args.name]
     wall0 = time.perf_counter()
     try:

@@ -8,7 +8,9 @@ and prints a summary whose first line is the outcome (``--json``: the summary ob
 ``outcome`` and ``cause``).
 With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms control
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
-``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``.
+``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``; a
+task with objects also gets ``object-events.csv`` / ``object-events.json`` (grasps made
+and released, slips, drops) and ``internal-force.png``.
 ``--video`` renders the run headless (:mod:`sim.render`) with the pushes drawn as arrows;
 where no offscreen OpenGL exists it warns and writes the plots only. ``--size WxH`` sets the
 frame size (default 640x480). ``--rerun OUT.rrd`` writes a Rerun recording of the run
@@ -34,7 +36,9 @@ from sim.commands._robot import (
     feasibility_gate,
 )
 from sim.perturbation import Perturbation, parse_perturbation
+from sim.robot import SimRobot
 from sim.runner import SimResult, simulate
+from sim.scene import has_scene, load_scene
 from spatial_graph.errors import TaskError
 from spatial_graph.model import Task
 
@@ -115,6 +119,7 @@ def write_video(
     *,
     task: Task | None = None,
     size: tuple[int, int] | None = None,
+    robot: SimRobot | None = None,
 ) -> Path | None:
     """Render ``result`` to an animated GIF at ``path`` (every ``every``-th stored posture,
     frames of ``size`` pixels, captions naming ``task``'s segments); ``None``, with a
@@ -124,7 +129,7 @@ def write_video(
 
     try:
         settings = RenderSettings(size=size or DEFAULT_SIZE)
-        frames = render_frames(result, task, settings=settings, every=every)
+        frames = render_frames(result, task, robot=robot, settings=settings, every=every)
     except RenderUnavailable as exc:
         print(
             f"bimanual: warning: no video, offscreen rendering unavailable ({exc}); "
@@ -149,6 +154,22 @@ def write_outputs(result: SimResult, out: Path) -> list[Path]:
         write_figure(out / "positions.png", positions_figure(result)),
         write_figure(out / "computed.png", computed_figure(result)),
         write_figure(out / "errors.png", errors_figure(result)),
+        *(_object_outputs(result, out) if result.objects else []),
+    ]
+
+
+def _object_outputs(result: SimResult, out: Path) -> list[Path]:
+    """The object events and the internal-force plot of a run with objects."""
+    from sim.outputs import write_figure, write_json, write_text
+    from sim.plots import internal_force_figure
+
+    lines = ["t,kind,object,hand,value"]
+    for e in result.object_events:
+        lines.append(f"{e.t:.4f},{e.kind},{e.object},{e.hand or ''},{e.value:.4f}")
+    return [
+        write_text(out / "object-events.csv", "\n".join(lines) + "\n"),
+        write_json(out / "object-events.json", [e.to_json() for e in result.object_events]),
+        write_figure(out / "internal-force.png", internal_force_figure(result)),
     ]
 
 
@@ -188,6 +209,12 @@ def _print_summary(result: SimResult) -> None:
         if e["transition"].split(".", 1)[-1].startswith(("pause", "resume", "switch"))
     ]  # type: ignore[union-attr]
     print(f"  {len(s['events'])} transitions fired, {len(fired)} of them pause/resume/switch")  # type: ignore[arg-type]
+    for name, o in s["objects"].items():  # type: ignore[union-attr]
+        fate = "dropped" if o["dropped"] else "slipped" if o["slipped"] else "held"
+        print(
+            f"  {name}: internal force max {o['internal_force_max_N']:.1f} N, "
+            f"mean {o['internal_force_mean_N']:.1f} N, {fate}"
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -235,7 +262,10 @@ def run(args: argparse.Namespace) -> int:
         if not args.json:
             print(f"  wrote {len(paths)} files to {out}/")
     if args.video:
-        video = write_video(result, Path(args.video), task=validated.task, size=args.size)
+        task = validated.task
+        # a task with a table or objects is drawn on its scene, the objects where they were
+        scene_robot = load_scene(task, profile).robot if has_scene(task) else None
+        video = write_video(result, Path(args.video), task=task, size=args.size, robot=scene_robot)
         if video is not None and not args.json:
             print(f"  wrote {video}")
     if getattr(args, "rerun", None):

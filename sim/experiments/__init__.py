@@ -6,7 +6,9 @@
 * :mod:`sim.experiments.scenarios`: the four real-robot scenarios of Sec. V-A (Fig. 8).
 * :mod:`sim.experiments.baselines`: the rolling-dough task against the two fixed strategies
   of Sec. VI (every segment ``uncoord_bi`` / every segment ``sym``).
+* :mod:`sim.experiments.objects`: the same strategies with the rolling pin held: internal
+  force on the pin, slips and drops.
 
-The command line is ``bimanual experiment {table5,scenarios,baselines}``
+The command line is ``bimanual experiment {table5,scenarios,baselines,robustness,objects}``
 (:mod:`sim.commands.experiment`).
 """

@@ -1,0 +1,308 @@
+"""What each strategy does to a held object: the rolling pin of roll-dough under pushes.
+
+The bundled ``roll-dough-objects`` task (the left hand pushes a bowl aside holding it in
+``uni_l``, both hands hold a 0.8 kg rolling pin in ``sym``) runs under the three strategies
+of the baselines experiment (:mod:`sim.experiments.baselines`), with the same seeded pushes
+(three 100 N pushes of 1 s per seed on a random wrist in a random direction) and with the
+task's objects and holds kept:
+
+* ``categories`` (ours): the task as written;
+* ``A``: every segment ``uncoord_bi``. Validation rejects it (code ``object``: one object
+  held by two hands that move independently), so it runs with the object rules bypassed
+  (:func:`petrinet_bim.validation.validate_task_ignoring_objects`) and is reported as
+  ``validation: rejected``;
+* ``B``: every segment ``sym`` (leader-switch grounding).
+
+Per strategy and seed: the execution time, the peak and mean internal force on the pin
+(:mod:`sim.objects`: the part of the two grasps' forces that cancels between the hands,
+squeezing, stretching or shearing the pin), and whether it slipped or was dropped.
+
+Examples
+--------
+>>> from spatial_graph.bundled import load_bundled
+>>> a = strategy_task(load_bundled("roll-dough-objects"), "A")
+>>> [s.category.value for s in a.segments][2], a.segments[2].hold.both
+('uncoord_bi', 'rolling-pin')
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from controller.profile import RobotProfile, resolve_profile
+from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
+from sim.experiments.baselines import STRATEGIES, baseline_task, seeded_pushes
+from sim.experiments.parallel import Job, run_jobs
+from sim.perturbation import Perturbation
+from sim.runner import simulate
+from spatial_graph.bundled import load_bundled
+from spatial_graph.errors import ErrorCode, TaskInvalid
+from spatial_graph.model import Task
+
+__all__ = [
+    "ObjectsConfig",
+    "ObjectsRun",
+    "ObjectsResult",
+    "strategy_task",
+    "run_one",
+    "run_objects",
+    "format_table",
+    "markdown_table",
+    "to_json",
+    "figure",
+    "write_outputs",
+]
+
+
+@dataclass(frozen=True)
+class ObjectsConfig:
+    """``task``: bundled task name, ``obj`` the held object reported; ``seeds`` (0 ..
+    seeds-1); per seed ``pushes`` pushes of ``push_force_n`` [N] (``None``: the robot
+    profile's ``experiments.push_N``, 100 N on TALOS) for ``push_duration_s`` [s]
+    (:func:`sim.experiments.baselines.seeded_pushes`)."""
+
+    task: str = "roll-dough-objects"
+    obj: str = "rolling-pin"
+    seeds: int = 5
+    pushes: int = 3
+    push_force_n: float | None = None
+    push_duration_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.seeds < 1:
+            raise ValueError(f"seeds must be at least 1, got {self.seeds}")
+        if self.pushes < 0:
+            raise ValueError(f"pushes must be non-negative, got {self.pushes}")
+        push = self.push_force_n
+        if push is not None and not (math.isfinite(push) and push >= 0):
+            raise ValueError(f"push_force_n must be finite and >= 0, got {push}")
+        if not (math.isfinite(self.push_duration_s) and self.push_duration_s > 0):
+            raise ValueError(f"push_duration_s must be positive, got {self.push_duration_s}")
+
+
+def strategy_task(task: Task, strategy: str) -> Task:
+    """``task`` under ``strategy`` (:func:`sim.experiments.baselines.baseline_task`) with
+    every segment's ``hold`` kept (segment ``i`` of a baseline is segment ``i`` of the
+    task)."""
+    base = baseline_task(task, strategy)
+    segments = tuple(
+        replace(b, hold=o.hold) for b, o in zip(base.segments, task.segments, strict=True)
+    )
+    return replace(base, segments=segments)
+
+
+@dataclass(frozen=True)
+class ObjectsRun:
+    """One (strategy, seed) run: time [s] (``nan`` if not completed), internal force on the
+    object [N] (peak over the run, mean while both hands hold it), slip and drop, whether
+    validation accepted the strategy's task, the run's outcome and pushes."""
+
+    strategy: str
+    seed: int
+    seconds: float
+    internal_force_max_n: float
+    internal_force_mean_n: float
+    slipped: bool
+    dropped: bool
+    validation: str
+    outcome: str
+    pushes: tuple[Perturbation, ...]
+
+    def as_dict(self) -> dict[str, object]:
+        """The row of ``experiment objects --json``."""
+        return {
+            "strategy": self.strategy,
+            "seed": self.seed,
+            "seconds": None if math.isnan(self.seconds) else round(self.seconds, 3),
+            "internal_force_max_N": round(self.internal_force_max_n, 2),
+            "internal_force_mean_N": round(self.internal_force_mean_n, 2),
+            "slipped": self.slipped,
+            "dropped": self.dropped,
+            "validation": self.validation,
+        }
+
+
+def run_one(
+    strategy: str, seed: int, config: ObjectsConfig, robot: RobotProfile | str | None = None
+) -> ObjectsRun:
+    """Simulate ``strategy`` for ``seed`` on ``robot`` (default ``talos``; a pure function
+    of its arguments)."""
+    profile = resolve_profile(robot)
+    push_n = (
+        config.push_force_n
+        if config.push_force_n is not None
+        else float(profile.experiments.push_N)
+    )
+    original = load_bundled(config.task)
+    if original.object(config.obj) is None:
+        raise ValueError(f"task {config.task!r} declares no object {config.obj!r}")
+    task = strategy_task(original, strategy)
+    try:
+        validated = validate_task(task)
+        verdict = "valid"
+    except TaskInvalid as exc:
+        if not any(p.code is ErrorCode.OBJECT for p in exc.problems):
+            raise
+        validated = validate_task_ignoring_objects(task)
+        verdict = "rejected"
+    pushes = seeded_pushes(seed, original.duration, config.pushes, push_n, config.push_duration_s)
+    result = simulate(validated, pushes, seed=seed, robot=profile)
+    trace = next(o for o in result.objects if o.obj.name == config.obj)
+    summary = trace.summary()
+    return ObjectsRun(
+        strategy=strategy,
+        seed=seed,
+        seconds=float("nan") if result.completion_time_s is None else result.completion_time_s,
+        internal_force_max_n=float(summary["internal_force_max_N"]),  # type: ignore[arg-type]
+        internal_force_mean_n=float(summary["internal_force_mean_N"]),  # type: ignore[arg-type]
+        slipped=trace.slipped,
+        dropped=trace.dropped,
+        validation=verdict,
+        outcome=result.outcome,
+        pushes=pushes,
+    )
+
+
+@dataclass(frozen=True)
+class ObjectsResult:
+    """Every run, sorted by (strategy order, seed)."""
+
+    config: ObjectsConfig
+    runs: tuple[ObjectsRun, ...]
+
+    def of(self, strategy: str) -> tuple[ObjectsRun, ...]:
+        """The runs of one strategy."""
+        return tuple(r for r in self.runs if r.strategy == strategy)
+
+
+def run_objects(
+    config: ObjectsConfig | None = None,
+    *,
+    strategies: Sequence[str] = STRATEGIES,
+    workers: int | None = None,
+    desc: str | None = "objects",
+    robot: RobotProfile | str | None = None,
+) -> ObjectsResult:
+    """Every (strategy, seed) in parallel, on ``robot`` (default ``talos``)."""
+    cfg = config if config is not None else ObjectsConfig()
+    for s in strategies:
+        if s not in STRATEGIES:
+            raise ValueError(f"unknown strategy {s!r}; valid: {', '.join(STRATEGIES)}")
+    order = {s: i for i, s in enumerate(STRATEGIES)}
+    jobs = [
+        Job((order[s], seed), run_one, (s, seed, cfg, robot))
+        for s in strategies
+        for seed in range(cfg.seeds)
+    ]
+    return ObjectsResult(cfg, tuple(r for _, r in run_jobs(jobs, workers, desc=desc)))
+
+
+def _aggregate(runs: Sequence[ObjectsRun]) -> dict[str, object]:
+    times = [r.seconds for r in runs if not math.isnan(r.seconds)]
+    return {
+        "seconds": float(np.mean(times)) if times else float("nan"),
+        "completed": len(times),
+        "f_max": float(np.mean([r.internal_force_max_n for r in runs])),
+        "f_max_peak": float(np.max([r.internal_force_max_n for r in runs])),
+        "f_mean": float(np.mean([r.internal_force_mean_n for r in runs])),
+        "slipped": sum(r.slipped for r in runs),
+        "dropped": sum(r.dropped for r in runs),
+        "validation": runs[0].validation,
+    }
+
+
+def _rows(result: ObjectsResult) -> list[tuple[str, dict[str, object], int]]:
+    return [(s, _aggregate(result.of(s)), len(result.of(s))) for s in STRATEGIES if result.of(s)]
+
+
+def _push_n(result: ObjectsResult) -> float:
+    """The push magnitude [N] the runs used (the config's, else the robot profile's)."""
+    if result.config.push_force_n is not None:
+        return result.config.push_force_n
+    pushes = [p for r in result.runs for p in r.pushes]
+    return round(float(np.linalg.norm(pushes[0].force)), 3) if pushes else 0.0
+
+
+def format_table(result: ObjectsResult) -> str:
+    """The per-strategy summary as plain text (means over seeds)."""
+    cfg = result.config
+    out = io.StringIO()
+    out.write(
+        f"{cfg.task}, object {cfg.obj}: {cfg.seeds} seeds, {cfg.pushes} pushes of "
+        f"{_push_n(result):g} N for {cfg.push_duration_s:g} s each\n"
+    )
+    out.write(
+        f"{'strategy':<11}{'validation':<11}{'time [s]':>9}{'F_int peak [N]':>16}"
+        f"{'F_int mean [N]':>16}{'slipped':>9}{'dropped':>9}\n"
+    )
+    for s, a, n in _rows(result):
+        out.write(
+            f"{s:<11}{a['validation']!s:<11}{a['seconds']:>9.2f}{a['f_max']:>16.1f}"
+            f"{a['f_mean']:>16.1f}{a['slipped']:>6}/{n}{a['dropped']:>6}/{n}\n"
+        )
+    out.write(
+        "time: mean over completed runs; F_int peak: mean over seeds of each run's peak;\n"
+        "F_int mean: mean over seeds of each run's mean while both hands hold the object\n"
+    )
+    return out.getvalue()
+
+
+def markdown_table(result: ObjectsResult) -> str:
+    """The per-strategy summary as a Markdown table (for the README)."""
+    lines = [
+        "| strategy | validation | time [s] | peak internal force [N] | mean internal "
+        "force [N] | slipped | dropped |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for s, a, n in _rows(result):
+        lines.append(
+            f"| {s} | {a['validation']} | {a['seconds']:.2f} | {a['f_max']:.1f} "
+            f"(max {a['f_max_peak']:.1f}) | {a['f_mean']:.1f} | {a['slipped']}/{n} | "
+            f"{a['dropped']}/{n} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def to_json(result: ObjectsResult) -> dict[str, object]:
+    """``{"rows": [...]}``, one row per (strategy, seed) (:meth:`ObjectsRun.as_dict`)."""
+    return {"rows": [r.as_dict() for r in result.runs]}
+
+
+def figure(result: ObjectsResult):  # type: ignore[no-untyped-def]
+    """Peak internal force per seed and strategy, the object's ``max_force`` dashed."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 3.5), layout="constrained")
+    ax = fig.subplots()
+    limit = load_bundled(result.config.task).object(result.config.obj)
+    width = 0.8 / len(STRATEGIES)
+    for i, s in enumerate(STRATEGIES):
+        runs = result.of(s)
+        x = np.array([r.seed for r in runs]) + (i - 1) * width
+        ax.bar(x, [r.internal_force_max_n for r in runs], width, label=s)
+    if limit is not None:
+        ax.axhline(limit.max_force, color="k", ls="--", lw=1, label="max_force")
+    ax.set_xlabel("seed")
+    ax.set_ylabel("peak internal force [N]")
+    ax.set_title(f"{result.config.task}: internal force on the {result.config.obj}")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    return fig
+
+
+def write_outputs(result: ObjectsResult, out: Path) -> list[Path]:
+    """``objects.json``, ``objects.md``, ``objects.txt`` and ``objects.png`` in ``out``."""
+    from sim.outputs import write_figure, write_json, write_text
+
+    return [
+        write_json(out / "objects.json", to_json(result)),
+        write_text(out / "objects.md", markdown_table(result)),
+        write_text(out / "objects.txt", format_table(result)),
+        write_figure(out / "objects.png", figure(result)),
+    ]
