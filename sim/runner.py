@@ -285,7 +285,6 @@ class SimResult:
         rot = self.e_rot if len(self.e_rot) == n else np.zeros((n, 2))
         rel_rot = self.e_rel_rot if len(self.e_rel_rot) == n else np.zeros(n)
         parts += [np.degrees(rot), np.degrees(rel_rot)[:, None]]
-        parts += [self.segment, self.mode, self.leader[:, None]]
         parts += [o.rows for o in self.objects]
         return np.hstack([np.asarray(p, dtype=float) for p in parts])
 

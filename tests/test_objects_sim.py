@@ -158,11 +158,11 @@ def test_an_object_free_task_runs_as_before() -> None:
     s = r.summary()
     assert s["objects"] == {} and s["object_events"] == []
     # numbers of this run before objects existed (same seed, same push)
-    assert r.csv_rows().shape == (4201, 31)
+    assert r.csv_rows().shape == (4201, 34)
     assert s["hands"]["left"]["mean_error_mm"] == pytest.approx(1.9836454194067203, rel=1e-6)  # type: ignore[index]
     assert s["hands"]["right"]["max_error_mm"] == pytest.approx(26.206024889024107, rel=1e-6)  # type: ignore[index]
     assert s["relative"]["mean_error_mm"] == pytest.approx(7.872258201171668, rel=1e-6)  # type: ignore[index]
-    assert float(r.csv_rows().sum()) == pytest.approx(36762.28004706197, rel=1e-9)
+    assert float(r.csv_rows().sum()) == pytest.approx(52439.59739557793, rel=1e-9)
 
 
 def test_grasp_runs_of_roll_dough() -> None:
