@@ -8,6 +8,8 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
   (:mod:`sim.experiments.scenarios`); ``--seeds`` is not used (one run each, seed 0).
 * ``baselines``: the rolling-dough task against every-segment ``uncoord_bi`` (A) and
   every-segment ``sym`` (B) (:mod:`sim.experiments.baselines`); ``--seeds`` default 5.
+* ``sweep STUDY.yaml``: every run of a study file, locally or on a Dask cluster
+  (``--scheduler tcp://HOST:PORT``), with a results table (:mod:`sim.commands._sweep`).
 * ``robustness``: pushes up to 300 N and impulses on either wrist in every category; the
   state stays finite, MuJoCo raises no warning, the scheduler's invariants hold
   (:mod:`sim.experiments.robustness`); ``--seeds`` is not used (seed 0).
@@ -28,11 +30,12 @@ import sys
 import time
 from pathlib import Path
 
+from sim.commands import _sweep
 from sim.commands._common import output_dir
 
 __all__ = ["register", "run"]
 
-EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness")
+EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness", "sweep")
 
 
 def _positive(text: str) -> int:
@@ -63,6 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     parser.add_argument("--out", metavar="DIR", help="output folder (default out/experiment-NAME)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    _sweep.add_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -114,7 +118,12 @@ def run(args: argparse.Namespace) -> int:
     """Run the named experiment; exit code as in the module docstring."""
     from sim.experiments.parallel import JobError
 
+    if args.name == "sweep":
+        return _sweep.run(args)
     prog = f"bimanual experiment {args.name}"
+    if args.study is not None or args.scheduler is not None:
+        print(f"{prog}: error: STUDY.yaml and --scheduler are for sweep only", file=sys.stderr)
+        return 2
     if args.name in ("scenarios", "robustness") and args.seeds is not None:
         print(f"{prog}: note: --seeds is not used by scenarios (seed 0)", file=sys.stderr)
     try:

@@ -8,7 +8,9 @@ worker processes run them, in what order they finish, or whether they run in thi
 
 Workers are started with ``spawn`` (not ``fork``): a fresh interpreter per worker inherits
 no MuJoCo or BLAS thread state from the parent, and behaves the same on every platform.
-With ``jobs=1`` everything runs in this process (no pool, same results).
+With ``jobs=1`` everything runs in this process (no pool, same results). The same jobs run
+on a Dask cluster through :class:`sim.experiments.dask_executor.DaskExecutor`, passed as
+``executor``: every experiment goes through :func:`run_jobs`, whichever executor runs it.
 
 Examples
 --------
@@ -21,14 +23,23 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
-from collections.abc import Callable, Hashable, Sequence
-from concurrent.futures import FIRST_EXCEPTION, Future, ProcessPoolExecutor, wait
+from collections.abc import Callable, Hashable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from tqdm import tqdm
 
-__all__ = ["Job", "JobError", "default_jobs", "run_jobs"]
+__all__ = [
+    "Executor",
+    "InProcess",
+    "Job",
+    "JobError",
+    "ProcessPool",
+    "default_jobs",
+    "local_executor",
+    "run_jobs",
+]
 
 
 class JobError(RuntimeError):
@@ -66,21 +77,94 @@ def _run(job: Job) -> Any:
     return job()
 
 
-def run_jobs(
-    jobs: Sequence[Job], workers: int | None = None, *, desc: str | None = "jobs"
-) -> list[tuple[Any, Any]]:
-    """Run every job in at most ``workers`` processes (``None``: :func:`default_jobs`).
+class Executor(Protocol):
+    """Where jobs run: yields ``(job, exception_or_None, result)`` as each job finishes.
 
-    Returns ``[(key, result), ...]`` sorted by key. ``desc`` labels a tqdm bar over the
-    number of finished jobs on stderr (hidden when stderr is not a terminal; ``None``: no
-    bar). The first failing job stops the rest and raises :class:`JobError`.
+    Implementations: :class:`InProcess`, :class:`ProcessPool` and, for a cluster of
+    machines, :class:`sim.experiments.dask_executor.DaskExecutor`. Closing the iterator
+    early (an error, Ctrl-C) cancels the jobs not yet started.
     """
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Run ``jobs``; one tuple per job, in the order they finish."""
+        ...
+
+
+@dataclass(frozen=True)
+class InProcess:
+    """Every job in this process, one after the other (no pool, same results)."""
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Run ``jobs`` in order."""
+        for job in jobs:
+            try:
+                result = job()
+            except Exception as exc:
+                yield job, exc, None
+            else:
+                yield job, None, result
+
+
+@dataclass(frozen=True)
+class ProcessPool:
+    """Up to ``workers`` spawned worker processes on this machine."""
+
+    workers: int
+
+    def __post_init__(self) -> None:
+        if int(self.workers) < 1:
+            raise ValueError(f"the number of workers must be at least 1, got {self.workers}")
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Run ``jobs`` in the pool; yields as they finish."""
+        if not jobs:
+            return
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=ctx) as pool:
+            pending: dict[Future[Any], Job] = {pool.submit(_run, job): job for job in jobs}
+            try:
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        job = pending.pop(fut)
+                        exc = fut.exception()
+                        yield job, exc, None if exc is not None else fut.result()
+            finally:
+                for fut in pending:
+                    fut.cancel()
+                pool.shutdown(wait=True, cancel_futures=True)
+
+
+def local_executor(workers: int | None, n_jobs: int) -> Executor:
+    """The executor :func:`run_jobs` uses without one: this process for ``workers == 1`` or
+    a single job, a :class:`ProcessPool` otherwise (``None``: :func:`default_jobs`)."""
     n = default_jobs() if workers is None else int(workers)
     if n < 1:
         raise ValueError(f"the number of workers must be at least 1, got {workers}")
+    return InProcess() if n == 1 or n_jobs <= 1 else ProcessPool(min(n, n_jobs))
+
+
+def run_jobs(
+    jobs: Sequence[Job],
+    workers: int | None = None,
+    *,
+    desc: str | None = "jobs",
+    executor: Executor | None = None,
+    on_result: Callable[[Any, Any], None] | None = None,
+) -> list[tuple[Any, Any]]:
+    """Run every job on ``executor`` (default: :func:`local_executor` with at most
+    ``workers`` processes, ``None``: :func:`default_jobs`).
+
+    Returns ``[(key, result), ...]`` sorted by key. ``desc`` labels a tqdm bar over the
+    number of finished jobs on stderr (hidden when stderr is not a terminal; ``None``: no
+    bar). ``on_result(key, result)``, when given, is called in this process as each job
+    finishes (e.g. to journal it). The first failing job stops the rest and raises
+    :class:`JobError`.
+    """
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise ValueError("job keys must be unique")
+    chosen = local_executor(workers, len(jobs)) if executor is None else executor
     bar = tqdm(
         total=len(jobs),
         desc=desc,
@@ -89,37 +173,18 @@ def run_jobs(
         disable=True if desc is None else None,
     )
     results: dict[Any, Any] = {}
+    stream = chosen.run(jobs)
     try:
-        if n == 1 or len(jobs) <= 1:
-            for job in jobs:
-                try:
-                    results[job.key] = job()
-                except Exception as exc:
-                    raise JobError(job.key, exc) from exc
-                bar.update(1)
-        else:
-            _run_pool(jobs, min(n, len(jobs)), results, bar)
+        for job, exc, result in stream:
+            if exc is not None:
+                raise JobError(job.key, exc) from exc
+            results[job.key] = result
+            if on_result is not None:
+                on_result(job.key, result)
+            bar.update(1)
     finally:
+        close = getattr(stream, "close", None)
+        if close is not None:
+            close()
         bar.close()
     return sorted(results.items(), key=lambda kv: kv[0])
-
-
-def _run_pool(jobs: Sequence[Job], workers: int, results: dict[Any, Any], bar: tqdm) -> None:
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        pending: dict[Future[Any], Job] = {pool.submit(_run, job): job for job in jobs}
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_EXCEPTION)
-                for fut in done:
-                    job = pending.pop(fut)
-                    exc = fut.exception()
-                    if exc is not None:
-                        raise JobError(job.key, exc) from exc
-                    results[job.key] = fut.result()
-                    bar.update(1)
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise

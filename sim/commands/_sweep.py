@@ -1,0 +1,85 @@
+"""``bimanual experiment sweep STUDY.yaml [--jobs N | --scheduler tcp://HOST:PORT]
+[--out DIR] [--json]``: every run of a study file (:mod:`sim.experiments.study`).
+
+Runs go to ``--jobs`` local processes (default: the machine's cores) or, with
+``--scheduler``, to the Dask cluster at that address; the table is the same either way.
+Files go to ``--out`` (default ``out/study-<study name>``); a rerun with the same folder
+skips the runs already done. ``--json`` prints ``{"study", "runs", "executed", "skipped",
+"outcomes", "files"}``.
+
+Exit codes: 0 every run has a row (failed runs included), 1 the executor lost runs (a
+worker died), 2 usage error (bad study file, unreachable scheduler, output path not a
+folder, a missing optional package).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from sim.commands._common import output_dir
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The sweep's arguments on the ``experiment`` parser (unused by the other names)."""
+    parser.add_argument(
+        "study", nargs="?", metavar="STUDY.yaml", help="sweep: the study file (see README)"
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="sweep: run on the Dask cluster whose scheduler listens there",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study named by ``args.study``; exit code as in the module docstring."""
+    from sim.experiments.parallel import JobError, local_executor
+    from sim.experiments.study import load_study
+    from sim.experiments.sweep import run_study
+
+    prog = "bimanual experiment sweep"
+    if args.study is None:
+        print(f"{prog}: error: name the study file: {prog} STUDY.yaml", file=sys.stderr)
+        return 2
+    if args.scheduler is not None and args.jobs is not None:
+        print(f"{prog}: error: give --jobs or --scheduler, not both", file=sys.stderr)
+        return 2
+    if args.seeds is not None:
+        print(f"{prog}: error: --seeds is not used by sweep: the study names its seeds",
+              file=sys.stderr)
+        return 2
+    study = load_study(args.study)
+    if args.scheduler is not None:
+        from sim.experiments.dask_executor import DaskExecutor
+
+        executor = DaskExecutor(args.scheduler)
+    else:
+        executor = local_executor(args.jobs, study.spec.size)
+    try:
+        out = output_dir(args.out or f"out/study-{study.spec.study}")
+    except OSError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    wall0 = time.perf_counter()
+    try:
+        result = run_study(study, out, executor, desc=study.spec.study)
+    except JobError as exc:
+        print(f"{prog}: error: {exc} (rerun with the same --out to resume)", file=sys.stderr)
+        return 1
+    wall = time.perf_counter() - wall0
+    if args.json:
+        json.dump(result.to_json(), sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        counts = ", ".join(f"{n} {o}" for o, n in result.outcomes().items())
+        print(
+            f"study {result.study}: {len(result.rows)} runs ({counts}); "
+            f"{result.executed} run now, {result.skipped} already done ({wall:.1f} s wall)"
+        )
+    print(f"wrote {len(result.paths)} files to {out}/", file=sys.stderr if args.json else sys.stdout)
+    return 0

@@ -1,0 +1,73 @@
+"""Jobs on a Dask ``distributed`` cluster: the executor behind ``--scheduler ADDRESS``.
+
+A cluster is one ``dask scheduler`` and any number of ``dask worker ADDRESS`` processes,
+on one machine or many; every worker needs this package installed (same version), since a
+job names a function of it. :class:`DaskExecutor` connects to the scheduler, submits every
+job and yields each result as it arrives; :func:`sim.experiments.parallel.run_jobs` sorts
+them by key, so the table does not depend on which worker ran what.
+
+``distributed`` is imported only here and only when a run starts (the ``studies`` extra).
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from sim.experiments.extras import require
+from sim.experiments.parallel import Job
+from spatial_graph.errors import ConfigurationError
+
+__all__ = ["DaskExecutor"]
+
+#: Seconds to wait for the scheduler to answer before giving up.
+CONNECT_TIMEOUT_S = 10.0
+
+
+def _run(job: Job) -> Any:
+    return job()
+
+
+@dataclass(frozen=True)
+class DaskExecutor:
+    """Run jobs on the Dask scheduler at ``address`` (``tcp://HOST:PORT``)."""
+
+    address: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.address, str) or "://" not in self.address:
+            raise ConfigurationError(
+                f"--scheduler expects an address like tcp://HOST:PORT, got {self.address!r}"
+            )
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Submit ``jobs`` to the cluster; yields ``(job, exception, result)`` as they finish."""
+        if not jobs:
+            return
+        distributed = require("distributed", "--scheduler (the Dask executor)")
+        try:
+            client = distributed.Client(
+                self.address, timeout=CONNECT_TIMEOUT_S, set_as_default=False
+            )
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigurationError(
+                f"cannot reach the Dask scheduler at {self.address}: {exc}"
+            ) from None
+        tag = uuid.uuid4().hex[:12]
+        pending: dict[Any, Job] = {}
+        try:
+            for i, job in enumerate(jobs):
+                fut = client.submit(_run, job, key=f"bimanual-{tag}-{i}", pure=False)
+                pending[fut] = job
+            for fut in distributed.as_completed(list(pending)):
+                job = pending.pop(fut)
+                if fut.status == "error":
+                    yield job, fut.exception(), None
+                else:
+                    yield job, None, fut.result()
+        finally:
+            if pending:
+                client.cancel(list(pending))
+            client.close()

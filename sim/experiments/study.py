@@ -1,0 +1,372 @@
+"""Study files: a grid of runs (tasks x robots x pushes x seeds) and the run of one point.
+
+A study file is YAML (or JSON)::
+
+    study: push-magnitude
+    tasks: [sym-leader-switch, asym-r-dom]     # bundled task names or task file paths
+    robots: [talos]                            # bundled profile names or profile paths
+    pushes: {hand: [left], force_N: [0, 50, 100], direction: [[0, 0, -1]], window_s: [[1, 1.5]]}
+    seeds: 3                                   # 0, 1, 2; or a list: [0, 7, 11]
+    max_time_s: 6                              # optional: stop each run after 6 s simulated
+
+Every combination is one :class:`StudyRun`; the runs are numbered in the order of the file
+(tasks outermost, then robots, hands, forces, directions, windows, seeds), which is the
+order of the results table. A push of ``force_N: 0`` is a run without a push (a baseline
+beside the pushed runs). Paths are relative to the study file.
+
+:func:`run_point` simulates one run and returns its row; it never raises: a run that fails
+is a row whose ``outcome`` is ``failed`` and whose ``error`` says why.
+
+Examples
+--------
+>>> spec = StudySpec.model_validate(
+...     {"study": "s", "tasks": ["uni-r"], "pushes": {"force_N": [0, 50]}, "seeds": 2}
+... )
+>>> [(r.force_N, r.seed) for r in spec.runs()]
+[(0.0, 0), (0.0, 1), (50.0, 0), (50.0, 1)]
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from petrinet_bim.validation import ValidatedTask, validate_task
+from spatial_graph.bundled import bundled_task_names, bundled_task_path
+from spatial_graph.errors import ConfigurationError, TaskError, TaskInvalid
+from spatial_graph.loader import load_task, read_document
+
+__all__ = [
+    "COLUMNS",
+    "StudyError",
+    "StudyRun",
+    "StudySpec",
+    "PushGrid",
+    "Study",
+    "load_study",
+    "run_point",
+]
+
+MAX_RUNS = 1_000_000
+_Finite = Annotated[float, Field(allow_inf_nan=False)]
+_Name = Annotated[str, Field(min_length=1, max_length=200)]
+
+
+class StudyError(ConfigurationError):
+    """A study file that cannot be used; the message names the file and the field."""
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class PushGrid(_Frozen):
+    """The pushes of a study: every combination of ``hand``, ``force_N`` [N] (magnitude,
+    >= 0; 0 means no push), unit-normalised ``direction`` (world axes) and ``window_s``
+    ``[t0, t1]`` [s] during which the force acts on the hand's wrist."""
+
+    hand: list[Literal["left", "right"]] = Field(default_factory=lambda: ["left"], min_length=1)
+    force_N: list[Annotated[_Finite, Field(ge=0, le=10_000)]] = Field(min_length=1)
+    direction: list[tuple[_Finite, _Finite, _Finite]] = Field(
+        default_factory=lambda: [(0.0, 0.0, -1.0)], min_length=1
+    )
+    window_s: list[tuple[_Finite, _Finite]] = Field(
+        default_factory=lambda: [(1.0, 1.5)], min_length=1
+    )
+
+    @field_validator("direction")
+    @classmethod
+    def _unit(cls, value: list[tuple[float, float, float]]) -> list[tuple[float, float, float]]:
+        out = []
+        for d in value:
+            norm = math.sqrt(sum(c * c for c in d))
+            if not norm > 1e-9:
+                raise ValueError(f"a direction must not be the zero vector, got {list(d)}")
+            out.append((d[0] / norm, d[1] / norm, d[2] / norm))
+        return out
+
+    @field_validator("window_s")
+    @classmethod
+    def _window(cls, value: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        for t0, t1 in value:
+            if not 0 <= t0 < t1 <= 3600:
+                raise ValueError(f"a window needs 0 <= t0 < t1 <= 3600 s, got [{t0}, {t1}]")
+        return value
+
+
+class StudySpec(_Frozen):
+    """A study file's contents (see the module docstring)."""
+
+    study: Annotated[str, Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_.-]+$")]
+    tasks: list[_Name] = Field(min_length=1)
+    robots: list[_Name] = Field(default_factory=lambda: ["talos"], min_length=1)
+    pushes: PushGrid | None = None
+    seeds: Annotated[int, Field(ge=1, le=100_000)] | list[Annotated[int, Field(ge=0)]] = 1
+    max_time_s: Annotated[_Finite, Field(gt=0, le=3600)] | None = None
+
+    @field_validator("seeds")
+    @classmethod
+    def _seeds(cls, value: int | list[int]) -> int | list[int]:
+        if isinstance(value, list):
+            if not value:
+                raise ValueError("seeds must name at least one seed")
+            if len(set(value)) != len(value):
+                raise ValueError("seeds must not repeat")
+            if max(value) >= 2**32:
+                raise ValueError("a seed must be below 2**32")
+        return value
+
+    @property
+    def seed_list(self) -> tuple[int, ...]:
+        """The seeds of every grid point."""
+        return tuple(range(self.seeds)) if isinstance(self.seeds, int) else tuple(self.seeds)
+
+    @property
+    def size(self) -> int:
+        """The number of runs."""
+        p = self.pushes
+        pushes = 1 if p is None else len(p.hand) * len(p.force_N) * len(p.direction)
+        windows = 1 if p is None else len(p.window_s)
+        return len(self.tasks) * len(self.robots) * pushes * windows * len(self.seed_list)
+
+    def runs(self) -> tuple[StudyRun, ...]:
+        """Every run of the grid, numbered in the file's order."""
+        p = self.pushes
+        hands: list[str | None] = [None] if p is None else list(p.hand)
+        forces = [0.0] if p is None else [float(f) for f in p.force_N]
+        directions = [(0.0, 0.0, 0.0)] if p is None else p.direction
+        windows = [(0.0, 0.0)] if p is None else p.window_s
+        grid = itertools.product(
+            self.tasks, self.robots, hands, forces, directions, windows, self.seed_list
+        )
+        return tuple(
+            StudyRun(i, t, r, h, f, tuple(d), tuple(w), s, self.max_time_s)  # type: ignore[arg-type]
+            for i, (t, r, h, f, d, w, s) in enumerate(grid)
+        )
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """One point of a study's grid: ``task`` and ``robot`` as the file names them, the
+    pushed ``hand`` (``None``: the study has no pushes), ``force_N`` [N] along the unit
+    ``direction`` during ``window_s`` [s], the ``seed`` and the run's ``max_time_s``."""
+
+    index: int
+    task: str
+    robot: str
+    hand: str | None
+    force_N: float
+    direction: tuple[float, float, float]
+    window_s: tuple[float, float]
+    seed: int
+    max_time_s: float | None
+
+    @property
+    def run_id(self) -> str:
+        """What identifies the run's inputs (not its position): resuming matches on it."""
+        d = ",".join(repr(float(c)) for c in self.direction)
+        w = ",".join(repr(float(c)) for c in self.window_s)
+        return (
+            f"{self.task}|{self.robot}|{self.hand}|{float(self.force_N)!r}|{d}|{w}|"
+            f"{self.seed}|{self.max_time_s!r}"
+        )
+
+    def inputs(self) -> dict[str, Any]:
+        """The input columns of the run's row."""
+        return {
+            "run": self.index,
+            "task": self.task,
+            "robot": self.robot,
+            "hand": self.hand,
+            "force_N": float(self.force_N),
+            "direction_x": float(self.direction[0]),
+            "direction_y": float(self.direction[1]),
+            "direction_z": float(self.direction[2]),
+            "window_t0_s": float(self.window_s[0]),
+            "window_t1_s": float(self.window_s[1]),
+            "seed": int(self.seed),
+            "max_time_s": None if self.max_time_s is None else float(self.max_time_s),
+        }
+
+
+#: The results table's columns and their types, in order (``None`` where a value is absent).
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("run", "int"),
+    ("run_id", "str"),
+    ("task", "str"),
+    ("category", "str"),
+    ("robot", "str"),
+    ("hand", "str"),
+    ("force_N", "float"),
+    ("direction_x", "float"),
+    ("direction_y", "float"),
+    ("direction_z", "float"),
+    ("window_t0_s", "float"),
+    ("window_t1_s", "float"),
+    ("seed", "int"),
+    ("max_time_s", "float"),
+    ("outcome", "str"),
+    ("cause", "str"),
+    ("error", "str"),
+    ("completion_time_s", "float"),
+    ("simulated_s", "float"),
+    ("mean_error_left_mm", "float"),
+    ("max_error_left_mm", "float"),
+    ("mean_error_right_mm", "float"),
+    ("max_error_right_mm", "float"),
+    ("max_error_mm", "float"),
+    ("max_rel_error_mm", "float"),
+    ("mujoco_warnings", "int"),
+)
+_METRICS = [name for name, _ in COLUMNS[COLUMNS.index(("outcome", "str")) :]]
+
+
+def _round(value: object, digits: int = 4) -> float | None:
+    if value is None:
+        return None
+    v = float(value)  # type: ignore[arg-type]
+    return round(v, digits) if math.isfinite(v) else None
+
+
+@lru_cache(maxsize=64)
+def _validated(task_file: str) -> ValidatedTask:
+    return validate_task(load_task(task_file))
+
+
+def _category(validated: ValidatedTask) -> str:
+    seen: list[str] = []
+    for seg in validated.task.segments:
+        if seg.category.value not in seen:
+            seen.append(seg.category.value)
+    return "+".join(seen)
+
+
+def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
+    """Simulate ``run`` (its task at ``task_file``, its robot ``robot_file``: a bundled
+    name or a path) and return its row: :data:`COLUMNS`. Never raises for a failed run."""
+    from sim.perturbation import Perturbation
+    from sim.runner import SimConfig, simulate
+    from spatial_graph.vocabulary import Hand
+
+    row: dict[str, Any] = {name: None for name, _ in COLUMNS}
+    row.update(run.inputs())
+    row["run_id"] = run.run_id
+    try:
+        validated = _validated(task_file)
+        row["category"] = _category(validated)
+        pushes = []
+        if run.hand is not None and run.force_N > 0:
+            force = tuple(run.force_N * c for c in run.direction)
+            pushes.append(Perturbation(Hand(run.hand), run.window_s[0], run.window_s[1], force))  # type: ignore[arg-type]
+        result = simulate(
+            validated,
+            pushes,
+            seed=run.seed,
+            config=SimConfig(max_time_s=run.max_time_s),
+            robot=robot_file,
+        )
+    except Exception as exc:  # a failed run is a row with its error, never a lost study
+        row["outcome"] = "failed"
+        row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:500]
+        return row
+    summary = result.summary()
+    hands = summary["hands"]
+    row["outcome"] = result.outcome
+    row["cause"] = result.cause
+    row["completion_time_s"] = _round(result.completion_time_s)
+    row["simulated_s"] = _round(summary["simulated_seconds"])
+    for hand in ("left", "right"):
+        row[f"mean_error_{hand}_mm"] = _round(hands[hand]["mean_error_mm"])  # type: ignore[index]
+        row[f"max_error_{hand}_mm"] = _round(hands[hand]["max_error_mm"])  # type: ignore[index]
+    both = [row["max_error_left_mm"], row["max_error_right_mm"]]
+    row["max_error_mm"] = max((v for v in both if v is not None), default=None)
+    row["max_rel_error_mm"] = _round(summary["relative"]["max_error_mm"])  # type: ignore[index]
+    row["mujoco_warnings"] = int(result.warnings)
+    return row
+
+
+@dataclass(frozen=True)
+class Study:
+    """A loaded study: the ``spec``, the file it came from, and where each task and robot
+    named in it lives (``task_files``/``robot_files``: name as written -> path or name)."""
+
+    spec: StudySpec
+    path: Path
+    task_files: dict[str, str]
+    robot_files: dict[str, str]
+
+    def runs(self) -> tuple[StudyRun, ...]:
+        """Every run of the study, in table order."""
+        return self.spec.runs()
+
+
+def _format(path: Path, exc: ValidationError) -> str:
+    first = exc.errors()[0]
+    where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+    return f"{path}: {where}: {first['msg']}{more}"
+
+
+def _resolve_task(base: Path, study_path: Path, name: str) -> str:
+    if name in bundled_task_names():
+        return str(bundled_task_path(name))
+    path = Path(name).expanduser()
+    path = path if path.is_absolute() else base / path
+    if not path.is_file():
+        raise StudyError(
+            f"{study_path}: tasks: {name!r} is neither a bundled task nor a task file "
+            f"(bundled: {', '.join(bundled_task_names())})"
+        )
+    return str(path.resolve())
+
+
+def _resolve_robot(base: Path, study_path: Path, name: str) -> str:
+    from controller.profile import load_profile
+
+    target = name
+    if name.endswith((".yaml", ".yml")) or "/" in name:
+        p = Path(name).expanduser()
+        target = str((p if p.is_absolute() else base / p).resolve())
+    try:
+        load_profile(target)
+    except Exception as exc:  # noqa: BLE001 - any unusable profile is a study error
+        message = getattr(exc, "message", str(exc))
+        raise StudyError(f"{study_path}: robots: {name!r}: {message}") from None
+    return target
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and check the study file at ``path``: its fields, that every task and robot it
+    names exists, and that every task is valid. Raises :class:`StudyError` (or
+    :class:`~spatial_graph.errors.TaskUnreadable` for a file that cannot be read)."""
+    study_path = Path(path)
+    try:
+        doc = read_document(study_path)
+    except TaskInvalid as exc:  # not YAML/JSON, not UTF-8
+        raise StudyError(f"{study_path}: {exc.message}") from None
+    if not isinstance(doc, dict):
+        raise StudyError(f"{study_path}: a study file must be a mapping with a 'study' key")
+    try:
+        spec = StudySpec.model_validate(doc)
+    except ValidationError as exc:
+        raise StudyError(_format(study_path, exc)) from None
+    if spec.size > MAX_RUNS:
+        raise StudyError(f"{study_path}: {spec.size} runs is more than {MAX_RUNS}")
+    base = study_path.resolve().parent
+    tasks = {n: _resolve_task(base, study_path, n) for n in dict.fromkeys(spec.tasks)}
+    robots = {n: _resolve_robot(base, study_path, n) for n in dict.fromkeys(spec.robots)}
+    for name, file in tasks.items():
+        try:
+            _validated(file)
+        except TaskError as exc:
+            raise StudyError(
+                f"{study_path}: tasks: {name!r} is not a valid task: [{exc.code.value}] "
+                f"{exc.message}"
+            ) from None
+    return Study(spec, study_path, tasks, robots)
