@@ -50,8 +50,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{prog}: error: give --jobs or --scheduler, not both", file=sys.stderr)
         return 2
     if args.seeds is not None:
-        print(f"{prog}: error: --seeds is not used by sweep: the study names its seeds",
-              file=sys.stderr)
+        print(
+            f"{prog}: error: --seeds is not used by sweep: the study names its seeds",
+            file=sys.stderr,
+        )
         return 2
     study = load_study(args.study)
     if args.scheduler is not None:
@@ -81,5 +83,7 @@ def run(args: argparse.Namespace) -> int:
             f"study {result.study}: {len(result.rows)} runs ({counts}); "
             f"{result.executed} run now, {result.skipped} already done ({wall:.1f} s wall)"
         )
-    print(f"wrote {len(result.paths)} files to {out}/", file=sys.stderr if args.json else sys.stdout)
+    print(
+        f"wrote {len(result.paths)} files to {out}/", file=sys.stderr if args.json else sys.stdout
+    )
     return 0
