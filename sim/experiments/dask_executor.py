@@ -32,9 +32,11 @@ def _run(job: Job) -> Any:
 
 @dataclass(frozen=True)
 class DaskExecutor:
-    """Run jobs on the Dask scheduler at ``address`` (``tcp://HOST:PORT``)."""
+    """Run jobs on the Dask scheduler at ``address`` (``tcp://HOST:PORT``), waiting at most
+    ``timeout_s`` [s] for it to answer."""
 
     address: str
+    timeout_s: float = CONNECT_TIMEOUT_S
 
     def __post_init__(self) -> None:
         if not isinstance(self.address, str) or "://" not in self.address:
@@ -48,9 +50,7 @@ class DaskExecutor:
             return
         distributed = require("distributed", "--scheduler (the Dask executor)")
         try:
-            client = distributed.Client(
-                self.address, timeout=CONNECT_TIMEOUT_S, set_as_default=False
-            )
+            client = distributed.Client(self.address, timeout=self.timeout_s, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigurationError(
                 f"cannot reach the Dask scheduler at {self.address}: {exc}"
@@ -61,12 +61,14 @@ class DaskExecutor:
             for i, job in enumerate(jobs):
                 fut = client.submit(_run, job, key=f"bimanual-{tag}-{i}", pure=False)
                 pending[fut] = job
-            for fut in distributed.as_completed(list(pending)):
+            for fut in distributed.as_completed(list(pending), loop=client.loop):
                 job = pending.pop(fut)
-                if fut.status == "error":
-                    yield job, fut.exception(), None
+                try:
+                    result = fut.result()
+                except Exception as exc:  # the job raised, or its worker died
+                    yield job, exc, None
                 else:
-                    yield job, None, fut.result()
+                    yield job, None, result
         finally:
             if pending:
                 client.cancel(list(pending))

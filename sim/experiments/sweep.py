@@ -259,6 +259,7 @@ def run_study(
     the table, summary and plot (module docstring). ``on_result(key, row)``, when given,
     is called after each run is journalled."""
     require("pyarrow", "writing results.parquet")  # fail before any run, not after
+    out.mkdir(parents=True, exist_ok=True)
     journal_path = out / JOURNAL
     done = read_journal(journal_path)
     runs = study.runs()
