@@ -81,6 +81,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # an output path that cannot be written, a full disk...
         print(f"bimanual: error: {exc}", file=sys.stderr)
         return 2
+    except RecursionError:  # a YAML/JSON document nested thousands deep (a robot profile...)
+        print("bimanual: error: an input file is nested too deeply to read", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("bimanual: interrupted", file=sys.stderr)
         return 130

@@ -106,6 +106,10 @@ OBJECT_COLUMNS: tuple[str, ...] = ("left_object", "right_object")
 _HANDS = (Hand.LEFT, Hand.RIGHT)
 _TIME_EPS = 1e-9  # [s] waypoint times closer than this to the segment end are merged into it
 
+#: The finest waypoint spacing [s] a task is cut with: 10 ms, finer than any demonstration
+#: needs, and a bound on the waypoints (and time) a tiny ``step`` would ask for.
+MIN_STEP_S = 0.01
+
 
 def _numeric(message: str, hand: Hand | None = None, segment: int | None = None) -> TaskError:
     return TaskError(ErrorCode.NUMERIC, message, segment=segment, hand=hand)
@@ -250,7 +254,10 @@ def read_demonstration(path: str | Path) -> Demonstration:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise _schema(f"cannot read demonstration {p}: {exc}") from None
-    rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+    try:
+        rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+    except csv.Error as exc:  # a field beyond the csv module's limit, a NUL byte...
+        raise _schema(f"demonstration {p} is not a readable CSV file: {exc}") from None
     if not rows:
         raise _schema(f"demonstration {p} is empty; expected a header {', '.join(CSV_COLUMNS)}")
     header = [c.strip() for c in rows[0]]
@@ -381,6 +388,8 @@ def task_from_demonstration(
     """
     if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
         raise _numeric(f"waypoint step must be a positive number of seconds, got {step!r}")
+    if step < MIN_STEP_S:  # a finer spacing only multiplies the waypoints (and the time)
+        raise _numeric(f"waypoint step must be at least {MIN_STEP_S:g} s, got {step!r}")
     if not segments:
         raise _schema("a task needs at least one segment")
     base = thresholds if thresholds is not None else Thresholds()
