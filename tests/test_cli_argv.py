@@ -1,6 +1,6 @@
 """Property tests of the command line: whatever the argv, every sub-command ends in a result
-(exit 0 or 1) or in a clear error (exit 2, with a line on stderr that says what is wrong), never in a
-traceback and never with a half-written output file.
+(exit 0 or 1) or in a clear error (exit 2, with a line on stderr that says what is wrong),
+never in a traceback and never with a half-written output file.
 
 Every example runs ``sim.cli.main`` in this process. Inputs are chosen so that an example
 ends fast: files that cannot be read or are not valid tasks, flags that are refused before
