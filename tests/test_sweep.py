@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import math
 import sys
 from collections.abc import Iterator
@@ -57,6 +58,7 @@ def cluster_address() -> Iterator[str]:
         processes=True,
         host="127.0.0.1",
         dashboard_address=None,
+        silence_logs=logging.ERROR,
     ) as cluster:
         yield cluster.scheduler_address
 
