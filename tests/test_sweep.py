@@ -257,3 +257,13 @@ def test_run_ids_distinguish_every_input(study_file: Path) -> None:
     runs = load_study(study_file).runs()
     assert len({r.run_id for r in runs}) == len(runs)
     assert all(math.isfinite(r.force_N) for r in runs)
+
+
+def test_readme_study_example_is_a_valid_study(tmp_path: Path) -> None:
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme[readme.index("## Studies") :]
+    example = section[section.index("```yaml\n") + 8 : section.index("```\n", 8)]
+    (tmp_path / "study.yaml").write_text(example)
+    study = load_study(tmp_path / "study.yaml")
+    assert study.spec.size == len(study.runs()) == 40
+    assert study.spec.pushes is not None and study.spec.pushes.window_s == [(3.0, 4.0)]
