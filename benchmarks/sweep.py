@@ -63,17 +63,10 @@ def timed(study: Study, out: Path, executor: Executor) -> tuple[float, tuple[dic
     return time.perf_counter() - t0, result.rows
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--workers", type=int, default=2, help="pool and cluster workers")
-    parser.add_argument("--runs", type=int, default=32, help="runs of the small study")
-    parser.add_argument("--large-runs", type=int, default=200, help="runs of the large one")
-    parser.add_argument("--max-time", type=float, default=1.0, help="simulated seconds per run [s]")
-    args = parser.parse_args()
+def measure(args: argparse.Namespace, folder: Path) -> dict[str, object]:
+    """Run the small study three ways and the large one twice; the report's fields."""
     from distributed import LocalCluster
 
-    folder = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
     small = load_study(write_study(folder, "small", args.runs, args.max_time))
     large = load_study(write_study(folder, "large", args.large_runs, min(args.max_time, 0.5)))
     n = small.spec.size
@@ -111,20 +104,34 @@ def main() -> int:
             "equal": equal,
         },
     }
+    return report
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--workers", type=int, default=2, help="pool and cluster workers")
+    parser.add_argument("--runs", type=int, default=32, help="runs of the small study")
+    parser.add_argument("--large-runs", type=int, default=200, help="runs of the large one")
+    parser.add_argument("--max-time", type=float, default=1.0, help="simulated seconds per run [s]")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        report = measure(args, Path(tmp))
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        r = report["runs_per_s"]
-        print(f"small study: {n} runs, {args.workers} workers, {os.cpu_count()} cpus")
+        r, x, big = report["runs_per_s"], report["speedup"], report["large"]
+        print(f"small study: {report['runs']} runs, {args.workers} workers, {report['cpus']} cpus")
         print(f"  one worker  {r['one']:6.2f} runs/s")  # type: ignore[index]
-        print(f"  pool        {r['pool']:6.2f} runs/s  x{one_s / pool_s:.2f}")  # type: ignore[index]
-        print(f"  dask        {r['dask']:6.2f} runs/s  x{one_s / dask_s:.2f}")  # type: ignore[index]
-        print(f"  tables equal: {same_small}")
+        print(f"  pool        {r['pool']:6.2f} runs/s  x{x['pool']:.2f}")  # type: ignore[index]
+        print(f"  dask        {r['dask']:6.2f} runs/s  x{x['dask']:.2f}")  # type: ignore[index]
+        print(f"  tables equal: {report['small_tables_equal']}")
         print(
-            f"large study: {large.spec.size} runs, dask {large_dask_s:.1f} s, "
-            f"pool {large_pool_s:.1f} s, tables equal: {equal}"
+            f"large study: {big['runs']} runs, dask {big['dask_s']:.1f} s, "  # type: ignore[index]
+            f"pool {big['pool_s']:.1f} s, tables equal: {big['equal']}"  # type: ignore[index]
         )
-    return 0 if equal and same_small else 1
+    ok = report["small_tables_equal"] and report["large"]["equal"]  # type: ignore[index]
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

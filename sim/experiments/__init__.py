@@ -1,12 +1,15 @@
 """The paper's evaluation, reproduced in simulation (paper Sec. V, VI; DESIGN section 8).
 
-* :mod:`sim.experiments.parallel`: independent simulations in a process pool, one progress
-  bar, results sorted by job key (identical whatever the number of workers).
+* :mod:`sim.experiments.parallel`: independent simulations on an executor (this process, a
+  process pool, or a Dask cluster through :mod:`sim.experiments.dask_executor`), one
+  progress bar, results sorted by job key (identical whatever ran them).
 * :mod:`sim.experiments.table5`: the Sec. V-B reference experiment (Table V, Fig. 10).
 * :mod:`sim.experiments.scenarios`: the four real-robot scenarios of Sec. V-A (Fig. 8).
 * :mod:`sim.experiments.baselines`: the rolling-dough task against the two fixed strategies
   of Sec. VI (every segment ``uncoord_bi`` / every segment ``sym``).
+* :mod:`sim.experiments.study` and :mod:`sim.experiments.sweep`: study files (a grid of
+  tasks, robots, pushes and seeds) and their runs, with a resumable tidy results table.
 
-The command line is ``bimanual experiment {table5,scenarios,baselines}``
+The command line is ``bimanual experiment {table5,scenarios,baselines,robustness,sweep}``
 (:mod:`sim.commands.experiment`).
 """
