@@ -1,6 +1,6 @@
 """Runs per second of a study on one worker, a local process pool and a Dask cluster.
 
-    python benchmarks/sweep.py [--json] [--workers 2] [--runs 32] [--large-runs 200]
+    python benchmarks/sweep.py [--json] [--workers 2] [--runs 64] [--large-runs 200] [--max-time 2]
 
 The same small study (at least ``--runs`` short runs: bundled single-category tasks, pushes of
 0-150 N on either wrist, seeds; every run stopped after ``--max-time`` simulated seconds)
@@ -111,9 +111,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--workers", type=int, default=2, help="pool and cluster workers")
-    parser.add_argument("--runs", type=int, default=32, help="runs of the small study")
+    parser.add_argument("--runs", type=int, default=64, help="runs of the small study")
     parser.add_argument("--large-runs", type=int, default=200, help="runs of the large one")
-    parser.add_argument("--max-time", type=float, default=1.0, help="simulated seconds per run [s]")
+    parser.add_argument("--max-time", type=float, default=2.0, help="simulated seconds per run [s]")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         report = measure(args, Path(tmp))
