@@ -26,6 +26,8 @@ from sim.experiments.sweep import (
 )
 from spatial_graph.errors import ConfigurationError
 
+VALID_UNI_R = Path(__file__).resolve().parents[1] / "spatial_graph" / "tasks" / "uni-r.yaml"
+
 # 2 tasks x 2 hands x (no push, 60 N) x 2 seeds = 16 runs of 0.3 s simulated each
 _STUDY = """\
 study: tiny
@@ -267,3 +269,14 @@ def test_readme_study_example_is_a_valid_study(tmp_path: Path) -> None:
     study = load_study(tmp_path / "study.yaml")
     assert study.spec.size == len(study.runs()) == 40
     assert study.spec.pushes is not None and study.spec.pushes.window_s == [(3.0, 4.0)]
+
+
+def test_an_edited_task_file_is_run_again(tmp_path: Path) -> None:
+    task = tmp_path / "task.yaml"
+    task.write_text(Path(VALID_UNI_R).read_text())
+    (tmp_path / "s.yaml").write_text("study: s\ntasks: [task.yaml]\nmax_time_s: 0.05\n")
+    first = run_study(load_study(tmp_path / "s.yaml"), tmp_path / "o", InProcess(), desc=None)
+    assert first.executed == 1
+    task.write_text(task.read_text() + "\n# edited\n")
+    again = run_study(load_study(tmp_path / "s.yaml"), tmp_path / "o", InProcess(), desc=None)
+    assert (again.executed, again.skipped) == (1, 0)

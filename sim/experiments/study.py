@@ -28,9 +28,10 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -166,6 +167,8 @@ class StudyRun:
     window_s: tuple[float, float]
     seed: int
     max_time_s: float | None
+    #: a digest of the task file's bytes: an edited task file is a different run
+    task_digest: str = ""
 
     @property
     def run_id(self) -> str:
@@ -174,7 +177,7 @@ class StudyRun:
         w = ",".join(repr(float(c)) for c in self.window_s)
         return (
             f"{self.task}|{self.robot}|{self.hand}|{float(self.force_N)!r}|{d}|{w}|"
-            f"{self.seed}|{self.max_time_s!r}"
+            f"{self.seed}|{self.max_time_s!r}|{self.task_digest}"
         )
 
     def inputs(self) -> dict[str, Any]:
@@ -293,17 +296,22 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class Study:
-    """A loaded study: the ``spec``, the file it came from, and where each task and robot
-    named in it lives (``task_files``/``robot_files``: name as written -> path or name)."""
+    """A loaded study: the ``spec``, the file it came from, where each task and robot named
+    in it lives (``task_files``/``robot_files``: name as written -> path or name), and a
+    digest of each task file (``task_digests``)."""
 
     spec: StudySpec
     path: Path
     task_files: dict[str, str]
     robot_files: dict[str, str]
 
+    task_digests: dict[str, str] = field(default_factory=dict)
+
     def runs(self) -> tuple[StudyRun, ...]:
-        """Every run of the study, in table order."""
-        return self.spec.runs()
+        """Every run of the study, in table order (each carrying its task file's digest)."""
+        return tuple(
+            replace(r, task_digest=self.task_digests.get(r.task, "")) for r in self.spec.runs()
+        )
 
 
 def _format(path: Path, exc: ValidationError) -> str:
@@ -369,4 +377,8 @@ def load_study(path: str | Path) -> Study:
                 f"{study_path}: tasks: {name!r} is not a valid task: [{exc.code.value}] "
                 f"{exc.message}"
             ) from None
-    return Study(spec, study_path, tasks, robots)
+    digests = {
+        name: hashlib.sha256(Path(file).read_bytes()).hexdigest()[:12]
+        for name, file in tasks.items()
+    }
+    return Study(spec, study_path, tasks, robots, digests)
