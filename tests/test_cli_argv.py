@@ -168,8 +168,9 @@ def check_argv(argv: Sequence[str], out_root: Path, scratch_dir: Path) -> tuple[
     if code == 2:
         lines = [line for line in err.splitlines() if line.strip()]
         assert lines, f"exit 2 without a message: {argv}"
-        # one line says what is wrong: "bimanual ...: error: ..." or "FILE: [code] ..."
-        assert any(re.search(r"error: |\[[a-z-]+\] ", line) for line in lines), (argv, lines)
+        # a line of ours says what is wrong: "bimanual CMD: [error: ]...", "FILE: [code] ..."
+        ours = r"^bimanual[a-z ]*: |error: |\[[a-z-]+\] "
+        assert any(re.search(ours, line) for line in lines), (argv, lines)
     assert not _tmp_files(out_root) and not _tmp_files(scratch_dir), "a temporary file left"
     if out.exists():
         for path in out.rglob("*"):

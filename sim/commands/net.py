@@ -107,14 +107,14 @@ def run(args: argparse.Namespace) -> int:
         net = load_net(args.file)
         report = check_soundness(net, explicit_limit=EXPLICIT_LIMIT, max_states=MAX_STATES)
     except _Refused as exc:
-        print(f"bimanual net: error: {exc}", file=sys.stderr)
+        print(f"bimanual net: {exc}", file=sys.stderr)
         return 2
     except TaskInvalid as exc:
         for problem in exc.problems:
             print(problem.describe(args.file), file=sys.stderr)
         return 1
     except StateSpaceTooLarge as exc:
-        print(f"bimanual net: error: {args.file}: {exc}; not verified", file=sys.stderr)
+        print(f"bimanual net: {args.file}: {exc}; not verified", file=sys.stderr)
         return 2
     try:
         if args.pnml:
@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
         if args.png:
             draw_png(net, args.png)
     except OSError as exc:
-        print(f"bimanual net: error: cannot write output: {exc}", file=sys.stderr)
+        print(f"bimanual net: cannot write output: {exc}", file=sys.stderr)
         return 2
     if args.json:
         print(json.dumps({"file": args.file, **report.to_json()}))
