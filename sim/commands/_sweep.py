@@ -55,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    if getattr(args, "robot", None) is not None:  # --robot of the other experiments
+        print(f"{prog}: error: --robot is not used by sweep: the study names its robots",
+              file=sys.stderr)  # fmt: skip
+        return 2
     study = load_study(args.study)
     if args.scheduler is not None:
         from sim.experiments.dask_executor import DaskExecutor
