@@ -9,6 +9,8 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
   (:mod:`sim.experiments.scenarios`); ``--seeds`` is not used (one run each, seed 0).
 * ``baselines``: the rolling-dough task against every-segment ``uncoord_bi`` (A) and
   every-segment ``sym`` (B) (:mod:`sim.experiments.baselines`); ``--seeds`` default 5.
+* ``sweep STUDY.yaml``: every run of a study file, locally or on a Dask cluster
+  (``--scheduler tcp://HOST:PORT``), with a results table (:mod:`sim.commands._sweep`).
 * ``robustness``: pushes up to 300 N and impulses on either wrist in every category; the
   state stays finite, MuJoCo raises no warning, the scheduler's invariants hold
   (:mod:`sim.experiments.robustness`); ``--seeds`` is not used (seed 0).
@@ -37,11 +39,19 @@ import sys
 import time
 from pathlib import Path
 
+from sim.commands import _sweep
 from sim.commands._common import output_dir
 
 __all__ = ["register", "run"]
 
-EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness", "objects")
+EXPERIMENTS: tuple[str, ...] = (
+    "table5",
+    "scenarios",
+    "baselines",
+    "robustness",
+    "objects",
+    "sweep",
+)
 
 
 def _positive(text: str) -> int:
@@ -103,6 +113,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     parser.add_argument("--out", metavar="DIR", help="output folder (default out/experiment-NAME)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    _sweep.add_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -224,7 +235,12 @@ def run(args: argparse.Namespace) -> int:
     from sim.experiments.parallel import JobError
     from spatial_graph.errors import RobotError
 
+    if args.name == "sweep":
+        return _sweep.run(args)
     prog = f"bimanual experiment {args.name}"
+    if args.study is not None or args.scheduler is not None:
+        print(f"{prog}: error: STUDY.yaml and --scheduler are for sweep only", file=sys.stderr)
+        return 2
     try:
         args.profile = resolve_profile(args.robot)
     except RobotError as exc:
