@@ -280,3 +280,19 @@ def test_an_edited_task_file_is_run_again(tmp_path: Path) -> None:
     task.write_text(task.read_text() + "\n# edited\n")
     again = run_study(load_study(tmp_path / "s.yaml"), tmp_path / "o", InProcess(), desc=None)
     assert (again.executed, again.skipped) == (1, 0)
+
+
+def test_a_task_with_held_objects_gets_its_object_columns(tmp_path: Path) -> None:
+    path = tmp_path / "objects.yaml"
+    path.write_text(
+        "study: pin\ntasks: [scenario-symmetric-objects, uni-r]\nmax_time_s: 2.0\nseeds: 1\n"
+    )
+    rows = {
+        r["task"]: r
+        for r in run_study(load_study(path), tmp_path / "o", InProcess(), desc=None).rows
+    }
+    held = rows["scenario-symmetric-objects"]
+    assert held["objects"] == "tube" and held["internal_force_max_N"] > 0
+    assert held["objects_slipped"] == 0 and held["objects_dropped"] == 0
+    free = rows["uni-r"]
+    assert free["objects"] is None and free["internal_force_max_N"] is None

@@ -226,6 +226,12 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("max_error_mm", "float"),
     ("max_rel_error_mm", "float"),
     ("mujoco_warnings", "int"),
+    # held objects (null for an object-free task): over the task's objects
+    ("objects", "str"),
+    ("internal_force_max_N", "float"),
+    ("internal_force_mean_N", "float"),
+    ("objects_slipped", "int"),
+    ("objects_dropped", "int"),
 )
 _METRICS = [name for name, _ in COLUMNS[COLUMNS.index(("outcome", "str")) :]]
 
@@ -291,6 +297,17 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
     row["max_error_mm"] = max((v for v in both if v is not None), default=None)
     row["max_rel_error_mm"] = _round(summary["relative"]["max_error_mm"])  # type: ignore[index]
     row["mujoco_warnings"] = int(result.warnings)
+    held = summary.get("objects") or {}
+    if held:
+        row["objects"] = "+".join(sorted(held))
+        peaks = [o["internal_force_max_N"] for o in held.values()]  # type: ignore[index]
+        means = [o["internal_force_mean_N"] for o in held.values()]  # type: ignore[index]
+        row["internal_force_max_N"] = _round(max((v for v in peaks if v is not None), default=None))
+        row["internal_force_mean_N"] = _round(
+            max((v for v in means if v is not None), default=None)
+        )
+        row["objects_slipped"] = sum(bool(o["slipped"]) for o in held.values())  # type: ignore[index]
+        row["objects_dropped"] = sum(bool(o["dropped"]) for o in held.values())  # type: ignore[index]
     return row
 
 
