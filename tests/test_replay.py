@@ -30,6 +30,19 @@ def _flat(rows: list[object]) -> list[object]:
 PUSH = Perturbation(Hand.LEFT, 1.0, 1.6, (0.0, 0.0, -100.0))
 
 
+def _plain(batch) -> dict[str, list[object]]:  # type: ignore[no-untyped-def]
+    """The batch's columns as Python lists; timestamp columns (Rerun's log time, in ns) as
+    integers, which need no pandas to convert."""
+    import pyarrow as pa
+
+    out = {}
+    for name, column in zip(batch.schema.names, batch.columns, strict=True):
+        if pa.types.is_timestamp(column.type):
+            column = column.cast(pa.int64())
+        out[name] = column.to_pylist()
+    return out
+
+
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
     task = load_bundled("sym-leader-switch")
@@ -38,7 +51,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyp
     columns: dict[str, dict[str, list[object]]] = {}
     timelines: dict[str, set[str]] = {}
     for chunk in RrdReader(path).stream():
-        batch = chunk.to_record_batch().to_pydict()
+        batch = _plain(chunk.to_record_batch())
         entity = chunk.entity_path.lstrip("/")
         timelines.setdefault(entity, set()).update(chunk.timeline_names)
         for name, values in batch.items():
