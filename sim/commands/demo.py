@@ -31,7 +31,7 @@ from petrinet_bim.compose import task_net
 from petrinet_bim.draw import draw_net
 from petrinet_bim.soundness import SoundnessReport, check_soundness
 from sim.commands._common import output_dir, progress_bar
-from sim.commands._robot import InfeasibleTask, add_robot_arguments, choose_robot, feasibility_gate
+from sim.commands._robot import add_robot_arguments, choose_robot
 from sim.commands.simulate import write_outputs
 from sim.commands.validate import FileResult, check_file
 from sim.outputs import write_text
@@ -297,11 +297,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"3/3 simulating {DEMO_TASK} on {profile.name} with a push on the left wrist")
     from sim.commands._common import load_validated
 
-    validated = load_validated(demo.file)
-    try:
-        feasibility_gate(validated.task, profile, demo.file, True)
-    except InfeasibleTask:  # pragma: no cover - skip=True never raises
-        return 1
+    validated = load_validated(demo.file)  # its feasibility was checked in step 1
     with progress_bar(validated.task.duration, DEMO_TASK) as update:
         result = simulate(validated, [push], seed=0, progress=update, robot=profile)
     write_outputs(result, out)
