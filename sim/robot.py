@@ -49,7 +49,7 @@ from controller.robot_model import HANDS, ArmModel, load_arm_model, tcp_frame_na
 from spatial_graph.errors import ConfigurationError, RobotError
 from spatial_graph.vocabulary import Hand
 
-__all__ = ["SimRobot", "build_spec", "load_robot", "TIMESTEP_S"]
+__all__ = ["SimRobot", "build_spec", "compile_spec", "index_maps", "load_robot", "TIMESTEP_S"]
 
 TIMESTEP_S = 0.001
 """Physics and control period [s] (1 kHz)."""
@@ -269,19 +269,35 @@ def _arm_bodies(model: mujoco.MjModel, arm_joints: Sequence[str]) -> frozenset[i
     return frozenset(out)
 
 
+def compile_spec(spec: mujoco.MjSpec, profile: RobotProfile, what: str = "model") -> mujoco.MjModel:
+    """``spec`` compiled; a MuJoCo compile error becomes a :class:`RobotError`."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise RobotError(
+            f"robot {profile.name!r}: MuJoCo cannot compile the {what} ({exc})"
+        ) from None
+
+
+def index_maps(model: mujoco.MjModel, names: Sequence[str]) -> tuple[np.ndarray, ...]:
+    """Read-only (qpos, qvel, actuator) indices of the arm joints ``names`` in ``model``."""
+    maps = (
+        np.array([model.jnt_qposadr[model.joint(n).id] for n in names]),
+        np.array([model.jnt_dofadr[model.joint(n).id] for n in names]),
+        np.array([model.actuator(f"motor_{n}").id for n in names]),
+    )
+    for arr in maps:
+        arr.setflags(write=False)
+    return maps
+
+
 @lru_cache(maxsize=8)
 def _load_robot_cached(profile: RobotProfile) -> SimRobot:
     arm = load_arm_model(profile)
     spec = build_spec(profile)
-    try:
-        model = spec.compile()
-    except ValueError as exc:
-        raise RobotError(
-            f"robot {profile.name!r}: MuJoCo cannot compile the model ({exc})"
-        ) from None
+    model = compile_spec(spec, profile)
     names = profile.arm_joints
-    qpos_index = np.array([model.jnt_qposadr[model.joint(n).id] for n in names])
-    qvel_index = np.array([model.jnt_dofadr[model.joint(n).id] for n in names])
+    qpos_index, qvel_index, _ = index_maps(model, names)
     zero = np.zeros(model.nq)
     nominal = np.zeros(model.nq)
     nominal[qpos_index] = arm.nominal_q
@@ -291,11 +307,9 @@ def _load_robot_cached(profile: RobotProfile) -> SimRobot:
     for first, second in excluded:
         spec.add_exclude(bodyname1=first, bodyname2=second)
     spec.add_key(name="nominal", qpos=nominal.tolist())
-    model = spec.compile()
-    actuator_index = np.array([model.actuator(f"motor_{n}").id for n in names])
+    model = compile_spec(spec, profile)
+    qpos_index, qvel_index, actuator_index = index_maps(model, names)
     identity = np.arange(len(names))
-    for arr in (qpos_index, qvel_index, actuator_index):
-        arr.setflags(write=False)
     return SimRobot(
         profile=profile,
         arm=arm,

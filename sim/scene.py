@@ -41,8 +41,7 @@ import numpy as np
 
 from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import HANDS
-from sim.robot import SimRobot, build_spec, load_robot
-from spatial_graph.errors import RobotError
+from sim.robot import SimRobot, build_spec, compile_spec, index_maps, load_robot
 from spatial_graph.model import HeldObject, ObjectShape, Scene, Task
 
 __all__ = [
@@ -192,18 +191,8 @@ def _load_scene_cached(
             active=False,
             solref=list(GRASP_SOLREF),
         )
-    try:
-        model = spec.compile()
-    except ValueError as exc:
-        raise RobotError(
-            f"robot {profile.name!r}: MuJoCo cannot compile the scene ({exc})"
-        ) from None
-    names = profile.arm_joints
-    qpos_index = np.array([model.jnt_qposadr[model.joint(n).id] for n in names])
-    qvel_index = np.array([model.jnt_dofadr[model.joint(n).id] for n in names])
-    actuator_index = np.array([model.actuator(f"motor_{n}").id for n in names])
-    for arr in (qpos_index, qvel_index, actuator_index):
-        arr.setflags(write=False)
+    model = compile_spec(spec, profile, "scene")
+    qpos_index, qvel_index, actuator_index = index_maps(model, profile.arm_joints)
     robot = replace(
         bare,
         model=model,

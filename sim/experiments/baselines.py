@@ -49,6 +49,7 @@ import numpy as np
 from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.experiments.parallel import Job, run_jobs
+from sim.experiments.robot_push import ProfilePush
 from sim.perturbation import Perturbation
 from sim.runner import simulate
 from spatial_graph.bundled import load_bundled
@@ -80,7 +81,7 @@ _G, _R = SpatialType.GLOBAL, SpatialType.RELATIVE
 
 
 @dataclass(frozen=True)
-class BaselinesConfig:
+class BaselinesConfig(ProfilePush):
     """``task``: bundled task name; ``seeds`` (0 .. seeds-1); per seed ``pushes`` pushes of
     ``push_force_n`` [N] (``None``: the robot profile's ``experiments.push_N``, see
     :meth:`for_robot`) for ``push_duration_s`` [s] each (see :func:`seeded_pushes`)."""
@@ -101,20 +102,6 @@ class BaselinesConfig:
             raise ValueError(f"push_force_n must be finite and >= 0, got {push}")
         if not (math.isfinite(self.push_duration_s) and self.push_duration_s > 0):
             raise ValueError(f"push_duration_s must be positive, got {self.push_duration_s}")
-
-    def for_robot(self, robot: RobotProfile | str | None = None) -> BaselinesConfig:
-        """This setup with the push filled in: ``push_force_n`` as given, else ``robot``'s
-        ``experiments.push_N``."""
-        if self.push_force_n is not None:
-            return self
-        return replace(self, push_force_n=resolve_profile(robot).experiments.push_N)
-
-    @property
-    def push_n(self) -> float:
-        """The push [N]; ``ValueError`` while it is not resolved (see :meth:`for_robot`)."""
-        if self.push_force_n is None:
-            raise ValueError("push_force_n is not resolved: call for_robot() first")
-        return self.push_force_n
 
 
 def _hold(pose: Pose, duration: float) -> tuple[Waypoint, ...]:

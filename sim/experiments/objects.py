@@ -39,6 +39,7 @@ from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
 from sim.experiments.baselines import STRATEGIES, baseline_task, seeded_pushes
 from sim.experiments.parallel import Job, run_jobs
+from sim.experiments.robot_push import ProfilePush
 from sim.perturbation import Perturbation
 from sim.runner import simulate
 from spatial_graph.bundled import load_bundled
@@ -61,7 +62,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class ObjectsConfig:
+class ObjectsConfig(ProfilePush):
     """``task``: bundled task name, ``obj`` the held object reported; ``seeds`` (0 ..
     seeds-1); per seed ``pushes`` pushes of ``push_force_n`` [N] (``None``: the robot
     profile's ``experiments.push_N``, 100 N on TALOS) for ``push_duration_s`` [s]
@@ -134,11 +135,7 @@ def run_one(
     """Simulate ``strategy`` for ``seed`` on ``robot`` (default ``talos``; a pure function
     of its arguments)."""
     profile = resolve_profile(robot)
-    push_n = (
-        config.push_force_n
-        if config.push_force_n is not None
-        else float(profile.experiments.push_N)
-    )
+    push_n = float(config.for_robot(profile).push_n)
     original = load_bundled(config.task)
     if original.object(config.obj) is None:
         raise ValueError(f"task {config.task!r} declares no object {config.obj!r}")

@@ -48,6 +48,7 @@ import numpy as np
 from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.experiments.parallel import Job, run_jobs
+from sim.experiments.robot_push import ProfilePush
 from sim.perturbation import Perturbation
 from sim.runner import SimResult, simulate
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
@@ -121,7 +122,7 @@ PAPER_TABLE_V: tuple[Table5Row, ...] = (
 
 
 @dataclass(frozen=True)
-class Table5Config:
+class Table5Config(ProfilePush):
     """The experiment's setup.
 
     ``duration_s`` [s] of the downward motion; ``x`` [m], ``y_offset`` [m] (left at +y,
@@ -153,20 +154,6 @@ class Table5Config:
             raise ValueError(f"need 0 <= push_t0 < push_t1, got {self.push_t0}, {self.push_t1}")
         if self.seeds < 1:
             raise ValueError(f"seeds must be at least 1, got {self.seeds}")
-
-    def for_robot(self, robot: RobotProfile | str | None = None) -> Table5Config:
-        """This setup with the push filled in: ``push_force_n`` as given, else ``robot``'s
-        ``experiments.push_N``."""
-        if self.push_force_n is not None:
-            return self
-        return replace(self, push_force_n=resolve_profile(robot).experiments.push_N)
-
-    @property
-    def push_n(self) -> float:
-        """The push [N]; ``ValueError`` while it is not resolved (see :meth:`for_robot`)."""
-        if self.push_force_n is None:
-            raise ValueError("push_force_n is not resolved: call for_robot() first")
-        return self.push_force_n
 
 
 def reference_task(category: str, config: Table5Config | None = None) -> Task:
