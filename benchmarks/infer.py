@@ -195,13 +195,10 @@ def _holds(task: Task, rng: np.random.Generator) -> list[dict[Hand, str | None]]
         counter += 1
         return f"{prefix}{counter}"
 
+    own = any(not seg.hold.empty for seg in task.segments)  # the task names its objects
     for seg in task.segments:
-        own = getattr(seg, "hold", None)  # a task format with held objects
-        if own is not None:
-            held = {
-                h: own.get(h) if hasattr(own, "get") else getattr(own, h.value, None)
-                for h in (Hand.LEFT, Hand.RIGHT)
-            }
+        if own:
+            held = {h: seg.hold.of(h) for h in (Hand.LEFT, Hand.RIGHT)}
             out.append(held)
             previous = held
             continue
@@ -261,6 +258,20 @@ def demonstrate(
     objects = {hand: tuple(names[hand]) for hand in (Hand.LEFT, Hand.RIGHT)}
     demo = Demonstration(t, arrays[Hand.LEFT], arrays[Hand.RIGHT], objects)
     return demo, np.array(truth), list(task.segments)
+
+
+def _shows_motion(task: Task, least_m: float = 0.01) -> bool:
+    """Whether some hand moves at least ``least_m`` [m] in every segment of ``task``'s plan:
+    a segment in which no hand moves (a pose held against pushes) shows no category."""
+    plan = TaskPlan(task)
+    for k in range(len(task.segments)):
+        reach = 0.0
+        for hand in (Hand.LEFT, Hand.RIGHT):
+            p = np.array([plan.desired(k, hand, phi)[:3, 3] for phi in np.linspace(0, 1, 21)])
+            reach = max(reach, float(np.max(np.linalg.norm(p - p[0], axis=1))))
+        if reach < least_m:
+            return False
+    return True
 
 
 def _without_objects(demo: Demonstration) -> Demonstration:
@@ -400,7 +411,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed + 1)
-    bundled = [(name, load_bundled(name)) for name in bundled_task_names()]
+    bundled = [
+        (name, task) for name in bundled_task_names() if _shows_motion(task := load_bundled(name))
+    ]
     random = [(f"random-{i}", random_task(rng, i)) for i in range(args.random)]
     out = {
         "seed": args.seed,
