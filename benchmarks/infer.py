@@ -90,11 +90,31 @@ def _matrix(p: np.ndarray, r: np.ndarray) -> np.ndarray:
     return m
 
 
-def _random_step(rng: np.random.Generator, m: np.ndarray, reach: float) -> np.ndarray:
-    """``m`` moved by a random displacement of ``reach``-ish metres and up to 20 degrees."""
+def _random_step(
+    rng: np.random.Generator, m: np.ndarray, reach: float, half: Hand | None = None
+) -> np.ndarray:
+    """``m`` moved by a random displacement of ``reach``-ish metres and up to 20 degrees,
+    kept in the workspace box (and in ``half``'s side of it, |y| >= 0.08 m, if given)."""
     d = rng.normal(size=3)
     d *= rng.uniform(0.5, 1.0) * reach / np.linalg.norm(d)
-    p = np.clip(m[:3, 3] + d, LO, HI)
+    lo, hi = LO.copy(), HI.copy()
+    if half is Hand.LEFT:
+        lo[1] = 0.08
+    elif half is Hand.RIGHT:
+        hi[1] = -0.08
+    p = np.clip(m[:3, 3] + d, lo, hi)
+    r = _rot(rng.normal(size=3) * math.radians(8.0)) @ m[:3, :3]
+    return _matrix(p, r)
+
+
+def _next_to(rng: np.random.Generator, other: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """A pose 8-16 cm from ``other``, on the side where ``m`` is, turned up to ~20 degrees
+    from ``m``: a goal relative to the other hand."""
+    away = m[:3, 3] - other[:3, 3]
+    away /= max(float(np.linalg.norm(away)), 1e-9)
+    d = away + rng.normal(0.0, 0.3, 3)
+    d *= rng.uniform(0.08, 0.16) / np.linalg.norm(d)
+    p = np.clip(other[:3, 3] + d, LO, HI)
     r = _rot(rng.normal(size=3) * math.radians(8.0)) @ m[:3, :3]
     return _matrix(p, r)
 
@@ -121,16 +141,31 @@ def random_task(rng: np.random.Generator, index: int) -> Task:
             for _ in times:
                 m = _random_step(rng, m, 0.10)
                 wps[hand].append(m)
-        elif category in (Category.UNCOORD_BI, Category.LOOSELY):
+        elif category is Category.UNCOORD_BI:
+            # two unrelated tasks: each hand works in its own half of the workspace
             for hand in (Hand.LEFT, Hand.RIGHT):
                 m = pose[hand]
                 for _ in times:
-                    m = _random_step(rng, m, 0.10)
+                    m = _random_step(rng, m, 0.10, half=hand)
                     wps[hand].append(m)
-            if category is Category.LOOSELY:
-                rel = Hand.RIGHT if rng.random() < 0.5 else Hand.LEFT
-                types = {rel: (S.GLOBAL, S.RELATIVE), rel.other: (S.GLOBAL, S.GLOBAL)}
-                sync = Sync(("none", "start", "end", "both")[int(rng.integers(4))])
+        elif category is Category.LOOSELY:
+            # no contact, but the relative hand's goal is a pose next to the other hand's
+            # goal (pour next to the cup, bring a part to the fixture): it approaches it
+            rel = Hand.RIGHT if rng.random() < 0.5 else Hand.LEFT
+            types = {rel: (S.GLOBAL, S.RELATIVE), rel.other: (S.GLOBAL, S.GLOBAL)}
+            sync = Sync(("none", "start", "end", "both")[int(rng.integers(4))])
+            m = pose[rel.other]
+            for _ in times:
+                m = _random_step(rng, m, 0.06)
+                wps[rel.other].append(m)
+            goal = _next_to(rng, wps[rel.other][-1], pose[rel])
+            p0 = pose[rel][:3, 3]
+            for i, _ in enumerate(times):
+                u = (i + 1) / len(times)
+                p = p0 + u * (goal[:3, 3] - p0)
+                if i + 1 < len(times):
+                    p = np.clip(p + rng.normal(0.0, 0.01, 3), LO, HI)
+                wps[rel].append(_matrix(p, goal[:3, :3]))
         elif category is Category.SYM:
             grounding = Grounding.LEADER_SWITCH
             centre = 0.5 * (pose[Hand.LEFT][:3, 3] + pose[Hand.RIGHT][:3, 3])

@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -41,7 +42,7 @@ import numpy as np
 from spatial_graph.demonstration import Demonstration, SegmentCut, task_from_demonstration
 from spatial_graph.errors import ErrorCode, TaskError
 from spatial_graph.infer.decision import DecisionParams, InferredSegment, Prefer, decide_segment
-from spatial_graph.infer.evidence import EvidenceModel, category_posteriors
+from spatial_graph.infer.evidence import EvidenceModel, collapse, state_posteriors
 from spatial_graph.infer.features import DEFAULT_WINDOW_S, Features, compute_features
 from spatial_graph.infer.segmentation import SegmentationParams, segment
 from spatial_graph.model import Task
@@ -175,33 +176,41 @@ def infer(
             )
         if min_segment_s < 0:
             raise TaskError(ErrorCode.NUMERIC, f"min segment must be >= 0 s, got {min_segment_s:g}")
-        segmentation = SegmentationParams(
-            segmentation.switch_penalty, float(min_segment_s), segmentation.snap
-        )
+        segmentation = dataclasses.replace(segmentation, min_segment_s=float(min_segment_s))
     if not (isinstance(window_s, int | float) and math.isfinite(window_s) and window_s > 0):
         raise TaskError(ErrorCode.NUMERIC, f"feature window must be > 0 s: {window_s!r}")
     check_demonstration(demo, window_s, model)
     features = compute_features(demo, window_s)
     _no_motion(features, model)
-    posteriors = category_posteriors(features, model)
-    log_post = np.log(np.maximum(posteriors, 1e-12))
-    pieces = segment(features, log_post, segmentation)
+    states = state_posteriors(features, model)
+    posteriors = collapse(states)
+    pieces = segment(features, np.log(np.maximum(states, 1e-12)), segmentation)
     t = features.t
-    segments = []
-    for a, b, _ in pieces:
-        start = float(t[a])
+
+    def decide(a: int, b: int) -> InferredSegment:
         end = float(t[b]) if b < len(t) else float(t[-1])
-        segments.append(
-            decide_segment(
-                features,
-                posteriors,
-                model,
-                a,
-                b,
-                start_s=start,
-                end_s=end,
-                prefer=prefer,
-                params=decision,
-            )
+        return decide_segment(
+            features,
+            posteriors,
+            model,
+            a,
+            b,
+            start_s=float(t[a]),
+            end_s=end,
+            prefer=prefer,
+            params=decision,
         )
+
+    spans = [(a, b) for a, b, _ in pieces]
+    segments = [decide(a, b) for a, b in spans]
+    # neighbours decided alike (two states of one category, or a segment-level re-decision)
+    # are one segment, unless what a hand holds changes between them
+    k = 1
+    while k < len(segments):
+        before, after = segments[k - 1], segments[k]
+        if before.category is after.category and dict(before.hold) == dict(after.hold):
+            spans[k - 1 : k + 1] = [(spans[k - 1][0], spans[k][1])]
+            segments[k - 1 : k + 1] = [decide(*spans[k - 1])]
+        else:
+            k += 1
     return Inference(demo, tuple(segments), features, posteriors, prefer)

@@ -36,6 +36,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Mapping
+import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -46,12 +47,18 @@ from spatial_graph.vocabulary import Category, Hand
 
 __all__ = [
     "CATEGORIES",
+    "STATES",
     "MOTION_CLASSES",
     "HOLD_PATTERNS",
     "COUPLING_LEVEL",
     "EvidenceModel",
     "motion_probabilities",
     "hold_patterns",
+    "explained",
+    "frame_log_factors",
+    "state_likelihoods",
+    "state_posteriors",
+    "collapse",
     "category_likelihoods",
     "category_posteriors",
 ]
@@ -65,6 +72,13 @@ CATEGORIES: tuple[Category, ...] = (
     Category.ASYM_L_DOM,
     Category.ASYM_R_DOM,
     Category.SYM,
+)
+#: The hidden states of the segmentation: the categories, ``loosely`` once per hand whose
+#: goal is relative (``(category, hand)``; ``None`` where a category has one state).
+STATES: tuple[tuple[Category, Hand | None], ...] = (
+    *((c, None) for c in CATEGORIES if c is not Category.LOOSELY),
+    (Category.LOOSELY, Hand.LEFT),
+    (Category.LOOSELY, Hand.RIGHT),
 )
 #: Motion classes, the columns of :func:`motion_probabilities`.
 MOTION_CLASSES: tuple[str, ...] = ("still", "left", "right", "coupled", "independent")
@@ -113,7 +127,7 @@ _HOLD: dict[Category, tuple[float, ...]] = {
 }
 #: Prior weight per category: loosely and uncoord_bi look alike in the kinematics, so
 #: loosely is only ever an alternative unless a user raises this.
-_PRIOR: dict[Category, float] = {c: (0.4 if c is Category.LOOSELY else 1.0) for c in CATEGORIES}
+_PRIOR: dict[Category, float] = {c: 1.0 for c in CATEGORIES}
 
 
 @dataclass(frozen=True)
@@ -129,9 +143,16 @@ class EvidenceModel:
     couple_speed: float = 0.006
     couple_ratio: float = 0.25
     couple_width: float = 0.003
-    #: Weight of the "explained in the leader's frame" factor for asymmetric categories,
-    #: in [0, 1] (0: ignore it); applied where the leader moves.
-    follower_weight: float = 0.9
+    #: Frame evidence (:func:`frame_log_factors`): means of :func:`explained` for an
+    #: asymmetric follower, its leader and a hand on a task of its own, and their spread.
+    explained_follower: float = 0.2
+    explained_leader: float = -0.1
+    explained_free: float = -0.25
+    explained_sigma: float = 0.2
+    #: Concentration of a ``loosely`` hand's approach to the other hand (0: no evidence).
+    approach_kappa: float = 4.0
+    #: Largest log-likelihood factor one sample's frame evidence may contribute [nats].
+    llr_clip: float = 3.0
     motion: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_MOTION))
     hold: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_HOLD))
     prior: Mapping[Category, float] = field(default_factory=lambda: MappingProxyType(_PRIOR))
@@ -141,8 +162,14 @@ class EvidenceModel:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number [m/s], got {value!r}")
-        if not 0.0 <= self.follower_weight <= 1.0:
-            raise ValueError(f"follower_weight must be in [0, 1], got {self.follower_weight!r}")
+        for name in ("explained_sigma", "approach_kappa", "llr_clip"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        for name in ("explained_follower", "explained_leader", "explained_free"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and -1.0 < value < 1.0):
+                raise ValueError(f"{name} must be in (-1, 1), got {value!r}")
         for table, width in ((self.motion, len(MOTION_CLASSES)), (self.hold, len(HOLD_PATTERNS))):
             for c in CATEGORIES:
                 row = table.get(c)
@@ -194,43 +221,93 @@ def hold_patterns(features: Features) -> tuple[str, ...] | None:
     return tuple(out)
 
 
-def _follower_factor(
-    features: Features, follower: Hand, weight: float, model: EvidenceModel
-) -> np.ndarray:
-    """In [1 - weight, 1]: how well the follower's motion is explained in the leader's
-    frame, where the leader moves (1 where it rests: its frame is then the world's).
+def explained(features: Features, hand: Hand) -> np.ndarray:
+    """(N,) in (-1, 1): how much better ``hand``'s motion is explained in the other hand's
+    frame than in the world, ``(world - in_other) / (world + in_other)`` (speeds). Near 1
+    for a hand carried along by the other, about 0 for one as fast in both frames, negative
+    for one that moves on its own while the other moves too."""
+    world = features.speed[hand]
+    other = features.speed_in_other[hand]
+    return (world - other) / (world + other + 1e-3)
 
-    ``explained = (world - in_leader) / (world + in_leader)`` is near 1 for a hand carried
-    along by the other, 0 for a hand as fast in both frames and negative for one that moves
-    against the other; the factor is ``1 - weight * P(leader moves) * (1 - explained) / 2``.
+
+def _gauss_llr(x: np.ndarray, mean: float, reference: float, sigma: float) -> np.ndarray:
+    """log N(x; mean, sigma) - log N(x; reference, sigma)."""
+    return ((x - reference) ** 2 - (x - mean) ** 2) / (2.0 * sigma * sigma)
+
+
+def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
+    """(N, 8) log-likelihood factors per sample (columns :data:`STATES`) from the frame
+    evidence, relative to two hands on tasks of their own (``uncoord_bi``: factor 0).
+
+    * Asymmetric (follower ``f``, leader ``l``), where both hands move independently:
+      ``explained(f)`` and ``explained(l)`` are Gaussian around ``explained_follower`` and
+      ``explained_leader`` instead of ``explained_free``: the follower is carried along by
+      its leader's motion and adds its own, the leader moves on its own.
+    * ``loosely`` with relative hand ``h``, where both hands move: ``h`` heads for the other
+      hand, its approach density ``kappa e^(kappa a) / (2 sinh kappa)`` on [-1, 1] against
+      the uniform density of a hand on a task of its own.
+
+    Each factor is weighted by the probability that its condition holds and clipped to
+    ``+-llr_clip`` nats, so no single window decides a segment.
     """
-    world = features.speed[follower]
-    other = features.speed_in_other[follower]
-    explained = (world - other) / (world + other + 1e-3)  # in (-1, 1)
-    leader_speed = features.speed[follower.other]
-    moving = _sigmoid((leader_speed - model.move_speed) / model.move_width)
-    return 1.0 - weight * moving * 0.5 * (1.0 - explained)
-
-
-def category_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
-    """(N, 7) unnormalised likelihoods per sample, columns :data:`CATEGORIES`."""
     motion = motion_probabilities(features, model)
-    table = np.array([model.motion[c] for c in CATEGORIES])  # (7, 5)
-    like = motion @ table.T
-    follower = {Category.ASYM_L_DOM: Hand.LEFT, Category.ASYM_R_DOM: Hand.RIGHT}
-    for c, hand in follower.items():
-        j = CATEGORIES.index(c)
-        like[:, j] *= _follower_factor(features, hand, model.follower_weight, model)
+    both = motion[:, 3] + motion[:, 4]
+    independent = motion[:, 4]
+    clip = model.llr_clip
+    out = np.zeros((len(features.t), len(STATES)))
+    e = {h: explained(features, h) for h in (Hand.LEFT, Hand.RIGHT)}
+    sigma, free = model.explained_sigma, model.explained_free
+    for c, follower in ((Category.ASYM_L_DOM, Hand.LEFT), (Category.ASYM_R_DOM, Hand.RIGHT)):
+        llr = _gauss_llr(e[follower], model.explained_follower, free, sigma) + _gauss_llr(
+            e[follower.other], model.explained_leader, free, sigma
+        )
+        out[:, STATES.index((c, None))] = independent * np.clip(llr, -clip, clip)
+    kappa = model.approach_kappa
+    norm = math.log(kappa / math.sinh(kappa))
+    for h in (Hand.LEFT, Hand.RIGHT):
+        llr = norm + kappa * features.approach[h]
+        out[:, STATES.index((Category.LOOSELY, h))] = both * np.clip(llr, -clip, clip)
+    return out
+
+
+def state_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
+    """(N, 8) unnormalised likelihoods per sample, columns :data:`STATES`."""
+    motion = motion_probabilities(features, model)
+    table = np.array([model.motion[c] for c, _ in STATES])  # (8, 5)
+    like = (motion @ table.T) * np.exp(frame_log_factors(features, model))
     patterns = hold_patterns(features)
     if patterns is not None:
-        hold = np.array([model.hold[c] for c in CATEGORIES])  # (7, 5)
+        hold = np.array([model.hold[c] for c, _ in STATES])  # (8, 5)
         index = np.array([HOLD_PATTERNS.index(p) for p in patterns])
         like *= hold[:, index].T
     return like
 
 
+def state_posteriors(features: Features, model: EvidenceModel) -> np.ndarray:
+    """(N, 8) per-sample posteriors over :data:`STATES` (rows sum to 1); a category's
+    prior is shared equally by its states."""
+    share = {c: sum(1 for s, _ in STATES if s is c) for c in CATEGORIES}
+    prior = np.array([model.prior[c] / share[c] for c, _ in STATES])
+    post = state_likelihoods(features, model) * prior
+    return post / post.sum(axis=1, keepdims=True)
+
+
+def collapse(state_values: np.ndarray) -> np.ndarray:
+    """(N, 7) per-category sums of (N, 8) per-state values (columns :data:`CATEGORIES`)."""
+    out = np.zeros((len(state_values), len(CATEGORIES)))
+    for j, (c, _) in enumerate(STATES):
+        out[:, CATEGORIES.index(c)] += state_values[:, j]
+    return out
+
+
+def category_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
+    """(N, 7) unnormalised likelihoods per sample, columns :data:`CATEGORIES` (a category
+    with several states: their mean)."""
+    share = np.array([sum(1 for s, _ in STATES if s is c) for c in CATEGORIES], dtype=float)
+    return collapse(state_likelihoods(features, model)) / share
+
+
 def category_posteriors(features: Features, model: EvidenceModel) -> np.ndarray:
     """(N, 7) per-sample posteriors (rows sum to 1), columns :data:`CATEGORIES`."""
-    prior = np.array([model.prior[c] for c in CATEGORIES])
-    post = category_likelihoods(features, model) * prior
-    return post / post.sum(axis=1, keepdims=True)
+    return collapse(state_posteriors(features, model))

@@ -15,6 +15,11 @@ seconds, so a researcher can plot it next to the recording and check the decisio
 * each hand's speed **in the other hand's frame** [m/s] (the motion of ``inv(xi_L) xi_R``
   and of its inverse): where it is well below the hand's world speed, the hand's motion is
   explained by the other hand's (it moves with it);
+* each hand's **approach** (dimensionless, in [-1, 1]): the cosine between its velocity
+  and the direction to the other hand, ``v_h . (p_o - p_h) / (|v_h| |p_o - p_h|)``. A hand
+  whose goal is a pose next to the other hand (``loosely``: pour next to the cup) heads for
+  it, so its approach stays near 1 while it moves; a hand on a task of its own heads
+  anywhere;
 * the **relative pose** ``xi_rel`` (right in left, smoothed) itself, for the variation of
   the relative pose over a segment.
 
@@ -138,7 +143,7 @@ class Features:
     """Per-sample features of a demonstration (see the module docstring).
 
     Arrays are (N,) unless noted; speeds in [m/s] (angular speeds counted at ``lever_m``).
-    ``relative_position`` (N, 3) [m] and ``relative_quat`` (N, 4) are the smoothed
+    ``approach`` is dimensionless, in [-1, 1]. ``relative_position`` (N, 3) [m] and ``relative_quat`` (N, 4) are the smoothed
     ``xi_rel`` (right in left). ``objects`` is the demonstration's per-hand object names,
     ``None`` when the recording names none.
     """
@@ -149,6 +154,7 @@ class Features:
     speed: dict[Hand, np.ndarray]
     coupling_speed: np.ndarray
     speed_in_other: dict[Hand, np.ndarray]
+    approach: dict[Hand, np.ndarray]
     relative_position: np.ndarray
     relative_quat: np.ndarray
     objects: dict[Hand, tuple[str | None, ...]] | None
@@ -203,6 +209,14 @@ def compute_features(
             np.linalg.norm(v_rel, axis=1), lever_m * np.linalg.norm(w_rel, axis=1)
         )
         rel[hand] = (pos, quat)
+    gap = p_r - p_l
+    toward = gap / np.maximum(np.linalg.norm(gap, axis=1, keepdims=True), 1e-9)
+    approach = {
+        Hand.LEFT: np.einsum("ij,ij->i", v_l, toward)
+        / np.maximum(np.linalg.norm(v_l, axis=1), 1e-9),
+        Hand.RIGHT: -np.einsum("ij,ij->i", v_r, toward)
+        / np.maximum(np.linalg.norm(v_r, axis=1), 1e-9),
+    }
     objects = None
     if demo.objects is not None:
         objects = {hand: tuple(demo.objects[hand]) for hand in (Hand.LEFT, Hand.RIGHT)}
@@ -213,6 +227,7 @@ def compute_features(
         speed=speed,
         coupling_speed=coupling,
         speed_in_other=in_other,
+        approach=approach,
         relative_position=rel[Hand.RIGHT][0],
         relative_quat=rel[Hand.RIGHT][1],
         objects=objects,

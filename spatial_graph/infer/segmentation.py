@@ -42,25 +42,30 @@ class SegmentationParams:
     a hold change or the slowest sample nearby."""
 
     switch_penalty: float = 3.0
+    hold_switch_penalty: float = 0.5
     min_segment_s: float = 0.5
     snap: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("switch_penalty", "min_segment_s"):
+        for name in ("switch_penalty", "hold_switch_penalty", "min_segment_s"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
-def viterbi(log_post: np.ndarray, weights: np.ndarray, switch_penalty: float) -> np.ndarray:
+def viterbi(
+    log_post: np.ndarray, weights: np.ndarray, switch_penalty: float | np.ndarray
+) -> np.ndarray:
     """The state per sample (N,) maximising ``sum_t weights[t] * log_post[t, s_t]`` minus
-    ``switch_penalty`` per change of state; ``log_post`` is (N, K)."""
+    ``switch_penalty`` per change of state (a number, or (N,) the cost of changing state
+    at each sample); ``log_post`` is (N, K)."""
     n, k = log_post.shape
+    penalty = np.broadcast_to(np.asarray(switch_penalty, dtype=float), (n,))
     score = weights[0] * log_post[0].copy()
     back = np.zeros((n, k), dtype=np.int64)
     for i in range(1, n):
         best = int(np.argmax(score))
-        switched = score[best] - switch_penalty
+        switched = score[best] - penalty[i]
         stay = score >= switched
         back[i] = np.where(stay, np.arange(k), best)
         score = np.where(stay, score, switched) + weights[i] * log_post[i]
@@ -164,7 +169,10 @@ def segment(
 ) -> list[tuple[int, int, int]]:
     """Segments ``(start, stop, state)`` (sample indices, stop exclusive) of the posteriors."""
     weights = features.dt / features.window_s
-    states = viterbi(log_post, weights, params.switch_penalty)
+    penalty = np.full(len(features.t), params.switch_penalty)
+    # a hand that grasps or releases something ends a segment: switching there is cheaper
+    penalty[_hold_changes(features)] = params.hold_switch_penalty
+    states = viterbi(log_post, weights, penalty)
     score = weights[:, None] * log_post
     pieces = merge_short(runs(states), features.t, score, params.min_segment_s)
     if not params.snap or len(pieces) == 1:
