@@ -42,7 +42,12 @@ import numpy as np
 from spatial_graph.demonstration import Demonstration, SegmentCut, task_from_demonstration
 from spatial_graph.errors import ErrorCode, TaskError
 from spatial_graph.infer.decision import DecisionParams, InferredSegment, Prefer, decide_segment
-from spatial_graph.infer.evidence import EvidenceModel, collapse, state_posteriors
+from spatial_graph.infer.evidence import (
+    EvidenceModel,
+    collapse,
+    exit_rewards,
+    state_posteriors,
+)
 from spatial_graph.infer.features import DEFAULT_WINDOW_S, Features, compute_features
 from spatial_graph.infer.segmentation import SegmentationParams, segment
 from spatial_graph.model import Task
@@ -184,7 +189,8 @@ def infer(
     _no_motion(features, model)
     states = state_posteriors(features, model)
     posteriors = collapse(states)
-    pieces = segment(features, np.log(np.maximum(states, 1e-12)), segmentation)
+    log_states = np.log(np.maximum(states, 1e-12))
+    pieces = segment(features, log_states, segmentation, exit_rewards(features, model))
     t = features.t
 
     def decide(a: int, b: int) -> InferredSegment:

@@ -42,6 +42,8 @@ from spatial_graph.infer.evidence import (
     HOLD_PATTERNS,
     MOTION_CLASSES,
     EvidenceModel,
+    end_gap,
+    gap_log_odds,
     hold_patterns,
     motion_probabilities,
 )
@@ -71,10 +73,6 @@ class DecisionParams:
     ambiguity_ratio: float = 0.5
     report_min: float = 0.05
     sync_tolerance_s: float = 0.25
-    near_gap_m: float = 0.12
-    apart_gap_m: float = 0.40
-    gap_log_sigma: float = 0.4
-    gap_clip: float = 6.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.ambiguity_ratio <= 1.0:
@@ -170,22 +168,7 @@ def _sync(spans: dict[Hand, tuple[float, float] | None], tolerance: float) -> tu
     return sync, {"onset_gap_s": round(onset, 3), "offset_gap_s": round(offset, 3)}
 
 
-def _end_gap(features: Features, a: int, b: int) -> float:
-    """Distance between the hands [m] at the end of samples ``a:b`` (smoothed)."""
-    return float(np.linalg.norm(features.relative_position[b - 1]))
-
-
-def gap_log_odds(gap_m: float, params: DecisionParams) -> float:
-    """log p(gap | loosely) - log p(gap | uncoord_bi) for the hands' distance at the end of
-    a segment [m]: log-normal around ``near_gap_m`` (a goal next to the other hand) against
-    log-normal around ``apart_gap_m`` (two tasks of their own), both of spread
-    ``gap_log_sigma``."""
-    x = math.log(max(gap_m, 1e-3))
-    near, apart = math.log(params.near_gap_m), math.log(params.apart_gap_m)
-    return ((x - apart) ** 2 - (x - near) ** 2) / (2.0 * params.gap_log_sigma**2)
-
-
-def _split_by_gap(conf: np.ndarray, gap_m: float, params: DecisionParams) -> np.ndarray:
+def _split_by_gap(conf: np.ndarray, gap_m: float, model: EvidenceModel) -> np.ndarray:
     """``conf`` with the mass of ``uncoord_bi`` and ``loosely`` re-split by how far apart
     the hands end (:func:`gap_log_odds`): their per-sample evidence differs only by the
     approach, and where the hands end tells a goal next to the other hand from a task of its
@@ -195,7 +178,7 @@ def _split_by_gap(conf: np.ndarray, gap_m: float, params: DecisionParams) -> np.
     if total <= 0.0:
         return conf
     logit = math.log(max(conf[i], 1e-12)) - math.log(max(conf[j], 1e-12))
-    logit += float(np.clip(gap_log_odds(gap_m, params), -params.gap_clip, params.gap_clip))
+    logit += float(gap_log_odds(gap_m, model))
     p = 1.0 / (1.0 + math.exp(-logit))
     out = conf.copy()
     out[i], out[j] = total * p, total * (1.0 - p)
@@ -223,8 +206,8 @@ def decide_segment(
     # still samples say nothing about the category: weigh the samples by P(moving)
     wc = features.dt[a:b] * (1.0 - classes[:, 0] + 1e-3)
     conf = (wc / wc.sum()) @ posteriors[a:b]
-    gap_end = _end_gap(features, a, b)
-    conf = _split_by_gap(conf, gap_end, params)
+    gap_m = float(end_gap(features)[b - 1])
+    conf = _split_by_gap(conf, gap_m, model)
     order = [int(i) for i in np.argsort(-conf)]
     best = order[0]
     close = [i for i in order if conf[i] >= params.ambiguity_ratio * conf[best]]

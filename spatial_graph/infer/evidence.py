@@ -35,8 +35,8 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -56,6 +56,9 @@ __all__ = [
     "hold_patterns",
     "explained",
     "frame_log_factors",
+    "gap_log_odds",
+    "end_gap",
+    "exit_rewards",
     "state_likelihoods",
     "state_posteriors",
     "collapse",
@@ -73,13 +76,30 @@ CATEGORIES: tuple[Category, ...] = (
     Category.ASYM_R_DOM,
     Category.SYM,
 )
-#: The hidden states of the segmentation: the categories, ``loosely`` once per hand whose
-#: goal is relative (``(category, hand)``; ``None`` where a category has one state).
-STATES: tuple[tuple[Category, Hand | None], ...] = (
-    *((c, None) for c in CATEGORIES if c is not Category.LOOSELY),
-    (Category.LOOSELY, Hand.LEFT),
-    (Category.LOOSELY, Hand.RIGHT),
+#: The hidden states of the segmentation, ``(category, variant)``: ``loosely`` once per
+#: hand whose goal is relative (``"left"``, ``"right"``), each asymmetric category once with
+#: its leader still and once with it moving, the others once (variant ``""``).
+STATES: tuple[tuple[Category, str], ...] = (
+    (Category.UNI_L, ""),
+    (Category.UNI_R, ""),
+    (Category.UNCOORD_BI, ""),
+    (Category.LOOSELY, "left"),
+    (Category.LOOSELY, "right"),
+    (Category.ASYM_L_DOM, "leader-still"),
+    (Category.ASYM_L_DOM, "leader-moves"),
+    (Category.ASYM_R_DOM, "leader-still"),
+    (Category.ASYM_R_DOM, "leader-moves"),
+    (Category.SYM, ""),
 )
+
+
+def state_name(state: tuple[Category, str]) -> str:
+    """``"uni_l"``, ``"loosely/left"``, ``"asym_l_dom/leader-still"``: the keys of
+    :attr:`EvidenceModel.motion`."""
+    category, variant = state
+    return f"{category.value}/{variant}" if variant else category.value
+
+
 #: Motion classes, the columns of :func:`motion_probabilities`.
 MOTION_CLASSES: tuple[str, ...] = ("still", "left", "right", "coupled", "independent")
 #: Hold patterns, the values of :func:`hold_patterns`.
@@ -99,21 +119,24 @@ COUPLING_LEVEL: Mapping[Category, int] = MappingProxyType(
 )
 
 
-def _frozen(d: dict[Category, tuple[float, ...]]) -> Mapping[Category, tuple[float, ...]]:
+def _frozen(d: dict) -> Mapping:  # type: ignore[type-arg]
     return MappingProxyType(d)
 
 
-#: P(motion class | category), columns :data:`MOTION_CLASSES`.
-_MOTION: dict[Category, tuple[float, ...]] = {
-    Category.UNI_L: (0.15, 0.80, 0.01, 0.02, 0.02),
-    Category.UNI_R: (0.15, 0.01, 0.80, 0.02, 0.02),
-    Category.UNCOORD_BI: (0.10, 0.15, 0.15, 0.10, 0.50),
-    Category.LOOSELY: (0.10, 0.15, 0.15, 0.10, 0.50),
-    # asym_l_dom: the right hand leads (holds the reference), the left follows; the leader
-    # rests (only the follower moves) or moves too (both move, coupled or not)
-    Category.ASYM_L_DOM: (0.10, 0.40, 0.03, 0.12, 0.35),
-    Category.ASYM_R_DOM: (0.10, 0.03, 0.40, 0.12, 0.35),
-    Category.SYM: (0.15, 0.02, 0.02, 0.79, 0.02),
+#: P(motion class | state), columns :data:`MOTION_CLASSES`, keys :func:`state_name`.
+_MOTION: dict[str, tuple[float, ...]] = {
+    "uni_l": (0.15, 0.80, 0.01, 0.02, 0.02),
+    "uni_r": (0.15, 0.01, 0.80, 0.02, 0.02),
+    "uncoord_bi": (0.10, 0.15, 0.15, 0.10, 0.50),
+    "loosely/left": (0.10, 0.15, 0.15, 0.10, 0.50),
+    "loosely/right": (0.10, 0.15, 0.15, 0.10, 0.50),
+    # asym_l_dom: the right hand leads (holds the reference), the left follows, while the
+    # leader rests (only the follower moves) or moves too (both move)
+    "asym_l_dom/leader-still": (0.15, 0.80, 0.01, 0.02, 0.02),
+    "asym_l_dom/leader-moves": (0.10, 0.10, 0.10, 0.15, 0.55),
+    "asym_r_dom/leader-still": (0.15, 0.01, 0.80, 0.02, 0.02),
+    "asym_r_dom/leader-moves": (0.10, 0.10, 0.10, 0.15, 0.55),
+    "sym": (0.15, 0.02, 0.02, 0.79, 0.02),
 }
 #: P(hold pattern | category), columns :data:`HOLD_PATTERNS`.
 _HOLD: dict[Category, tuple[float, ...]] = {
@@ -151,9 +174,16 @@ class EvidenceModel:
     explained_sigma: float = 0.2
     #: Concentration of a ``loosely`` hand's approach to the other hand (0: no evidence).
     approach_kappa: float = 4.0
+    #: Where the hands end a segment [m] (:func:`gap_log_odds`): a ``loosely`` goal next to
+    #: the other hand against two tasks of their own (``uncoord_bi``); log-normal spread.
+    near_gap_m: float = 0.12
+    apart_gap_m: float = 0.40
+    gap_log_sigma: float = 0.4
+    #: Largest weight [nats] the end gap may have.
+    gap_clip: float = 6.0
     #: Largest log-likelihood factor one sample's frame evidence may contribute [nats].
     llr_clip: float = 3.0
-    motion: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_MOTION))
+    motion: Mapping[str, tuple[float, ...]] = field(default_factory=lambda: _frozen(_MOTION))
     hold: Mapping[Category, tuple[float, ...]] = field(default_factory=lambda: _frozen(_HOLD))
     prior: Mapping[Category, float] = field(default_factory=lambda: MappingProxyType(_PRIOR))
 
@@ -162,7 +192,15 @@ class EvidenceModel:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number [m/s], got {value!r}")
-        for name in ("explained_sigma", "approach_kappa", "llr_clip"):
+        for name in (
+            "explained_sigma",
+            "approach_kappa",
+            "llr_clip",
+            "near_gap_m",
+            "apart_gap_m",
+            "gap_log_sigma",
+            "gap_clip",
+        ):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
@@ -170,15 +208,19 @@ class EvidenceModel:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and -1.0 < value < 1.0):
                 raise ValueError(f"{name} must be in (-1, 1), got {value!r}")
-        for table, width in ((self.motion, len(MOTION_CLASSES)), (self.hold, len(HOLD_PATTERNS))):
-            for c in CATEGORIES:
-                row = table.get(c)
-                if row is None or len(row) != width or min(row) <= 0:
-                    raise ValueError(f"table row for {c.value} must hold {width} positive numbers")
+        rows = [("motion", state_name(st), self.motion.get(state_name(st))) for st in STATES]
+        rows += [("hold", c.value, self.hold.get(c)) for c in CATEGORIES]
+        for table, name, row in rows:
+            width = len(MOTION_CLASSES) if table == "motion" else len(HOLD_PATTERNS)
+            if row is None or len(row) != width or min(row) <= 0:
+                raise ValueError(f"{table} row for {name} must hold {width} positive numbers")
 
-    def motion_row(self, category: Category) -> tuple[float, ...]:
-        """P(motion class | ``category``), in the order of :data:`MOTION_CLASSES`."""
-        return tuple(self.motion[category])
+    def motion_row(self, state: tuple[Category, str] | Category) -> tuple[float, ...]:
+        """P(motion class | ``state``) (a category with one state may be given as itself),
+        in the order of :data:`MOTION_CLASSES`."""
+        if isinstance(state, Category):
+            state = (state, "")
+        return tuple(self.motion[state_name(state)])
 
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
@@ -237,7 +279,7 @@ def _gauss_llr(x: np.ndarray, mean: float, reference: float, sigma: float) -> np
 
 
 def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
-    """(N, 8) log-likelihood factors per sample (columns :data:`STATES`) from the frame
+    """(N, 10) log-likelihood factors per sample (columns :data:`STATES`) from the frame
     evidence, relative to two hands on tasks of their own (``uncoord_bi``: factor 0).
 
     * Asymmetric (follower ``f``, leader ``l``), where both hands move independently:
@@ -262,30 +304,67 @@ def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
         llr = _gauss_llr(e[follower], model.explained_follower, free, sigma) + _gauss_llr(
             e[follower.other], model.explained_leader, free, sigma
         )
-        out[:, STATES.index((c, None))] = independent * np.clip(llr, -clip, clip)
+        for variant in ("leader-still", "leader-moves"):
+            out[:, STATES.index((c, variant))] = independent * np.clip(llr, -clip, clip)
     kappa = model.approach_kappa
     norm = math.log(kappa / math.sinh(kappa))
     for h in (Hand.LEFT, Hand.RIGHT):
         llr = norm + kappa * features.approach[h]
-        out[:, STATES.index((Category.LOOSELY, h))] = both * np.clip(llr, -clip, clip)
+        out[:, STATES.index((Category.LOOSELY, h.value))] = both * np.clip(llr, -clip, clip)
+    return out
+
+
+def gap_log_odds(gap_m: np.ndarray | float, model: EvidenceModel) -> np.ndarray:
+    """log p(gap | loosely) - log p(gap | uncoord_bi) for the hands' distance at the end of
+    a segment [m], clipped to ``+-gap_clip``: log-normal around ``near_gap_m`` (a goal next
+    to the other hand) against log-normal around ``apart_gap_m`` (two tasks of their own),
+    both of spread ``gap_log_sigma``.
+
+    >>> float(gap_log_odds(0.12, EvidenceModel())) > 0 > float(gap_log_odds(0.4, EvidenceModel()))
+    True
+    """
+    x = np.log(np.maximum(np.asarray(gap_m, dtype=float), 1e-3))
+    near, apart = math.log(model.near_gap_m), math.log(model.apart_gap_m)
+    odds = ((x - apart) ** 2 - (x - near) ** 2) / (2.0 * model.gap_log_sigma**2)
+    return np.clip(odds, -model.gap_clip, model.gap_clip)
+
+
+def end_gap(features: Features) -> np.ndarray:
+    """(N,) the distance between the hands [m] (smoothed), for a segment that ends there."""
+    return np.linalg.norm(features.relative_position, axis=1)
+
+
+def exit_rewards(features: Features, model: EvidenceModel) -> np.ndarray:
+    """(N, 10) log-likelihood terms [nats] a segment of each state (:data:`STATES`) earns
+    when it ends at a sample: a ``loosely`` segment that ends with the hands apart, and an
+    ``uncoord_bi`` segment that ends with them next to each other, lose
+    :func:`gap_log_odds`; every other state earns 0. Never positive, so no segment is cut
+    just to earn it."""
+    odds = gap_log_odds(end_gap(features), model)
+    out = np.zeros((len(features.t), len(STATES)))
+    for j, (c, _) in enumerate(STATES):
+        if c is Category.LOOSELY:
+            out[:, j] = np.minimum(odds, 0.0)
+        elif c is Category.UNCOORD_BI:
+            out[:, j] = np.minimum(-odds, 0.0)
     return out
 
 
 def state_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
-    """(N, 8) unnormalised likelihoods per sample, columns :data:`STATES`."""
+    """(N, 10) unnormalised likelihoods per sample, columns :data:`STATES`."""
     motion = motion_probabilities(features, model)
-    table = np.array([model.motion[c] for c, _ in STATES])  # (8, 5)
+    table = np.array([model.motion[state_name(st)] for st in STATES])  # (10, 5)
     like = (motion @ table.T) * np.exp(frame_log_factors(features, model))
     patterns = hold_patterns(features)
     if patterns is not None:
-        hold = np.array([model.hold[c] for c, _ in STATES])  # (8, 5)
+        hold = np.array([model.hold[c] for c, _ in STATES])  # (10, 5)
         index = np.array([HOLD_PATTERNS.index(p) for p in patterns])
         like *= hold[:, index].T
     return like
 
 
 def state_posteriors(features: Features, model: EvidenceModel) -> np.ndarray:
-    """(N, 8) per-sample posteriors over :data:`STATES` (rows sum to 1); a category's
+    """(N, 10) per-sample posteriors over :data:`STATES` (rows sum to 1); a category's
     prior is shared equally by its states."""
     share = {c: sum(1 for s, _ in STATES if s is c) for c in CATEGORIES}
     prior = np.array([model.prior[c] / share[c] for c, _ in STATES])
@@ -294,7 +373,7 @@ def state_posteriors(features: Features, model: EvidenceModel) -> np.ndarray:
 
 
 def collapse(state_values: np.ndarray) -> np.ndarray:
-    """(N, 7) per-category sums of (N, 8) per-state values (columns :data:`CATEGORIES`)."""
+    """(N, 7) per-category sums of (N, 10) per-state values (columns :data:`CATEGORIES`)."""
     out = np.zeros((len(state_values), len(CATEGORIES)))
     for j, (c, _) in enumerate(STATES):
         out[:, CATEGORIES.index(c)] += state_values[:, j]

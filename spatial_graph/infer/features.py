@@ -143,7 +143,9 @@ class Features:
     """Per-sample features of a demonstration (see the module docstring).
 
     Arrays are (N,) unless noted; speeds in [m/s] (angular speeds counted at ``lever_m``).
-    ``approach`` is dimensionless, in [-1, 1]. ``relative_position`` (N, 3) [m] and ``relative_quat`` (N, 4) are the smoothed
+    ``approach`` is dimensionless, in [-1, 1]. ``position`` [m], ``velocity`` [m/s] and
+    ``angular_velocity`` [rad/s] are each hand's smoothed values (N, 3), world frame.
+    ``relative_position`` (N, 3) [m] and ``relative_quat`` (N, 4) are the smoothed
     ``xi_rel`` (right in left). ``objects`` is the demonstration's per-hand object names,
     ``None`` when the recording names none.
     """
@@ -155,6 +157,9 @@ class Features:
     coupling_speed: np.ndarray
     speed_in_other: dict[Hand, np.ndarray]
     approach: dict[Hand, np.ndarray]
+    position: dict[Hand, np.ndarray]
+    velocity: dict[Hand, np.ndarray]
+    angular_velocity: dict[Hand, np.ndarray]
     relative_position: np.ndarray
     relative_quat: np.ndarray
     objects: dict[Hand, tuple[str | None, ...]] | None
@@ -228,6 +233,9 @@ def compute_features(
         coupling_speed=coupling,
         speed_in_other=in_other,
         approach=approach,
+        position={Hand.LEFT: p_l, Hand.RIGHT: p_r},
+        velocity={Hand.LEFT: v_l, Hand.RIGHT: v_r},
+        angular_velocity={Hand.LEFT: w_l, Hand.RIGHT: w_r},
         relative_position=rel[Hand.RIGHT][0],
         relative_quat=rel[Hand.RIGHT][1],
         objects=objects,

@@ -54,23 +54,29 @@ class SegmentationParams:
 
 
 def viterbi(
-    log_post: np.ndarray, weights: np.ndarray, switch_penalty: float | np.ndarray
+    log_post: np.ndarray,
+    weights: np.ndarray,
+    switch_penalty: float | np.ndarray,
+    exit_reward: np.ndarray | None = None,
 ) -> np.ndarray:
     """The state per sample (N,) maximising ``sum_t weights[t] * log_post[t, s_t]`` minus
     ``switch_penalty`` per change of state (a number, or (N,) the cost of changing state
-    at each sample); ``log_post`` is (N, K)."""
+    at each sample), plus ``exit_reward[i, s]`` (N, K) for each run of state ``s`` whose
+    last sample is ``i``; ``log_post`` is (N, K)."""
     n, k = log_post.shape
     penalty = np.broadcast_to(np.asarray(switch_penalty, dtype=float), (n,))
+    reward = np.zeros((n, k)) if exit_reward is None else exit_reward
     score = weights[0] * log_post[0].copy()
     back = np.zeros((n, k), dtype=np.int64)
     for i in range(1, n):
-        best = int(np.argmax(score))
-        switched = score[best] - penalty[i]
+        leaving = score + reward[i - 1]
+        best = int(np.argmax(leaving))
+        switched = leaving[best] - penalty[i]
         stay = score >= switched
         back[i] = np.where(stay, np.arange(k), best)
         score = np.where(stay, score, switched) + weights[i] * log_post[i]
     states = np.empty(n, dtype=np.int64)
-    states[-1] = int(np.argmax(score))
+    states[-1] = int(np.argmax(score + reward[-1]))
     for i in range(n - 1, 0, -1):
         states[i - 1] = back[i, states[i]]
     return states
@@ -165,14 +171,18 @@ def snap_boundaries(pieces: list[tuple[int, int, int]], features: Features) -> l
 
 
 def segment(
-    features: Features, log_post: np.ndarray, params: SegmentationParams
+    features: Features,
+    log_post: np.ndarray,
+    params: SegmentationParams,
+    exit_reward: np.ndarray | None = None,
 ) -> list[tuple[int, int, int]]:
-    """Segments ``(start, stop, state)`` (sample indices, stop exclusive) of the posteriors."""
+    """Segments ``(start, stop, state)`` (sample indices, stop exclusive) of the posteriors;
+    ``exit_reward`` as in :func:`viterbi`."""
     weights = features.dt / features.window_s
     penalty = np.full(len(features.t), params.switch_penalty)
     # a hand that grasps or releases something ends a segment: switching there is cheaper
     penalty[_hold_changes(features)] = params.hold_switch_penalty
-    states = viterbi(log_post, weights, penalty)
+    states = viterbi(log_post, weights, penalty, exit_reward)
     score = weights[:, None] * log_post
     pieces = merge_short(runs(states), features.t, score, params.min_segment_s)
     if not params.snap or len(pieces) == 1:
