@@ -1,14 +1,25 @@
 """Accuracy of ``bimanual infer`` on demonstrations made from known tasks, against baselines.
 
-    python benchmarks/infer.py [--json] [--random N] [--seed S]
+    python benchmarks/infer.py [--json] [--random N] [--seed S] [--repeat K]
 
-Demonstrations: every bundled task and ``N`` (default 100) randomly composed tasks of 3-8
-segments (categories drawn uniformly from all seven, 1.5-4 s each, random motions that fit
-the category: ``sym`` moves the pair rigidly, an asymmetric follower moves in its leader's
-frame while the leader rests or moves, ``uni_*`` moves one hand). Each task's motion plan
-(:class:`controller.trajectory.TaskPlan`: piecewise minimum-jerk through the waypoints) is
+Demonstrations: every bundled task in which some hand moves in every segment (all but
+``scenario-unimanual``, whose hand holds a pose against pushes) and ``N`` (default 100)
+randomly composed tasks of 3-8 segments, categories drawn uniformly from all seven, 1.5-4 s
+each, with random motions that fit the category:
+
+* ``uni_*`` moves one hand, the other rests;
+* ``uncoord_bi``: two tasks of their own, each hand in its own half of the workspace
+  (|y| >= 8 cm on its side);
+* ``loosely``: no contact, but the hand with the relative goal ends next to the other hand
+  (8-16 cm from its goal, on its own side: pour next to the cup), heading there while the
+  other hand moves a little on a global trajectory; a random sync mode;
+* asymmetric: the follower moves in its leader's frame while the leader rests or moves;
+* ``sym`` moves the pair rigidly.
+
+Each task's motion plan (:class:`controller.trajectory.TaskPlan`: piecewise minimum-jerk
+through the waypoints, which is what the controller tracks in an unperturbed run) is
 sampled at 50 Hz and 2 mm (per axis) / 1 degree (per axis) Gaussian noise is added. The
-objects the hands hold are derived from the categories where the task has none: ``sym``
+objects the hands hold are derived from the categories where the task names none: ``sym``
 holds one object in both hands, an asymmetric leader holds the reference object and its
 follower a tool half of the time, an acting hand of another category holds something a
 third of the time; a hand keeps its object into the next segment where it holds one there.
@@ -22,6 +33,18 @@ goal) types per frame, and the confusion matrix (rows: truth, columns: inferred;
 objects). Baselines from the same run: the per-sample most probable category without the
 segmentation (``baseline_framewise``, with its segment count per demonstration) and the
 majority category (``baseline_majority``).
+
+Without objects two kinds of frame cannot be told apart by any method:
+``ceiling_without_objects`` is the accuracy left once they are counted wrong. ``sym``
+frames are parallel motion, which is ambiguous and read as ``uncoord_bi`` unless ``prefer
+coupled`` is asked for; an asymmetric follower whose leader does not move (the leader
+moves less than 1 cm in the segment) makes the same motion as a unimanual hand, and
+``uni_*`` is twice as frequent. ``ceiling_without_objects_prefer_coupled`` counts only the
+second kind.
+
+``--repeat K`` also runs the random set for seeds ``S .. S+K-1`` and reports the mean,
+least and largest of the headline measures (``repeat``): one seed's 100 demonstrations
+leave about +-1.5 points of seed-to-seed spread.
 """
 
 from __future__ import annotations
@@ -309,6 +332,21 @@ def _shows_motion(task: Task, least_m: float = 0.01) -> bool:
     return True
 
 
+def _still_leaders(task: Task, least_m: float = 0.01) -> set[int]:
+    """0-based indices of the asymmetric segments whose leader moves less than ``least_m``
+    [m] (its follower then moves like a unimanual hand)."""
+    plan = TaskPlan(task)
+    out = set()
+    for k, seg in enumerate(task.segments):
+        if seg.category not in (Category.ASYM_L_DOM, Category.ASYM_R_DOM):
+            continue
+        leader = Hand.LEFT if seg.category is Category.ASYM_R_DOM else Hand.RIGHT
+        p = np.array([plan.desired(k, leader, phi)[:3, 3] for phi in np.linspace(0, 1, 21)])
+        if float(np.max(np.linalg.norm(p - p[0], axis=1))) < least_m:
+            out.add(k)
+    return out
+
+
 def _without_objects(demo: Demonstration) -> Demonstration:
     return Demonstration(demo.t, demo.left, demo.right)
 
@@ -363,11 +401,21 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
     true_segments = []
     seconds = 0.0
     failures = []
+    blind_free = 0
+    blind_coupled = 0
     for name, task in tasks:
         demo, truth, segs = demonstrate(task, rng)
         true_cat = np.array([CATEGORIES.index(segs[i].category) for i in truth])
         n = len(truth)
         frames += n
+        still = _still_leaders(task)
+        for k, seg in enumerate(segs):
+            count = int(np.sum(truth == k))
+            if seg.category is Category.SYM:
+                blind_free += count
+            elif k in still:
+                blind_free += count
+                blind_coupled += count
         start = time.perf_counter()
         with_obj = infer(demo)
         seconds += time.perf_counter() - start
@@ -417,6 +465,8 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
         "type_accuracy": round(type_hits / (2 * frames), 4),
         "segments_true_mean": round(statistics.mean(true_segments), 2),
         "segments_inferred_mean": round(statistics.mean(inferred_segments), 2),
+        "ceiling_without_objects": round(1.0 - blind_free / frames, 4),
+        "ceiling_without_objects_prefer_coupled": round(1.0 - blind_coupled / frames, 4),
         "baseline_framewise": round(hits["framewise"] / frames, 4),
         "baseline_framewise_segments_mean": round(statistics.mean(framewise_segments), 1),
         "baseline_majority": round(hits["majority"] / frames, 4),
@@ -438,25 +488,57 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
     }
 
 
+REPEATED = (
+    "frame_accuracy_objects",
+    "frame_accuracy",
+    "frame_accuracy_prefer_coupled",
+    "boundary_median_s",
+    "boundary_median_s_without_objects",
+)
+
+
+def _random_set(seed: int, n: int) -> list[tuple[str, Task]]:
+    rng = np.random.default_rng(seed + 1)
+    return [(f"random-{i}", random_task(rng, i)) for i in range(n)]
+
+
 def main() -> None:
     """Run the benchmark; print a table or (``--json``) one JSON object."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--random", type=int, default=100, help="randomly composed tasks")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=1, help="seeds for the random set's spread")
     args = ap.parse_args()
-    rng = np.random.default_rng(args.seed + 1)
+    if args.random < 1 or args.repeat < 1:
+        ap.error("--random and --repeat must be at least 1")
     bundled = [
         (name, task) for name in bundled_task_names() if _shows_motion(task := load_bundled(name))
     ]
-    random = [(f"random-{i}", random_task(rng, i)) for i in range(args.random)]
-    out = {
+    random = _random_set(args.seed, args.random)
+    out: dict[str, object] = {
         "seed": args.seed,
         "all": evaluate(bundled + random, args.seed),
         "bundled": evaluate(bundled, args.seed),
         "random": evaluate(random, args.seed),
         "goals": GOALS,
     }
+    if args.repeat > 1:
+        runs = [out["random"]] + [
+            evaluate(_random_set(s, args.random), s)
+            for s in range(args.seed + 1, args.seed + args.repeat)
+        ]
+        out["repeat"] = {
+            "seeds": list(range(args.seed, args.seed + args.repeat)),
+            **{
+                key: {
+                    "mean": round(statistics.mean(r[key] for r in runs), 4),  # type: ignore[index]
+                    "min": min(r[key] for r in runs),  # type: ignore[index]
+                    "max": max(r[key] for r in runs),  # type: ignore[index]
+                }
+                for key in REPEATED
+            },
+        }
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -498,6 +580,17 @@ def main() -> None:
     print("per-category accuracy with objects:", r["per_category_accuracy_objects"])
     print("per-category accuracy without objects:", r["per_category_accuracy"])
     print("worst demos:", r["worst"])
+    print(
+        f"ceiling without objects (sym and still-leader asymmetric frames lost): "
+        f"{r['ceiling_without_objects']}, with prefer coupled "
+        f"{r['ceiling_without_objects_prefer_coupled']}"
+    )
+    if "repeat" in out:
+        rep = out["repeat"]
+        print(f"\nrandom set over seeds {rep['seeds']}:")  # type: ignore[index]
+        for key in REPEATED:
+            m = rep[key]  # type: ignore[index]
+            print(f"  {key:38} mean {m['mean']}  min {m['min']}  max {m['max']}")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""The evidence model: from features to per-sample category posteriors.
+"""The evidence model: from features to per-sample posteriors over hidden states.
 
 The kinematics of a sample fall into five **motion classes** (:data:`MOTION_CLASSES`):
 both hands still, only the left moving, only the right moving, both moving as one
@@ -10,19 +10,26 @@ sigmoid((couple_speed + couple_ratio * mean_speed - coupling_speed) / couple_wid
 What the hands **hold** falls into five patterns (:data:`HOLD_PATTERNS`): nothing, the left
 only, the right only, one object in both hands (shared) and two different objects.
 
-Each category explains a motion class and a hold pattern with the probabilities of
-:class:`EvidenceModel` (``motion`` and ``hold`` tables, one row per category), a
-naive-Bayes model whose numbers say what a category looks like in a demonstration:
-``uni_l`` moves the left hand alone and the right holds nothing; ``sym`` moves both hands
-as one, holding one object; an asymmetric category's leader holds the reference object
-while the follower acts, either on its own (leader still) or while the leader moves. Where
-the leader moves, the asymmetric likelihood is weighted by how much better the follower's
-motion is explained in the leader's frame than in the world frame (``follower_weight``,
-0.9, chosen on 30 random demonstrations of a seed the benchmark does not use).
+The segmentation runs over ten hidden **states** (:data:`STATES`): each category, with
+``loosely`` split by the hand whose goal is relative and each asymmetric category split
+into "leader still" and "leader moves". A naive-Bayes model says what each looks like:
 
-The per-sample posterior is ``prior * sum_K P(K | features) P(K | category) * P(hold |
-category)`` normalised over the categories (the hold factor is 1 when the recording names
-no objects).
+* ``motion`` (per state) and ``hold`` (per category) tables of :class:`EvidenceModel`:
+  ``uni_l`` moves the left hand alone and the right holds nothing; ``sym`` moves both hands
+  as one, holding one object; an asymmetric leader holds the reference object while its
+  follower acts;
+* **frame evidence** (:func:`frame_log_factors`), where both hands move: an asymmetric
+  follower is carried along by its leader (:func:`explained` high), a ``loosely`` hand
+  heads for the other hand (the *approach* feature near 1), a hand on a task of its own
+  does neither;
+* where the hands **end** a segment (:func:`exit_rewards`): a ``loosely`` goal is next to
+  the other hand, two tasks of their own end apart. This one is a property of a whole
+  segment, so the Viterbi pass counts it once, when a segment ends.
+
+The per-sample posterior of a state is ``prior * sum_K P(K | features) P(K | state) *
+exp(frame factor) * P(hold | category)`` normalised over the states (the hold factor is 1
+when the recording names no objects); a category's posterior is the sum over its states.
+The numbers were set on demonstrations from seeds the benchmark does not use.
 
 Examples
 --------
@@ -148,8 +155,7 @@ _HOLD: dict[Category, tuple[float, ...]] = {
     Category.ASYM_R_DOM: (0.01, 0.50, 0.01, 0.01, 0.47),
     Category.SYM: (0.05, 0.02, 0.02, 0.90, 0.01),
 }
-#: Prior weight per category: loosely and uncoord_bi look alike in the kinematics, so
-#: loosely is only ever an alternative unless a user raises this.
+#: Prior weight per category (shared equally by its states).
 _PRIOR: dict[Category, float] = {c: 1.0 for c in CATEGORIES}
 
 
@@ -286,9 +292,9 @@ def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
       ``explained(f)`` and ``explained(l)`` are Gaussian around ``explained_follower`` and
       ``explained_leader`` instead of ``explained_free``: the follower is carried along by
       its leader's motion and adds its own, the leader moves on its own.
-    * ``loosely`` with relative hand ``h``, where both hands move: ``h`` heads for the other
-      hand, its approach density ``kappa e^(kappa a) / (2 sinh kappa)`` on [-1, 1] against
-      the uniform density of a hand on a task of its own.
+    * ``loosely`` with relative hand ``h``, where ``h`` moves: it heads for the other hand,
+      its approach density ``kappa e^(kappa a) / (2 sinh kappa)`` on [-1, 1] against the
+      uniform density of a hand on a task of its own.
 
     Each factor is weighted by the probability that its condition holds and clipped to
     ``+-llr_clip`` nats, so no single window decides a segment.
@@ -310,7 +316,8 @@ def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
     norm = math.log(kappa / math.sinh(kappa))
     for h in (Hand.LEFT, Hand.RIGHT):
         llr = norm + kappa * features.approach[h]
-        out[:, STATES.index((Category.LOOSELY, h.value))] = both * np.clip(llr, -clip, clip)
+        moving = motion[:, 1 if h is Hand.LEFT else 2] + both
+        out[:, STATES.index((Category.LOOSELY, h.value))] = moving * np.clip(llr, -clip, clip)
     return out
 
 
