@@ -74,18 +74,47 @@ def test_asymmetric_leader_holds_the_reference_follower_acts(
     assert follower == (S.RELATIVE, S.RELATIVE)
 
 
-def test_loosely_is_listed_beside_uncoord_bi_and_gets_valid_types_and_sync() -> None:
-    demo, _ = demonstration([phase(2.5, left=[0.08, 0.0, -0.04], right=[0.0, -0.06, 0.06])])
+def test_loosely_the_hand_that_ends_next_to_the_other_has_the_relative_goal() -> None:
+    # the right hand heads for the left hand and ends 10 cm from it (pour next to the cup)
+    # while the left moves a little on its own
+    demo, _ = demonstration([phase(2.5, left=[0.03, -0.02, 0.0], right=[0.03, 0.30, 0.0])])
     (seg,) = infer(demo).segments
-    assert Category.LOOSELY in [c for c, _ in seg.alternatives]
-    # a researcher who knows loosely segments are common raises its prior
-    prior = {c: (5.0 if c is Category.LOOSELY else 1.0) for c in CATEGORIES}
-    result = infer(demo, model=EvidenceModel(prior=prior))
-    (seg,) = result.segments
     assert seg.category is Category.LOOSELY
-    assert {seg.left, seg.right} == {(S.GLOBAL, S.GLOBAL), (S.GLOBAL, S.RELATIVE)}
+    assert seg.right == (S.GLOBAL, S.RELATIVE) and seg.left == (S.GLOBAL, S.GLOBAL)
     assert seg.sync is not None and seg.sync.value == "both"  # both hands start and stop together
-    assert spatial_problems(result.task()) == ()
+    assert spatial_problems(infer(demo).task()) == ()
+    # mirrored: the left hand has the relative goal
+    demo, _ = demonstration([phase(2.5, left=[0.03, -0.30, 0.0], right=[0.03, 0.02, 0.0])])
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.LOOSELY and seg.left == (S.GLOBAL, S.RELATIVE)
+
+
+def test_hands_that_end_apart_are_not_loosely_even_if_one_heads_inwards() -> None:
+    demo, _ = demonstration([phase(2.5, left=[0.03, -0.02, 0.0], right=[0.03, 0.08, 0.0])])
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.UNCOORD_BI
+    # a researcher who expects loosely segments raises its prior
+    prior = {c: (50.0 if c is Category.LOOSELY else 1.0) for c in CATEGORIES}
+    (seg,) = infer(demo, model=EvidenceModel(prior=prior)).segments
+    assert seg.category is Category.LOOSELY
+
+
+def test_a_follower_carried_by_its_moving_leader_is_asymmetric() -> None:
+    # the left (leader, holding the bowl) turns and moves; the right follows it rigidly and
+    # adds a small motion of its own: explained in the leader's frame, not the world's
+    demo, _ = demonstration(
+        [
+            phase(
+                3.0,
+                left=[0.06, 0.0, 0.04],
+                right=[0.06 + 0.03, 0.0, 0.04],
+                hold=("bowl", None),
+            )
+        ]
+    )
+    (seg,) = infer(demo).segments
+    assert seg.category is Category.ASYM_R_DOM
+    assert seg.evidence["right_in_left_frame_speed_mps"] < seg.evidence["right_speed_mps"]  # type: ignore[operator]
 
 
 # --- segmentation ----------------------------------------------------------------------

@@ -105,15 +105,19 @@ def test_object_columns_are_read_per_sample(tmp_path: Path) -> None:
 
 def test_the_documented_tables_are_the_model_defaults() -> None:
     from spatial_graph.infer import CATEGORIES, EvidenceModel
+    from spatial_graph.infer.evidence import STATES, state_name
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "inference.md").read_text()
-    names = {c.value for c in CATEGORIES}
     cells = [line.split("|")[1:-1] for line in doc.splitlines() if line.startswith("| `")]
+    names = {state_name(st) for st in STATES} | {c.value for c in CATEGORIES}
     rows = {
-        c[0].strip().strip("`"): [float(v) for v in c[1:]]
+        (c[0].strip().strip("`"), len(c)): [float(v) for v in c[1:]]
         for c in cells
-        if c[0].strip().strip("`") in names and len(c) == 12
+        if c[0].strip().strip("`") in names and len(c) in (6, 7)
     }
     model = EvidenceModel()
+    for state in STATES:
+        name = state_name(state)
+        assert rows[(name, 6)] == list(model.motion[name]), name
     for c in CATEGORIES:
-        assert rows[c.value] == [*model.motion[c], *model.hold[c], model.prior[c]], c.value
+        assert rows[(c.value, 7)] == [*model.hold[c], model.prior[c]], c.value

@@ -117,7 +117,8 @@ def _line(k: int, seg: InferredSegment) -> str:
     text += (
         f"\n       speed left {e['left_speed_mps']:.3f} right {e['right_speed_mps']:.3f} m/s, "
         f"coupling {e['coupling_speed_mps']:.3f} m/s, relative pose varies "
-        f"{rel['position_mm']:.1f} mm / {rel['angle_deg']:.1f} deg"  # type: ignore[index]
+        f"{rel['position_mm']:.1f} mm / {rel['angle_deg']:.1f} deg, "  # type: ignore[index]
+        f"hands end {e['end_gap_m']:.2f} m apart"
     )
     return text
 

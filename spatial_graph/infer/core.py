@@ -153,6 +153,10 @@ def _no_motion(features: Features, model: EvidenceModel) -> None:
         )
 
 
+def _by_preference(segment: InferredSegment) -> bool:
+    return str(segment.evidence.get("chosen_by", "")).startswith("prefer")
+
+
 def infer(
     demo: Demonstration,
     *,
@@ -209,12 +213,18 @@ def infer(
 
     spans = [(a, b) for a, b, _ in pieces]
     segments = [decide(a, b) for a, b in spans]
-    # neighbours decided alike (two states of one category, or a segment-level re-decision)
-    # are one segment, unless what a hand holds changes between them
+    # neighbours decided alike by the evidence (two states of one category, or a
+    # segment-level re-decision) are one segment, unless what a hand holds changes between
+    # them; a segment that ``prefer`` decided keeps the boundaries its motion gave it
     k = 1
     while k < len(segments):
         before, after = segments[k - 1], segments[k]
-        if before.category is after.category and dict(before.hold) == dict(after.hold):
+        if (
+            before.category is after.category
+            and dict(before.hold) == dict(after.hold)
+            and not _by_preference(before)
+            and not _by_preference(after)
+        ):
             spans[k - 1 : k + 1] = [(spans[k - 1][0], spans[k][1])]
             segments[k - 1 : k + 1] = [decide(*spans[k - 1])]
         else:

@@ -43,6 +43,7 @@ from spatial_graph.infer.evidence import (
     MOTION_CLASSES,
     EvidenceModel,
     end_gap,
+    explained,
     gap_log_odds,
     hold_patterns,
     motion_probabilities,
@@ -68,15 +69,19 @@ class DecisionParams:
     """``ambiguity_ratio``: a category whose confidence is at least this share of the
     best one's is close; ``report_min``: the least confidence listed as an alternative;
     ``sync_tolerance_s`` [s]: hands starting (stopping) within this of each other start
-    (stop) together."""
+    (stop) together; ``onset_fraction``: a hand starts (stops) moving where its speed
+    crosses this share of its peak speed in the segment."""
 
     ambiguity_ratio: float = 0.5
     report_min: float = 0.05
     sync_tolerance_s: float = 0.25
+    onset_fraction: float = 0.2
 
     def __post_init__(self) -> None:
         if not 0.0 < self.ambiguity_ratio <= 1.0:
             raise ValueError(f"ambiguity_ratio must be in (0, 1], got {self.ambiguity_ratio!r}")
+        if not 0.0 < self.onset_fraction < 1.0:
+            raise ValueError(f"onset_fraction must be in (0, 1), got {self.onset_fraction!r}")
         if not 0.0 <= self.report_min < 1.0:
             raise ValueError(f"report_min must be in [0, 1), got {self.report_min!r}")
 
@@ -150,10 +155,17 @@ def _relative_variation(features: Features, a: int, b: int) -> dict[str, float]:
     return {"position_mm": round(1e3 * position, 2), "angle_deg": round(np.degrees(angle), 2)}
 
 
-def _moving_span(moving: np.ndarray, t: np.ndarray) -> tuple[float, float] | None:
-    idx = np.flatnonzero(moving > 0.5)
-    if len(idx) == 0:
+def _moving_span(
+    speed: np.ndarray, t: np.ndarray, model: EvidenceModel, fraction: float
+) -> tuple[float, float] | None:
+    """When a hand starts and stops moving within a segment: the first and last sample
+    where its speed reaches ``fraction`` of its peak (at least half ``move_speed``, above
+    the noise), or ``None`` for a hand whose peak stays below ``move_speed``. A threshold
+    relative to each hand's own peak times a slow hand as well as a fast one."""
+    peak = float(np.max(speed)) if len(speed) else 0.0
+    if peak < model.move_speed:
         return None
+    idx = np.flatnonzero(speed >= max(fraction * peak, 0.5 * model.move_speed))
     return float(t[idx[0]]), float(t[idx[-1]])
 
 
@@ -220,8 +232,22 @@ def decide_segment(
             "the hands moved as one, but the recording names no objects: "
             "two free hands moving in parallel look the same"
         )
+    asym = {CATEGORIES.index(Category.ASYM_L_DOM), CATEGORIES.index(Category.ASYM_R_DOM)}
+    leader_tie = features.objects is None and asym <= set(close)
+    if leader_tie:
+        # each hand as well explained in the other's frame: nothing shows which one leads,
+        # and two free hands whose motions share a component look the same
+        if uncoord not in close:
+            close.append(uncoord)
+        parallel_note = parallel_note or (
+            "each hand moved as much with the other as the other with it, and the recording "
+            "names no objects: which hand leads is not shown, and two free hands whose "
+            "motions share a component look the same"
+        )
     ambiguous = len(close) > 1
-    if ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
+    if leader_tie and dominant != "coupled":
+        chosen = uncoord
+    elif ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
         sign = -1 if prefer == "free" else 1
         chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
     else:
@@ -235,14 +261,18 @@ def decide_segment(
     )
     t = features.t[a:b]
     speed = {h: features.speed[h][a:b] for h in (Hand.LEFT, Hand.RIGHT)}
-    both = classes[:, 3:].sum(axis=1)
-    moving = {Hand.LEFT: classes[:, 1] + both, Hand.RIGHT: classes[:, 2] + both}
-    spans = {h: _moving_span(moving[h], t) for h in (Hand.LEFT, Hand.RIGHT)}
+    spans = {
+        h: _moving_span(speed[h], t, model, params.onset_fraction) for h in (Hand.LEFT, Hand.RIGHT)
+    }
     sync_mode, sync_evidence = _sync(spans, params.sync_tolerance_s)
     in_other = {h: features.speed_in_other[h][a:b] for h in (Hand.LEFT, Hand.RIGHT)}
+    # speed-weighted approach: how much each hand heads for the other one
+    heading = {h: float(w @ (speed[h] * features.approach[h][a:b])) for h in speed}
+    # explained: weighted where both hands move (elsewhere the frames differ by a constant)
+    both = classes[:, 3] + classes[:, 4]
+    wm = w * both / max(float(w @ both), 1e-9)
     if category is Category.LOOSELY:
         # the hand that heads for the other one aims at a goal relative to it
-        heading = {h: float(w @ (speed[h] * features.approach[h][a:b])) for h in speed}
         relative = Hand.RIGHT if heading[Hand.RIGHT] >= heading[Hand.LEFT] else Hand.LEFT
         types = {
             relative: (SpatialType.GLOBAL, SpatialType.RELATIVE),
@@ -262,6 +292,9 @@ def decide_segment(
         "relative_pose_variation": _relative_variation(features, a, b),
         "left_in_right_frame_speed_mps": round(float(w @ in_other[Hand.LEFT]), 4),
         "right_in_left_frame_speed_mps": round(float(w @ in_other[Hand.RIGHT]), 4),
+        "explained": {h.value: round(float(wm @ explained(features, h)[a:b]), 3) for h in speed},
+        "approach": {h.value: round(float(heading[h] / (w @ speed[h] + 1e-9)), 3) for h in speed},
+        "end_gap_m": round(gap_m, 4),
         "motion": {
             name: round(float(m), 3) for name, m in zip(MOTION_CLASSES, motion, strict=True)
         },
@@ -281,6 +314,8 @@ def decide_segment(
         evidence["chosen_by"] = (
             "objects"
             if features.objects is not None
+            else "no leader shown"
+            if leader_tie and dominant != "coupled"
             else f"prefer {prefer}"
             if prefer == "free" or dominant == "coupled"
             else "confidence"
