@@ -320,3 +320,100 @@ def test_a_higher_switch_penalty_never_adds_segments(rows, low, extra) -> None: 
     # each labelling is optimal for its own penalty
     assert score(many, low) >= score(few, low) - 1e-9
     assert score(few, low + extra) >= score(many, low + extra) - 1e-9
+
+
+# --- the method's pieces ---------------------------------------------------------------
+
+
+def test_approach_is_one_towards_the_other_hand_and_minus_one_away() -> None:
+    demo, _ = demonstration([phase(2.0, right=[0.0, 0.2, 0.0])])  # right heads for the left
+    f = compute_features(demo)
+    moving = f.speed[Hand.RIGHT] > 0.05
+    assert np.all(f.approach[Hand.RIGHT][moving] > 0.99)
+    demo, _ = demonstration([phase(2.0, left=[0.0, 0.2, 0.0])])  # left moves away
+    f = compute_features(demo)
+    moving = f.speed[Hand.LEFT] > 0.05
+    assert np.all(f.approach[Hand.LEFT][moving] < -0.99)
+
+
+def test_category_posteriors_are_the_states_summed_and_normalised() -> None:
+    from spatial_graph.infer.evidence import STATES, collapse, state_posteriors
+
+    demo, _ = demonstration(
+        [phase(2.0, left=[0.06, 0.0, 0.0]), phase(2.0, left=[0.0, -0.1, 0.0], right=[0.0, 0.2, 0])]
+    )
+    result = infer(demo)
+    states = state_posteriors(result.features, EvidenceModel())
+    assert states.shape == (len(demo.t), len(STATES))
+    assert np.allclose(states.sum(axis=1), 1.0)
+    assert np.allclose(collapse(states), result.posteriors)
+    assert result.posteriors.shape[1] == len(CATEGORIES)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(0.01, 2.0), st.floats(0.01, 2.0))
+def test_the_end_gap_favours_loosely_less_the_further_apart_the_hands_end(a, b) -> None:  # type: ignore[no-untyped-def]
+    from spatial_graph.infer.evidence import gap_log_odds
+
+    model = EvidenceModel()
+    near, far = sorted((a, b))
+    assert float(gap_log_odds(near, model)) >= float(gap_log_odds(far, model))
+    assert abs(float(gap_log_odds(near, model))) <= model.gap_clip
+
+
+def test_exit_rewards_never_reward_a_cut() -> None:
+    from spatial_graph.infer.evidence import exit_rewards
+
+    demo, _ = demonstration([phase(2.5, left=[0.03, -0.02, 0.0], right=[0.03, 0.30, 0.0])])
+    rewards = exit_rewards(compute_features(demo), EvidenceModel())
+    assert np.all(rewards <= 0.0)
+    assert np.any(rewards < -1.0)  # the hands start 44 cm apart: loosely may not end there
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(2, 6),
+    st.integers(2, 3),
+    st.floats(0.0, 3.0),
+    st.randoms(use_true_random=False),
+)
+def test_viterbi_with_segment_rewards_is_optimal(n, k, penalty, rnd) -> None:  # type: ignore[no-untyped-def]
+    import itertools
+
+    from spatial_graph.infer.segmentation import runs, viterbi
+
+    logp = np.log(np.array([[rnd.uniform(0.05, 1.0) for _ in range(k)] for _ in range(n)]))
+    weights = np.array([rnd.uniform(0.5, 1.5) for _ in range(n)])
+    exit_ = -np.array([[rnd.uniform(0.0, 2.0) for _ in range(k)] for _ in range(n)])
+
+    def score(states: tuple[int, ...]) -> float:
+        s = float(sum(weights[i] * logp[i, c] for i, c in enumerate(states)))
+        for a, b, c in runs(np.array(states)):
+            s += exit_[b - 1, c] - (penalty if a > 0 else 0.0)
+        return s
+
+    best = max(score(p) for p in itertools.product(range(k), repeat=n))
+    found = viterbi(logp, weights, penalty, exit_)
+    assert score(tuple(int(x) for x in found)) == pytest.approx(best, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"explained_sigma": 0.0},
+        {"approach_kappa": -1.0},
+        {"explained_free": 1.5},
+        {"near_gap_m": 0},
+    ],
+)
+def test_bad_evidence_settings_are_refused(kwargs: dict[str, float]) -> None:
+    with pytest.raises(ValueError, match=next(iter(kwargs))):
+        EvidenceModel(**kwargs)
+
+
+def test_a_missing_table_row_is_refused() -> None:
+    from spatial_graph.infer.evidence import _MOTION
+
+    motion = {k: v for k, v in _MOTION.items() if k != "loosely/left"}
+    with pytest.raises(ValueError, match="loosely/left"):
+        EvidenceModel(motion=motion)
