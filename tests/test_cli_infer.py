@@ -83,7 +83,14 @@ def test_without_objects_the_lift_is_ambiguous_until_prefer_coupled(
     assert lift["ambiguous"] is True and lift["category"] == "uncoord_bi"
     assert "sym" in [a["category"] for a in lift["alternatives"]]
     code, coupled = infer_json(capsys, poses, "--prefer", "coupled")
-    assert [s["category"] for s in coupled["segments"]] == [c for _, c in BY_HAND]
+    reach, lift, release = coupled["segments"]
+    assert reach["category"] == "uncoord_bi" and lift["category"] == "sym"
+    # releasing, both hands rise while they part: a shared component, so without objects
+    # the asymmetric readings are close (no leader shown) and the free one is listed;
+    # prefer coupled takes the constrained reading, prefer free the free one
+    assert release["ambiguous"] and release["category"] in ("asym_l_dom", "asym_r_dom")
+    assert "uncoord_bi" in [a["category"] for a in release["alternatives"]]
+    assert free["segments"][2]["category"] == "uncoord_bi"
 
 
 def test_table_output_names_the_ambiguity(

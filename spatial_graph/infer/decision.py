@@ -245,9 +245,7 @@ def decide_segment(
             "motions share a component look the same"
         )
     ambiguous = len(close) > 1
-    if leader_tie and dominant != "coupled":
-        chosen = uncoord
-    elif ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
+    if ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
         sign = -1 if prefer == "free" else 1
         chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
     else:
@@ -314,8 +312,6 @@ def decide_segment(
         evidence["chosen_by"] = (
             "objects"
             if features.objects is not None
-            else "no leader shown"
-            if leader_tie and dominant != "coupled"
             else f"prefer {prefer}"
             if prefer == "free" or dominant == "coupled"
             else "confidence"
