@@ -178,7 +178,7 @@ class EvidenceModel:
     explained_leader: float = -0.1
     explained_free: float = -0.25
     explained_sigma: float = 0.2
-    #: Concentration of a ``loosely`` hand's approach to the other hand (0: no evidence).
+    #: Concentration of a ``loosely`` hand's approach to the other hand (> 0).
     approach_kappa: float = 4.0
     #: Where the hands end a segment [m] (:func:`gap_log_odds`): a ``loosely`` goal next to
     #: the other hand against two tasks of their own (``uncoord_bi``); log-normal spread.
@@ -194,22 +194,23 @@ class EvidenceModel:
     prior: Mapping[Category, float] = field(default_factory=lambda: MappingProxyType(_PRIOR))
 
     def __post_init__(self) -> None:
-        for name in ("move_speed", "move_width", "couple_speed", "couple_width"):
+        positive = {
+            "move_speed": " [m/s]",
+            "move_width": " [m/s]",
+            "couple_speed": " [m/s]",
+            "couple_width": " [m/s]",
+            "explained_sigma": "",
+            "approach_kappa": "",
+            "llr_clip": " [nats]",
+            "near_gap_m": " [m]",
+            "apart_gap_m": " [m]",
+            "gap_log_sigma": "",
+            "gap_clip": " [nats]",
+        }
+        for name, unit in positive.items():
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number [m/s], got {value!r}")
-        for name in (
-            "explained_sigma",
-            "approach_kappa",
-            "llr_clip",
-            "near_gap_m",
-            "apart_gap_m",
-            "gap_log_sigma",
-            "gap_clip",
-        ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+                raise ValueError(f"{name} must be a positive finite number{unit}, got {value!r}")
         for name in ("explained_follower", "explained_leader", "explained_free"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and -1.0 < value < 1.0):
