@@ -35,7 +35,7 @@ Examples
 --------
 >>> model = EvidenceModel()
 >>> model.motion_row(Category.SYM)[MOTION_CLASSES.index("coupled")]
-0.79
+0.748
 >>> sorted(HOLD_PATTERNS)
 ['both-different', 'left', 'none', 'right', 'shared']
 """
@@ -130,20 +130,22 @@ def _frozen(d: dict) -> Mapping:  # type: ignore[type-arg]
     return MappingProxyType(d)
 
 
-#: P(motion class | state), columns :data:`MOTION_CLASSES`, keys :func:`state_name`.
+#: P(motion class | state), columns :data:`MOTION_CLASSES`, keys :func:`state_name`:
+#: estimated from demonstrations of seeds the benchmark does not use (the mean motion
+#: probabilities over each state's frames, averaged with the left-right mirror image).
+#: ``asym_l_dom``: the right hand leads (holds the reference) and the left follows, while
+#: the leader rests (the follower moves alone) or moves too (both move).
 _MOTION: dict[str, tuple[float, ...]] = {
-    "uni_l": (0.15, 0.80, 0.01, 0.02, 0.02),
-    "uni_r": (0.15, 0.01, 0.80, 0.02, 0.02),
-    "uncoord_bi": (0.10, 0.15, 0.15, 0.10, 0.50),
-    "loosely/left": (0.10, 0.15, 0.15, 0.10, 0.50),
-    "loosely/right": (0.10, 0.15, 0.15, 0.10, 0.50),
-    # asym_l_dom: the right hand leads (holds the reference), the left follows, while the
-    # leader rests (only the follower moves) or moves too (both move)
-    "asym_l_dom/leader-still": (0.15, 0.80, 0.01, 0.02, 0.02),
-    "asym_l_dom/leader-moves": (0.10, 0.10, 0.10, 0.15, 0.55),
-    "asym_r_dom/leader-still": (0.15, 0.01, 0.80, 0.02, 0.02),
-    "asym_r_dom/leader-moves": (0.10, 0.10, 0.10, 0.15, 0.55),
-    "sym": (0.15, 0.02, 0.02, 0.79, 0.02),
+    "uni_l": (0.099, 0.802, 0.01, 0.01, 0.079),
+    "uni_r": (0.099, 0.01, 0.802, 0.01, 0.079),
+    "uncoord_bi": (0.07, 0.045, 0.045, 0.01, 0.83),
+    "loosely/left": (0.045, 0.149, 0.025, 0.01, 0.771),
+    "loosely/right": (0.045, 0.025, 0.149, 0.01, 0.771),
+    "asym_l_dom/leader-still": (0.144, 0.747, 0.02, 0.01, 0.079),
+    "asym_l_dom/leader-moves": (0.075, 0.101, 0.02, 0.035, 0.769),
+    "asym_r_dom/leader-still": (0.144, 0.02, 0.747, 0.01, 0.079),
+    "asym_r_dom/leader-moves": (0.075, 0.02, 0.101, 0.035, 0.769),
+    "sym": (0.071, 0.04, 0.04, 0.748, 0.101),
 }
 #: P(hold pattern | category), columns :data:`HOLD_PATTERNS`.
 _HOLD: dict[Category, tuple[float, ...]] = {
