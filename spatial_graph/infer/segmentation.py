@@ -8,8 +8,8 @@ the penalty is then in units of "windows of evidence", independent of the sampli
 
 Afterwards, segments shorter than ``min_segment_s`` are merged into the neighbour whose
 category explains them better, and each boundary is moved to where the demonstration
-says the relation changed: a change of what the hands hold within half a window, else
-the slowest sample (both hands' speeds summed) within half a window, since hands come
+says the relation changed: a change of what the hands hold within ``snap_reach`` windows,
+else the slowest sample (both hands' speeds summed) there, since hands come
 (nearly) to rest between two phases of a task.
 
 Examples
@@ -37,17 +37,19 @@ __all__ = ["SegmentationParams", "viterbi", "runs", "merge_short", "snap_boundar
 
 @dataclass(frozen=True)
 class SegmentationParams:
-    """``switch_penalty`` [nats of window-weighted evidence] per change of category;
-    ``min_segment_s`` [s] the shortest segment kept; ``snap`` whether boundaries move to
-    a hold change or the slowest sample nearby."""
+    """``switch_penalty`` [nats of window-weighted evidence] per change of state, and
+    ``hold_switch_penalty`` where what a hand holds changes (a grasp or release ends a
+    phase); ``min_segment_s`` [s] the shortest segment kept; ``snap`` whether boundaries
+    move to a hold change or the slowest sample within ``snap_reach`` feature windows."""
 
     switch_penalty: float = 3.0
     hold_switch_penalty: float = 0.5
     min_segment_s: float = 0.5
     snap: bool = True
+    snap_reach: float = 0.75
 
     def __post_init__(self) -> None:
-        for name in ("switch_penalty", "hold_switch_penalty", "min_segment_s"):
+        for name in ("switch_penalty", "hold_switch_penalty", "min_segment_s", "snap_reach"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -143,14 +145,16 @@ def _hold_changes(features: Features) -> np.ndarray:
     return np.flatnonzero(changed)
 
 
-def snap_boundaries(pieces: list[tuple[int, int, int]], features: Features) -> list[int]:
+def snap_boundaries(
+    pieces: list[tuple[int, int, int]], features: Features, reach: float = 0.75
+) -> list[int]:
     """Boundary sample indices (the first sample of every segment but the first), each
-    moved to a hold change within half a window, else the slowest sample there; kept
+    moved to a hold change within ``reach`` windows, else the slowest sample there; kept
     strictly increasing."""
     t = features.t
     total = features.speed[Hand.LEFT] + features.speed[Hand.RIGHT]
     holds = _hold_changes(features)
-    half = 0.5 * features.window_s
+    half = reach * features.window_s
     out: list[int] = []
     for k in range(1, len(pieces)):
         i = pieces[k][0]
@@ -187,7 +191,7 @@ def segment(
     pieces = merge_short(runs(states), features.t, score, params.min_segment_s)
     if not params.snap or len(pieces) == 1:
         return pieces
-    cuts = snap_boundaries(pieces, features)
+    cuts = snap_boundaries(pieces, features, params.snap_reach)
     starts = [0, *cuts]
     stops = [*cuts, len(features.t)]
     return [(a, b, p[2]) for a, b, p in zip(starts, stops, pieces, strict=True)]
