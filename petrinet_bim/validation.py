@@ -60,11 +60,12 @@ def _net_problems(net: PetriNet) -> tuple[Problem, ...]:
     )
 
 
-def validate_task(task: Task) -> ValidatedTask:
-    """``task`` as a :class:`ValidatedTask`, or :class:`TaskInvalid` listing every problem."""
+def _validated(task: Task, *, objects: bool) -> ValidatedTask:
     from spatial_graph.validate import spatial_problems
 
     problems = spatial_problems(task)
+    if not objects:
+        problems = tuple(p for p in problems if p.code is not ErrorCode.OBJECT)
     if problems:
         raise TaskInvalid(problems)
     net = task_net(task)
@@ -72,6 +73,11 @@ def validate_task(task: Task) -> ValidatedTask:
     if problems:
         raise TaskInvalid(problems)
     return ValidatedTask(task, net, _TOKEN)
+
+
+def validate_task(task: Task) -> ValidatedTask:
+    """``task`` as a :class:`ValidatedTask`, or :class:`TaskInvalid` listing every problem."""
+    return _validated(task, objects=True)
 
 
 def validate_task_ignoring_objects(task: Task) -> ValidatedTask:
@@ -81,13 +87,4 @@ def validate_task_ignoring_objects(task: Task) -> ValidatedTask:
     object in two independent hands, which :func:`validate_task` rejects) and say so in
     their report; a user's task always goes through :func:`validate_task`.
     """
-    from spatial_graph.validate import spatial_problems
-
-    problems = tuple(p for p in spatial_problems(task) if p.code is not ErrorCode.OBJECT)
-    if problems:
-        raise TaskInvalid(problems)
-    net = task_net(task)
-    problems = _net_problems(net)
-    if problems:
-        raise TaskInvalid(problems)
-    return ValidatedTask(task, net, _TOKEN)
+    return _validated(task, objects=False)

@@ -128,8 +128,9 @@ def test_push_arrow_appears_and_is_cleared(recorded) -> None:  # type: ignore[no
     assert "Clear:is_recursive" in push
 
 
-def test_simulate_rerun_writes_the_recording(tmp_path: Path) -> None:
-    args = argparse.Namespace(
+def _simulate_args(tmp_path: Path) -> argparse.Namespace:
+    """``bimanual simulate uni-l --rerun tmp_path/run.rrd`` as parsed arguments."""
+    return argparse.Namespace(
         file=str(bundled_task_path("uni-l")),
         perturb=[],
         seed=0,
@@ -141,6 +142,10 @@ def test_simulate_rerun_writes_the_recording(tmp_path: Path) -> None:
         size=None,
         rerun=str(tmp_path / "run.rrd"),
     )
+
+
+def test_simulate_rerun_writes_the_recording(tmp_path: Path) -> None:
+    args = _simulate_args(tmp_path)
     assert simulate_command.run(args) == 0
     entities = {c.entity_path for c in RrdReader(tmp_path / "run.rrd").stream()}
     assert "/errors/e_rel" in entities
@@ -150,18 +155,7 @@ def test_without_rerun_sdk_simulate_refuses_before_running(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     monkeypatch.setattr(replay, "replay_unavailable", lambda: "the rerun-sdk package is missing")
-    args = argparse.Namespace(
-        file=str(bundled_task_path("uni-l")),
-        perturb=[],
-        seed=0,
-        out=None,
-        json=False,
-        video=None,
-        robot=None,
-        no_feasibility=False,
-        size=None,
-        rerun=str(tmp_path / "run.rrd"),
-    )
+    args = _simulate_args(tmp_path)
     assert simulate_command.run(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["bimanual simulate: error: --rerun: the rerun-sdk package is missing"]

@@ -60,6 +60,16 @@ class PinocchioPlant:
         self._time += self.dt
 
 
+def _arm_settings(arm):  # type: ignore[no-untyped-def]
+    """The controller settings that come from the arm model."""
+    return dict(
+        gains=arm.profile.impedance_gains(),
+        torque_limits=arm.torque_limits,
+        posture=arm.nominal_q,
+        arm_sizes=arm.arm_sizes,
+    )
+
+
 def test_a_task_completes_on_a_plant_without_mujoco() -> None:
     validated = validate_task(load_bundled("uni-r"))
     arm = load_arm_model("talos")
@@ -69,14 +79,7 @@ def test_a_task_completes_on_a_plant_without_mujoco() -> None:
     targets = np.tile(np.eye(4), (2, 1, 1))
     targets[:, :3, :3] = start.tcp_rotation
     targets[:, :3, 3] = start.tcp_position
-    ctrl = TaskController(
-        validated,
-        gains=arm.profile.impedance_gains(),
-        torque_limits=arm.torque_limits,
-        posture=arm.nominal_q,
-        arm_sizes=arm.arm_sizes,
-        initial_targets=targets,
-    )
+    ctrl = TaskController(validated, initial_targets=targets, **_arm_settings(arm))
     worst = 0.0
     for _ in range(int(1000 * (validated.task.duration + 0.5))):
         out = ctrl.update(plant.sense())
@@ -98,12 +101,7 @@ def test_a_non_finite_measurement_is_a_divergence() -> None:
     plant = PinocchioPlant(arm.nominal_q)
     s = plant.sense()
     ctrl = TaskController(
-        validated,
-        gains=arm.profile.impedance_gains(),
-        torque_limits=arm.torque_limits,
-        posture=arm.nominal_q,
-        arm_sizes=arm.arm_sizes,
-        initial_targets=np.tile(np.eye(4), (2, 1, 1)),
+        validated, initial_targets=np.tile(np.eye(4), (2, 1, 1)), **_arm_settings(arm)
     )
     s.tcp_position[0, 0] = np.nan
     with pytest.raises(DivergenceError, match="non-finite"):
@@ -113,12 +111,7 @@ def test_a_non_finite_measurement_is_a_divergence() -> None:
 def test_bad_settings_are_configuration_errors() -> None:
     validated = validate_task(load_bundled("uni-r"))
     arm = load_arm_model("talos")
-    kwargs = dict(
-        gains=arm.profile.impedance_gains(),
-        torque_limits=arm.torque_limits,
-        posture=arm.nominal_q,
-        arm_sizes=arm.arm_sizes,
-    )
+    kwargs = _arm_settings(arm)
     with pytest.raises(ConfigurationError, match="dt"):
         TaskController(validated, dt=0.0, **kwargs)  # type: ignore[arg-type]
     with pytest.raises(ConfigurationError, match="ValidatedTask"):

@@ -37,9 +37,8 @@ import numpy as np
 
 from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
-from sim.experiments.baselines import STRATEGIES, baseline_task, seeded_pushes
+from sim.experiments.baselines import STRATEGIES, BaselinesConfig, baseline_task, seeded_pushes
 from sim.experiments.parallel import Job, run_jobs
-from sim.experiments.robot_push import ProfilePush
 from sim.perturbation import Perturbation
 from sim.runner import simulate
 from spatial_graph.bundled import load_bundled
@@ -62,29 +61,13 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class ObjectsConfig(ProfilePush):
-    """``task``: bundled task name, ``obj`` the held object reported; ``seeds`` (0 ..
-    seeds-1); per seed ``pushes`` pushes of ``push_force_n`` [N] (``None``: the robot
-    profile's ``experiments.push_N``, 100 N on TALOS) for ``push_duration_s`` [s]
-    (:func:`sim.experiments.baselines.seeded_pushes`)."""
+class ObjectsConfig(BaselinesConfig):
+    """The :class:`~sim.experiments.baselines.BaselinesConfig` setup (seeds, pushes and
+    their force and duration, checked the same way) on a task with held objects: ``task``
+    the bundled task name, ``obj`` the held object reported."""
 
     task: str = "roll-dough-objects"
     obj: str = "rolling-pin"
-    seeds: int = 5
-    pushes: int = 3
-    push_force_n: float | None = None
-    push_duration_s: float = 1.0
-
-    def __post_init__(self) -> None:
-        if self.seeds < 1:
-            raise ValueError(f"seeds must be at least 1, got {self.seeds}")
-        if self.pushes < 0:
-            raise ValueError(f"pushes must be non-negative, got {self.pushes}")
-        push = self.push_force_n
-        if push is not None and not (math.isfinite(push) and push >= 0):
-            raise ValueError(f"push_force_n must be finite and >= 0, got {push}")
-        if not (math.isfinite(self.push_duration_s) and self.push_duration_s > 0):
-            raise ValueError(f"push_duration_s must be positive, got {self.push_duration_s}")
 
 
 def strategy_task(task: Task, strategy: str) -> Task:
