@@ -42,7 +42,6 @@ from spatial_graph.infer.evidence import (
     HOLD_PATTERNS,
     MOTION_CLASSES,
     EvidenceModel,
-    end_gap,
     explained,
     gap_log_odds,
     hold_patterns,
@@ -218,7 +217,7 @@ def decide_segment(
     # still samples say nothing about the category: weigh the samples by P(moving)
     wc = features.dt[a:b] * (1.0 - classes[:, 0] + 1e-3)
     conf = (wc / wc.sum()) @ posteriors[a:b]
-    gap_m = float(end_gap(features)[b - 1])
+    gap_m = float(np.linalg.norm(features.relative_position[b - 1]))
     conf = _split_by_gap(conf, gap_m, model)
     order = [int(i) for i in np.argsort(-conf)]
     best = order[0]

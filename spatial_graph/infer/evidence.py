@@ -69,7 +69,6 @@ __all__ = [
     "state_likelihoods",
     "state_posteriors",
     "collapse",
-    "category_likelihoods",
     "category_posteriors",
 ]
 
@@ -287,7 +286,9 @@ def _gauss_llr(x: np.ndarray, mean: float, reference: float, sigma: float) -> np
     return ((x - reference) ** 2 - (x - mean) ** 2) / (2.0 * sigma * sigma)
 
 
-def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
+def frame_log_factors(
+    features: Features, model: EvidenceModel, motion: np.ndarray | None = None
+) -> np.ndarray:
     """(N, 10) log-likelihood factors per sample (columns :data:`STATES`) from the frame
     evidence, relative to two hands on tasks of their own (``uncoord_bi``: factor 0).
 
@@ -300,9 +301,11 @@ def frame_log_factors(features: Features, model: EvidenceModel) -> np.ndarray:
       uniform density of a hand on a task of its own.
 
     Each factor is weighted by the probability that its condition holds and clipped to
-    ``+-llr_clip`` nats, so no single window decides a segment.
+    ``+-llr_clip`` nats, so no single window decides a segment. ``motion``: the
+    :func:`motion_probabilities` when the caller has them already.
     """
-    motion = motion_probabilities(features, model)
+    if motion is None:
+        motion = motion_probabilities(features, model)
     both = motion[:, 3] + motion[:, 4]
     independent = motion[:, 4]
     clip = model.llr_clip
@@ -364,7 +367,7 @@ def state_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
     """(N, 10) unnormalised likelihoods per sample, columns :data:`STATES`."""
     motion = motion_probabilities(features, model)
     table = np.array([model.motion[state_name(st)] for st in STATES])  # (10, 5)
-    like = (motion @ table.T) * np.exp(frame_log_factors(features, model))
+    like = (motion @ table.T) * np.exp(frame_log_factors(features, model, motion))
     patterns = hold_patterns(features)
     if patterns is not None:
         hold = np.array([model.hold[c] for c, _ in STATES])  # (10, 5)
@@ -388,13 +391,6 @@ def collapse(state_values: np.ndarray) -> np.ndarray:
     for j, (c, _) in enumerate(STATES):
         out[:, CATEGORIES.index(c)] += state_values[:, j]
     return out
-
-
-def category_likelihoods(features: Features, model: EvidenceModel) -> np.ndarray:
-    """(N, 7) unnormalised likelihoods per sample, columns :data:`CATEGORIES` (a category
-    with several states: their mean)."""
-    share = np.array([sum(1 for s, _ in STATES if s is c) for c in CATEGORIES], dtype=float)
-    return collapse(state_likelihoods(features, model)) / share
 
 
 def category_posteriors(features: Features, model: EvidenceModel) -> np.ndarray:
