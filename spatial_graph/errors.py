@@ -99,6 +99,7 @@ class ErrorCode(str, Enum):
     UNAVAILABLE = "unavailable"
     JOB = "job"
     PROPERTY = "property"
+    SPEC = "spec"
     # codes of a PNML file that cannot be read (``PnmlError.code``; the CLI prints the value)
     PNML_SYNTAX = "syntax"
     PNML_MARKING = "marking"
