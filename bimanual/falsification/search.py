@@ -1,0 +1,146 @@
+"""The search loop of a falsification: points of the unit box, evaluated a batch at a time,
+until one is falsified (a value below 0) or the budget of evaluations is spent.
+
+Two methods propose the points:
+
+* ``cmaes``: the covariance matrix adaptation evolution strategy of the ``cma`` package,
+  ask/tell with the bounds [0, 1], from the centre of the box with step size 0.3, one
+  generation of :data:`BATCH` points per batch; it minimises the value. When the strategy
+  stops (it has converged), it restarts from a random point of the box.
+* ``random``: points drawn uniformly from the box with ``numpy.random.default_rng(seed)``,
+  :data:`BATCH` at a time.
+
+Both are deterministic per ``seed``, whatever evaluates the points: the strategy's
+random numbers live in their own generator (``cma`` draws from numpy's global one; the
+search swaps its own state in for each call), and a batch's values are told in the order
+of its points. The last batch is cut to what is left of the budget.
+
+Examples
+--------
+>>> found = search(lambda xs: [float(sum(x)) - 0.3 for x in xs], 2, budget=16, seed=1)
+>>> len(found) <= 16, min(v for _, v in found) < 0
+(True, True)
+>>> [round(v, 3) for _, v in search(lambda xs: [1.0] * len(xs), 3, budget=5, method="random")]
+[1.0, 1.0, 1.0, 1.0, 1.0]
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+
+import numpy as np
+
+from spatial_graph.errors import ConfigurationError
+
+__all__ = ["BATCH", "METHODS", "search"]
+
+#: The search methods.
+METHODS: tuple[str, ...] = ("cmaes", "random")
+#: Points per batch (CMA-ES's population size): evaluated together, in parallel.
+BATCH = 8
+#: CMA-ES's initial step size, in units of the box.
+SIGMA0 = 0.3
+#: What CMA-ES is told for an infinite value (a vacuous spec): large, but finite.
+_CAP = 1e9
+
+Objective = Callable[[list[np.ndarray]], Sequence[float]]
+
+
+class _Random:
+    """Uniform points of the box."""
+
+    def __init__(self, dim: int, seed: int) -> None:
+        self._dim = dim
+        self._rng = np.random.default_rng(seed)
+
+    def ask(self, n: int) -> list[np.ndarray]:
+        return list(self._rng.random((n, self._dim)))
+
+    def tell(self, points: list[np.ndarray], values: Sequence[float]) -> None:
+        pass
+
+
+class _CMAES:
+    """CMA-ES with the bounds [0, 1], on a numpy random state of its own."""
+
+    def __init__(self, dim: int, seed: int) -> None:
+        self._dim = dim
+        self._rng = np.random.default_rng(seed)  # the restarts' starting points
+        legacy = np.random.RandomState(np.random.SeedSequence(seed).generate_state(1)[0])
+        self._state = legacy.get_state()
+        self._es = self._start(np.full(dim, 0.5))
+
+    @contextlib.contextmanager
+    def _own_state(self) -> Iterator[None]:
+        outside = np.random.get_state()
+        np.random.set_state(self._state)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                yield
+        finally:
+            self._state = np.random.get_state()
+            np.random.set_state(outside)
+
+    def _start(self, x0: np.ndarray):  # type: ignore[no-untyped-def]
+        import cma
+
+        options = {
+            "bounds": [0.0, 1.0],
+            "popsize": BATCH,
+            "seed": math.nan,  # "do nothing": the state is ours (_own_state)
+            "verbose": -9,
+        }
+        with self._own_state():
+            return cma.CMAEvolutionStrategy(list(x0), SIGMA0, options)
+
+    def ask(self, n: int) -> list[np.ndarray]:
+        with self._own_state():
+            points = self._es.ask()
+        return [np.clip(np.asarray(p, dtype=float), 0.0, 1.0) for p in points[:n]]
+
+    def tell(self, points: list[np.ndarray], values: Sequence[float]) -> None:
+        if len(points) < BATCH:
+            return  # the last, cut batch: nothing follows it
+        told = [min(_CAP, max(-_CAP, v)) for v in values]
+        with self._own_state():
+            self._es.tell(points, told)
+            stopped = bool(self._es.stop())
+        if stopped:
+            self._es = self._start(self._rng.random(self._dim))
+
+
+def search(
+    evaluate: Objective,
+    dim: int,
+    *,
+    budget: int,
+    method: str = "cmaes",
+    seed: int = 0,
+) -> list[tuple[np.ndarray, float]]:
+    """Every point evaluated, with its value, in order: batches of :data:`BATCH` points
+    from ``method`` passed to ``evaluate`` (which returns their values in order), until a
+    batch holds a value below 0 or ``budget`` points were evaluated."""
+    if method not in METHODS:
+        raise ConfigurationError(f"unknown search method {method!r}; choose one of {METHODS}")
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise ConfigurationError(f"the budget is a number of simulations >= 1, got {budget!r}")
+    if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**63:
+        raise ConfigurationError(f"the seed is an integer in [0, 2^63), got {seed!r}")
+    proposer = _CMAES(dim, seed) if method == "cmaes" else _Random(dim, seed)
+    found: list[tuple[np.ndarray, float]] = []
+    while len(found) < budget:
+        points = proposer.ask(min(BATCH, budget - len(found)))
+        values = [float(v) for v in evaluate(points)]
+        if len(values) != len(points):
+            raise ConfigurationError(
+                f"the objective returned {len(values)} values for {len(points)} points"
+            )
+        found += zip(points, values, strict=True)
+        if any(v < 0 for v in values):
+            break
+        proposer.tell(points, values)
+    return found
