@@ -179,7 +179,8 @@ def first_violation(
 # --- the trace -------------------------------------------------------------------------
 
 
-def _times(t: object) -> np.ndarray:
+def _times(t: object) -> tuple[np.ndarray, float]:
+    """The time column as floats, and the tolerance: half the median step."""
     try:
         out = np.asarray(t, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -188,13 +189,17 @@ def _times(t: object) -> np.ndarray:
         raise SpecError(f"the time column is a non-empty 1-D array, not of shape {out.shape}")
     if not np.isfinite(out).all():
         raise SpecError("the time column holds non-finite values")
-    if out.size > 1 and not (np.diff(out) > 0).all():
-        k = int(np.argmin(np.diff(out) > 0))
+    if out.size == 1:
+        return out, 0.0
+    steps = np.diff(out)
+    increasing = steps > 0
+    if not increasing.all():
+        k = int(np.argmin(increasing))
         raise SpecError(
-            f"the time column is not strictly increasing: t[{k}] = {out[k]!r}, "
-            f"t[{k + 1}] = {out[k + 1]!r}"
+            f"the time column is not strictly increasing: t[{k}] = {float(out[k])!r}, "
+            f"t[{k + 1}] = {float(out[k + 1])!r}"
         )
-    return out
+    return out, 0.5 * float(np.median(steps))
 
 
 class _Run:
@@ -212,9 +217,8 @@ class _Run:
         elif not isinstance(formula, Formula):
             raise SpecError(f"a specification is a Formula or text, not {formula!r}")
         self.formula = formula
-        self.t = _times(t)
+        self.t, self.tol = _times(t)
         self.n = n = self.t.size
-        self.tol = 0.5 * float(np.median(np.diff(self.t))) if n > 1 else 0.0
         self.values: dict[str, np.ndarray] = {}
         for name in sorted(formula.signals):
             self.values[name] = self._signal(name, signals)
@@ -241,7 +245,8 @@ class _Run:
         if not finite.all():
             k = int(np.argmin(finite))
             raise SpecError(
-                f"signal {name!r} is not finite at t = {self.t[k]!r} (sample {k}): {arr[k]!r}"
+                f"signal {name!r} is not finite at t = {float(self.t[k])!r} (sample {k}): "
+                f"{float(arr[k])!r}"
             )
         return arr
 
@@ -319,11 +324,10 @@ class _Run:
         return w
 
     def bounds(self, f: Always | Eventually | Until, i: int) -> tuple[int, int]:
-        """The first and last sample of ``W(i)`` (empty when first > last)."""
+        """The first and last sample of ``W(i)``."""
         if f.b is None:
             return i, self.n - 1
-        w = self.window(f.a, f.b)
-        return int(w.lo[i]), int(w.hi[i])
+        return self.window(f.a, f.b).bounds(i)
 
     # --- first violation ---------------------------------------------------------------
 
@@ -389,17 +393,20 @@ class _Window:
 
     def __init__(self, t: np.ndarray, ar: np.ndarray, a: float, b: float, tol: float) -> None:
         n = t.size
-        self.n = n
-        self.lo = np.maximum(np.searchsorted(t, t + (a - tol), side="left"), ar)
-        self.hi = np.searchsorted(t, t + (b + tol), side="right") - 1
-        # constant offsets (a uniform trace): W(i) = [i + p, i + q], cut at the end
-        p, q = int(self.lo[0]), int(self.hi[0])
-        self.offsets: tuple[int, int] | None = None
-        if np.array_equal(self.lo, np.minimum(ar + p, n)) and np.array_equal(
-            self.hi, np.minimum(ar + q, n - 1)
-        ):
-            self.offsets = (p, q)
-        self.maxlen = max(int((self.hi - self.lo).max()) + 1, 0)
+        self.n, self.ar = n, ar
+        first = t + (a - tol)  # W(i) holds the samples j >= i with first[i] <= t[j] <= last[i]
+        last = t + (b + tol)
+        self.offsets = _offsets(t, first, last)
+        if self.offsets is None:
+            self.lo = np.maximum(np.searchsorted(t, first, side="left"), ar)
+            self.hi = np.searchsorted(t, last, side="right") - 1
+
+    def bounds(self, i: int) -> tuple[int, int]:
+        """The first and last sample of ``W(i)`` (empty when first > last)."""
+        if self.offsets is not None:
+            p, q = self.offsets
+            return min(i + p, self.n), min(i + q, self.n - 1)
+        return int(self.lo[i]), int(self.hi[i])
 
     def reduce(self, x: np.ndarray, ufunc: np.ufunc, fill: float) -> np.ndarray:
         """``ufunc`` (minimum or maximum) of ``x`` over every window; ``fill`` if empty."""
@@ -408,28 +415,60 @@ class _Window:
             if q < p:
                 return np.full(self.n, fill)
             return _sliding(x, p, q - p + 1, ufunc, fill)
-        return _SparseTable(x, ufunc, fill, self.maxlen).query(self.lo, self.hi)
+        maxlen = int((self.hi - self.lo).max()) + 1
+        return _SparseTable(x, ufunc, fill, maxlen).query(self.lo, self.hi)
 
     def until(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
-        """``left until right`` over the windows."""
+        """``left until right`` over the windows, as ``min(H(i), U(lo_i), M(i))``: ``H`` the
+        minimum of ``left`` over ``[i, lo_i)`` (it must hold before the window opens),
+        ``U`` the unbounded until and ``M`` the maximum of ``right`` over ``W(i)``. (Over
+        ``[s, e]``, ``max_j min(g_j, min f[s:j])`` equals ``min(max_{j >= s} min(g_j, min
+        f[s:j]), max g[s:e+1])``: a witness past ``e`` has a longer ``f`` prefix than the
+        best ``g`` of the window, so it cannot beat that one. Only min and max: exact.)"""
         n = self.n
-        lo, hi = self.lo, self.hi
-        out = np.full(n, -_INF)
-        if self.maxlen == 0:
-            return out
-        valid = lo <= hi
-        length = np.where(valid, hi - lo + 1, 0)
-        table = _UntilTable(left, right, self.maxlen)
-        # min of left over [i, lo_i): left must hold before the window opens
+        unbounded = _until_unbounded(left, right)
+        out = self.reduce(right, np.maximum, -_INF)  # -inf where W(i) is empty
         if self.offsets is not None:
             p = self.offsets[0]
-            held = _sliding(left, 0, p, np.minimum, _INF) if p > 0 else np.full(n, _INF)
+            at_lo = np.full(n, -_INF)
+            at_lo[: max(n - p, 0)] = unbounded[p:]
+            held = _sliding(left, 0, p, np.minimum, _INF) if p > 0 else None
         else:
-            held = _SparseTable(left, np.minimum, _INF, int((lo - self.ar).max())).query(
-                self.ar, lo - 1
-            )
-        out[valid] = table.query(lo[valid], length[valid], held[valid])
+            lo = self.lo
+            at_lo = unbounded[np.minimum(lo, n - 1)]
+            gap = int((lo - self.ar).max())
+            held = None
+            if gap > 0:
+                held = _SparseTable(left, np.minimum, _INF, gap).query(self.ar, lo - 1)
+        np.minimum(out, at_lo, out=out)
+        if held is not None:
+            np.minimum(out, held, out=out)
         return out
+
+
+def _offsets(t: np.ndarray, first: np.ndarray, last: np.ndarray) -> tuple[int, int] | None:
+    """``(p, q)`` when every window is ``[i + p, i + q]`` cut at the end (a uniform trace),
+    checked exactly against the definition in O(n); else ``None``."""
+    n = t.size
+    p = int(np.searchsorted(t, first[0], side="left"))
+    q = int(np.searchsorted(t, last[0], side="right")) - 1
+    # lo_i = i + p: t[i+p] >= first[i] > t[i+p-1] (p = 0: t[i] >= first[i]); past the end,
+    # no sample is late enough (first[] increases: check the first such i)
+    m = n - p
+    if p == 0:
+        if not (t >= first).all():
+            return None
+    elif m > 0 and not ((t[p:] >= first[:m]).all() and (t[p - 1 : n - 1] < first[:m]).all()):
+        return None
+    if 0 <= m < n and not t[-1] < first[m]:
+        return None
+    # hi_i = i + q: t[i+q] <= last[i] < t[i+q+1]; past the end, the last sample is in
+    k = n - q
+    if not (t[q:] <= last[:k]).all() or (k > 1 and not (t[q + 1 :] > last[: k - 1]).all()):
+        return None
+    if q > 0 and not t[-1] <= last[k]:
+        return None
+    return p, q
 
 
 def _sliding(x: np.ndarray, p: int, w: int, ufunc: np.ufunc, fill: float) -> np.ndarray:
@@ -482,48 +521,6 @@ class _SparseTable:
         end = np.where(valid, hi, 0) - (1 << k) + 1
         out = self.ufunc(self.table[k, start], self.table[k, np.maximum(end, 0)])
         return np.where(valid, out, self.fill)
-
-
-class _UntilTable:
-    """The maps ``phi_j(x) = max(g_j, min(f_j, x))`` composed over ``2**k`` samples from
-    every start ``s``: ``F[k][s] = min f[s : s + 2**k]`` and ``G[k][s]`` the until of ``f``
-    and ``g`` over that stretch seen from ``s``; past the end, the identity (+inf, -inf).
-    Composition: ``(F1, G1) then (F2, G2) = (min(F1, F2), max(G1, min(F1, G2)))``."""
-
-    def __init__(self, f: np.ndarray, g: np.ndarray, maxlen: int) -> None:
-        n = f.size
-        # index n is the identity, for gathers at the end
-        F = np.append(f, _INF)
-        G = np.append(g, -_INF)
-        self.F, self.G = [F], [G]
-        h = 1
-        while 2 * h <= maxlen:
-            Fs = np.full(n + 1, _INF)
-            Gs = np.full(n + 1, -_INF)
-            Fs[: n + 1 - h] = F[h:]
-            Gs[: n + 1 - h] = G[h:]
-            G = np.maximum(G, np.minimum(F, Gs))
-            F = np.minimum(F, Fs)
-            self.F.append(F)
-            self.G.append(G)
-            h *= 2
-
-    def query(self, start: np.ndarray, length: np.ndarray, held: np.ndarray) -> np.ndarray:
-        """``min(held, U(start, start + length - 1))``: the until over each stretch, after
-        a prefix whose ``f`` minimum is ``held``."""
-        acc_f = held.copy()
-        acc_g = np.full(start.size, -_INF)
-        pos = start.copy()
-        for k in range(len(self.F) - 1, -1, -1):
-            take = ((length >> k) & 1).astype(bool)
-            if not take.any():
-                continue
-            idx = pos[take]
-            fa = acc_f[take]
-            acc_g[take] = np.maximum(acc_g[take], np.minimum(fa, self.G[k][idx]))
-            acc_f[take] = np.minimum(fa, self.F[k][idx])
-            pos[take] = idx + (1 << k)
-        return acc_g
 
 
 def _until_unbounded(f: np.ndarray, g: np.ndarray) -> np.ndarray:

@@ -139,7 +139,7 @@ def formulas(
     ops = COMPARISONS if equality else tuple(c for c in COMPARISONS if c not in ("==", "!=="))
     atom_options = [st.builds(Compare, st.sampled_from(ops), exprs, exprs)]
     if truth_constants:
-        atom_options += [st.just(TrueF()), st.just(FalseF())]
+        atom_options.append(st.sampled_from([TrueF(), FalseF()]))
     atoms = st.one_of(atom_options)
     windows = intervals(bounds, unbounded=unbounded)
 
