@@ -164,8 +164,8 @@ class _Node:
             out |= child.signals
         return out
 
-    def _text(self) -> str:  # pragma: no cover - every node defines it
-        raise NotImplementedError
+    def _text(self) -> str:  # pragma: no cover - every node class defines it
+        raise SpecError(f"{type(self).__name__} is not a node of the syntax")
 
     def _children(self) -> tuple[_Node, ...]:
         return ()
