@@ -182,7 +182,7 @@ CONSTANTS = st.sampled_from([0.0, 1.0, -1.0, 0.5, 2.5])
 FORMULAS = formulas(SIGNALS, max_depth=3, bounds=BOUNDS, constants=CONSTANTS)
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(traces(), FORMULAS)
 def test_robustness_and_first_violation_follow_the_definitions(trace, f) -> None:
     t, sig = trace

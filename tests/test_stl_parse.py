@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -150,7 +152,7 @@ RTAMT_TEXTS = [
 @pytest.mark.parametrize("text", RTAMT_TEXTS)
 def test_the_grouping_is_rtamts(text: str) -> None:
     rtamt = pytest.importorskip("rtamt")
-    rng = np.random.default_rng(abs(hash(text)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(text.encode()))
     n = 12
     t = np.arange(n) * 0.001
     data = {k: rng.integers(-1, 4, n).astype(float) for k in "xyz"}

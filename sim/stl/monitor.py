@@ -74,15 +74,25 @@ The recursion carries the sample index, so the keyword ``index`` asks about any 
 Speed
 -----
 Every operator is a few numpy passes over the samples, with no loop over samples in
-Python: comparisons and connectives are elementwise; a window (searchsorted on ``t``) is
-checked for constant sample offsets, and then ``always``/``eventually`` use the van Herk /
-Gil-Werman sliding minimum (blockwise prefix and suffix ``minimum.accumulate`` over a
-padded reshaped array, O(n) whatever the window), else a sparse table (O(n log n));
-unbounded operators are one reversed ``accumulate``. ``until`` composes the maps
-``x -> max(g_j, min(f_j, x))`` (closed under composition) in a doubling table, O(n log w)
-for windows of w samples (unbounded: a parallel suffix scan, O(n log n)). Common
-subformulas are evaluated once per call (memoised by value). On 10,000 samples a formula
-takes well under a millisecond to a few (the figures are in the tests' report).
+Python. Comparisons and connectives are elementwise. A window's sample offsets are checked
+in O(n) against the definition: when they are constant (a uniform trace, drift and all),
+``always``/``eventually`` use the van Herk / Gil-Werman sliding minimum (blockwise prefix
+and suffix ``minimum.accumulate`` over a padded reshaped array, O(n) whatever the window),
+else the window bounds come from ``searchsorted`` and a sparse table answers the range
+queries (O(n log w) for windows of w samples). Unbounded operators are one reversed
+``accumulate``. The unbounded ``until`` composes the maps ``x -> max(g_j, min(f_j, x))``
+(closed under composition: ``(F, G)`` with ``F`` a minimum of ``f`` and ``G`` the until
+over a stretch) in a parallel suffix scan of log2(n) doubling steps; the bounded one is,
+exactly, ``min(H(i), U(lo_i), M(i))`` with ``U`` the unbounded until, ``M`` the maximum of
+``g`` over the window and ``H`` the minimum of ``f`` before it opens (see
+``_Window.until``). Common subformulas are evaluated once per call (memoised by value).
+
+Measured on 10,000 samples (1 ms): 0.3 to 0.7 ms per formula for ``always[1.5:3.5](e_rel <
+0.002)``, a two-clause ``always``, ``always(mode_L > 1.5 implies eventually[0:2](mode_L <
+1.5))`` and bounded and unbounded ``until`` (of which about 0.1 ms validates the trace and
+takes the median step), against 0.14 to 5.5 s for rtamt 0.4.10's offline monitor.
+:func:`robustness` and :func:`first_violation` each evaluate the formula (a caller wanting
+both pays twice).
 
 Examples
 --------
