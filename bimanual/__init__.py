@@ -49,6 +49,9 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "SimConfig": ("sim.runner", "SimConfig"),
     "SimResult": ("sim.runner", "SimResult"),
     "write_outputs": ("bimanual.outputs", "write_outputs"),
+    # falsification
+    "falsify": ("bimanual.falsification", "falsify"),
+    "FalsificationResult": ("bimanual.falsification", "FalsificationResult"),
     # inference
     "infer": ("bimanual.inference", "infer"),
     "InferredTask": ("bimanual.inference", "InferredTask"),
@@ -81,6 +84,7 @@ __all__ = [
     "DEFAULT_ROBOT",
     "ErrorCode",
     "ExperimentInfeasible",
+    "FalsificationResult",
     "Hand",
     "Impulse",
     "InferredTask",
@@ -106,6 +110,7 @@ __all__ = [
     "check_robot",
     "choose_robot",
     "experiment",
+    "falsify",
     "infer",
     "load_net",
     "load_profile",
@@ -120,6 +125,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time names load lazily
+    from bimanual.falsification import FalsificationResult, falsify
     from bimanual.inference import InferredTask, infer
     from bimanual.nets import (
         NetRefused,

@@ -185,7 +185,9 @@ def check_argv(argv: Sequence[str], out_root: Path, scratch_dir: Path) -> tuple[
 
 
 def test_every_command_is_covered() -> None:
-    assert set(COMMANDS) == {"validate", "net", "simulate", "experiment", "demo", "robot", "infer"}
+    assert set(COMMANDS) == {
+        "validate", "net", "simulate", "falsify", "experiment", "demo", "robot", "infer"
+    }  # fmt: skip
 
 
 @_SETTINGS

@@ -37,6 +37,7 @@ COMMANDS: tuple[str, ...] = (
     "validate",
     "net",
     "simulate",
+    "falsify",
     "experiment",
     "demo",
     "robot",

@@ -201,11 +201,12 @@ class FalsificationResult:
             arch_input(self.perturbation),
         ]
 
-    def write(self, folder: Path) -> list[Path]:
+    def write(self, folder: str | Path) -> list[Path]:
         """Write ``runs.csv``, ``simulations.csv`` and ``falsification.json`` into
-        ``folder`` (each atomically); returns their paths."""
-        from spatial_graph.files import write_json, write_text
+        ``folder`` (created if needed; each file atomically); returns their paths."""
+        from spatial_graph.files import output_folder, write_json, write_text
 
+        folder = output_folder(folder)
         return [
             write_text(folder / "runs.csv", _csv(ARCH_COLUMNS, [self.arch_row()])),
             write_text(
