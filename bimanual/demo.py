@@ -363,6 +363,7 @@ def _simulation_section(
         "",
         *_mechanism_lines(result, task, p),
         *after_events,
+        *_specs_lines(result),
         "Actual vs desired positions (Fig. 8 style; red: push, grey: paused):",
         "",
         f"![positions]({prefix}positions.png)",
@@ -376,6 +377,35 @@ def _simulation_section(
         f"![errors]({prefix}errors.png)",
         "",
         *_objects_lines(result, p, prefix),
+    ]
+
+
+def _specs_lines(result: SimResult) -> list[str]:
+    """The specifications checked on the run: each with its robustness and first
+    violation (the category specs generated from the segments, and any others)."""
+    rows = []
+    for v in result.specs:
+        rho = v.robustness
+        rows.append(
+            [
+                v.spec.name,
+                f"`{v.spec.formula}`",
+                "inf" if rho == float("inf") else f"{rho:.4g}",
+                "holds" if v.satisfied else f"**violated** at t = {v.first_violation_s} s",
+            ]
+        )
+    broken = sum(not v.satisfied for v in result.specs)
+    verdict = (
+        "every one holds"
+        if not broken
+        else f"**{broken} violated** (the run would exit 1 even though it completed)"
+    )
+    return [
+        f"Specifications checked on the run ({len(result.specs)}; {verdict}). Robustness is "
+        "by how much a spec holds (>= 0) or fails, in the unit of its signal:",
+        "",
+        *_table(("spec", "formula", "robustness", "verdict"), rows, "No spec was checked."),
+        "",
     ]
 
 

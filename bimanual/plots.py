@@ -18,6 +18,7 @@ Figures are built with the object-oriented API (``matplotlib.figure.Figure``), n
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
@@ -142,7 +143,8 @@ def computed_figure(result: SimResult, title: str | None = None) -> Figure:
 
 def errors_figure(result: SimResult, title: str | None = None) -> Figure:
     """Absolute errors of both hands and the relative error [mm] over time with each
-    segment's pause and resume thresholds; below, the orientation errors [deg]."""
+    segment's pause and resume thresholds; below, the orientation errors [deg]. Every
+    violated specification is a red line at its first violation, numbered in the legend."""
     fig = Figure(figsize=(10, 6.0), layout="constrained")
     ax, ax_rot = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
     ax.plot(result.t, 1e3 * result.e_abs[:, 0], label="e_a,L", color="tab:orange")
@@ -158,6 +160,7 @@ def errors_figure(result: SimResult, title: str | None = None) -> Figure:
         ax.plot(result.t, th[:, 1], color="tab:green", ls="--", lw=0.9, label="resume threshold")
     _shade(ax, result)
     _boundaries(ax, result, label=True)
+    _violations(ax, result)
     ax.set_ylabel("error [mm]")
     ax.grid(alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
@@ -177,6 +180,31 @@ def errors_figure(result: SimResult, title: str | None = None) -> Figure:
     ax_rot.legend(fontsize=7, ncol=3, loc="upper right")
     fig.suptitle(title or f"{result.task_name}: errors")
     return fig
+
+
+def _violations(ax: Axes, result: SimResult) -> None:
+    """A red vertical line at the first violation of each violated spec, labelled with its
+    number and name (the run's order of specs)."""
+    broken = [
+        (i, v)
+        for i, v in enumerate(result.specs, start=1)
+        if not v.satisfied and v.first_violation_s is not None
+    ]
+    for i, v in broken:
+        ax.axvline(v.first_violation_s, color="red", lw=1.4, alpha=0.8)
+        ax.annotate(
+            f"spec {i}",
+            (v.first_violation_s, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(2, -10),
+            textcoords="offset points",
+            color="red",
+            fontsize=7,
+        )
+    if broken:
+        names = "; ".join(f"{i}: {v.spec.name}" for i, v in broken[:4])
+        more = f" (+{len(broken) - 4} more)" if len(broken) > 4 else ""
+        ax.set_title(f"violated: {names}{more}", fontsize=7, color="red", loc="left")
 
 
 def internal_force_figure(result: SimResult, title: str | None = None) -> Figure:

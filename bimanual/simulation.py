@@ -28,9 +28,10 @@ if TYPE_CHECKING:
     from petrinet_bim.validation import ValidatedTask
     from sim.perturbation import Impulse, Perturbation
     from sim.runner import SimConfig, SimResult
+    from sim.specs import Spec
     from spatial_graph.model import Task
 
-__all__ = ["prepare", "simulate"]
+__all__ = ["as_specs", "prepare", "simulate"]
 
 
 def prepare(
@@ -70,12 +71,19 @@ def simulate(
     feasibility: bool = True,
     config: SimConfig | None = None,
     progress: Callable[[float], None] | None = None,
+    specs: Sequence[str | Spec] = (),
+    category_specs: bool = True,
 ) -> SimResult:
     """Run ``task`` (a validation, a validated task, a task or a task file) on the
     simulated robot with ``perturbations`` (pushes on the wrists) and ``seed`` (initial
     posture and sensor noise); see the module docs for the robot and the feasibility
     gate. ``config`` sets gains, motion parameters, noise and the stall time;
-    ``progress`` is called about every 100 ms of simulated time with that time [s]."""
+    ``progress`` is called about every 100 ms of simulated time with that time [s].
+
+    The result's ``specs`` are the verdicts of the category specs (unless
+    ``category_specs=False``), the task file's ``specs:`` and ``specs`` (formulas, named
+    by their text, or :class:`sim.specs.Spec` values), as ``simulate --spec`` checks
+    them; a formula that does not parse raises :class:`sim.stl.SpecError` before the run."""
     from sim.runner import simulate as run_on_mujoco
 
     v = prepare(task, robot, feasibility=feasibility)
@@ -86,4 +94,27 @@ def simulate(
         config=config,
         progress=progress,
         robot=v.profile,
+        specs=as_specs(specs),
+        category_specs=category_specs,
     )
+
+
+def as_specs(specs: Sequence[str | Spec]) -> tuple[Spec, ...]:
+    """``specs`` as :class:`sim.specs.Spec` values: a formula text becomes a spec named by
+    its text, source ``cli``."""
+    from sim.specs import Spec
+    from spatial_graph.errors import ArgumentTypeError
+
+    if isinstance(specs, str):
+        raise ArgumentTypeError("specs is a list of formulas; wrap a single one: [formula]")
+    out = []
+    for s in specs:
+        if isinstance(s, Spec):
+            out.append(s)
+        elif isinstance(s, str):
+            out.append(Spec(s.strip(), s, "cli"))
+        else:
+            raise ArgumentTypeError(
+                f"a spec is a formula text or a sim.specs.Spec, got {type(s).__name__}"
+            )
+    return tuple(out)

@@ -105,11 +105,37 @@ def _logic(task: Task) -> tuple[tuple[Problem, ...], ValidatedTask | None]:
     from petrinet_bim.validation import validate_task
 
     try:
-        return (), validate_task(task)
+        validated = validate_task(task)
     except TaskInvalid as exc:
         return exc.problems, None
     except TaskError as exc:
         return (exc.as_problem(),), None
+    problems = spec_problems(task)
+    return (problems, None) if problems else ((), validated)
+
+
+def spec_problems(task: Task) -> tuple[Problem, ...]:
+    """The task file's ``specs:`` that do not parse against the signals of its runs (code
+    ``spec``, the column and a caret in the message), and names used twice."""
+    if not task.specs:
+        return ()
+    from sim.specs import signal_names
+    from sim.stl import SpecError, parse_spec
+
+    names = signal_names(task)
+    problems: list[Problem] = []
+    seen: set[str] = set()
+    for spec in task.specs:
+        if spec.name in seen:
+            problems.append(
+                Problem(ErrorCode.SPEC, f"spec {spec.name!r}: the name is used twice in specs:")
+            )
+        seen.add(spec.name)
+        try:
+            parse_spec(spec.formula, names)
+        except SpecError as exc:
+            problems.append(Problem(ErrorCode.SPEC, f"spec {spec.name!r}: {exc}"))
+    return tuple(problems)
 
 
 def validate(

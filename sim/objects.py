@@ -50,6 +50,7 @@ import numpy as np
 from controller.loop import GraspRun, HoldEvent, grasp_runs
 from controller.payload import Payload
 from controller.robot_model import HANDS
+from sim.columns import OBJECT_FIELDS
 from sim.scene import ObjectScene
 from spatial_graph.model import HeldObject, Task
 
@@ -73,25 +74,8 @@ DROP_HEIGHT_M = 0.05
 ``object-dropped``."""
 OBJECT_EVENT_KINDS = ("object-grasped", "object-released", "object-slipped", "object-dropped")
 #: Columns of an object's trace, in order (prefixed ``NAME_`` in the run's CSV).
-TRACE_FIELDS: tuple[str, ...] = (
-    "x",
-    "y",
-    "z",
-    "qw",
-    "qx",
-    "qy",
-    "qz",
-    "f_net_x",
-    "f_net_y",
-    "f_net_z",
-    "m_net_x",
-    "m_net_y",
-    "m_net_z",
-    "f_int",
-    "m_int",
-    "grasp_L",
-    "grasp_R",
-)
+TRACE_FIELDS: tuple[str, ...] = OBJECT_FIELDS
+"""The fields of an object's trace rows (:data:`sim.columns.OBJECT_FIELDS`)."""
 _BLOCK = 8192
 
 

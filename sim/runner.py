@@ -40,8 +40,9 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -64,13 +65,17 @@ from controller.robot_model import inverse_kinematics, load_arm_model
 from controller.task_controller import TaskController
 from petrinet_bim.eventlog import EventLog
 from petrinet_bim.validation import ValidatedTask
-from sim.objects import TRACE_FIELDS, ObjectEvent, ObjectTrace, ObjectTracker
+from sim.columns import TRACE_COLUMNS, object_columns
+from sim.objects import ObjectEvent, ObjectTrace, ObjectTracker
 from sim.perturbation import Impulse, Perturbation
 from sim.plant import LoopNoise, MujocoPlant
 from sim.robot import SimRobot, load_robot
 from sim.scene import ObjectScene, has_scene, load_scene
 from spatial_graph.errors import ConfigurationError, RobotError
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
+
+if TYPE_CHECKING:
+    from sim.specs import Spec, SpecVerdict
 
 __all__ = [
     "FRAME_EVERY_STEPS",
@@ -174,6 +179,25 @@ class SimResult:
     objects: tuple[ObjectTrace, ...] = ()
     #: grasps made and released, slips and drops, in time order
     object_events: tuple[ObjectEvent, ...] = ()
+    #: the verdict of every specification checked on the run (:mod:`sim.specs`), in order:
+    #: the category specs, the task file's ``specs:``, then those asked for
+    specs: tuple[SpecVerdict, ...] = ()
+
+    @property
+    def push(self) -> np.ndarray:
+        """(N, 2) [N] the norm of the push force on each wrist (left, right) at every row,
+        as the plant applied it (a push acts for ``t0 <= t < t1``; torques not counted)."""
+        force = np.zeros((len(self.t), 2, 3))
+        for p in self.perturbations:
+            push = p if isinstance(p, Perturbation) else p.as_perturbation()
+            rows = (self.t >= push.t0) & (self.t < push.t1)
+            force[rows, 0 if push.hand is Hand.LEFT else 1] += push.force
+        return np.linalg.norm(force, axis=2)
+
+    @property
+    def specs_satisfied(self) -> bool:
+        """True when every specification checked on the run holds (vacuously without)."""
+        return all(v.satisfied for v in self.specs)
 
     @property
     def coupled_mask(self) -> np.ndarray:
@@ -247,20 +271,15 @@ class SimResult:
             ],
             "objects": {o.obj.name: o.summary() for o in self.objects},
             "object_events": [e.to_json() for e in self.object_events],
+            "specs": [v.to_json() for v in self.specs],
         }
 
     def csv_header(self) -> list[str]:
         """Column names of :meth:`csv_rows`."""
-        cols = ["t"]
-        for h in ("L", "R"):
-            for what in ("desired", "computed", "measured"):
-                cols += [f"{what}_{h}_{a}" for a in "xyz"]
-        cols += ["e_a_L", "e_a_R", "e_rel", "e_L", "e_R", "phi_L", "phi_R"]
-        cols += ["segment_L", "segment_R", "mode_L", "mode_R", "leader"]
-        cols += ["e_rot_L_deg", "e_rot_R_deg", "e_rel_rot_deg"]
+        cols = list(TRACE_COLUMNS)
         # the object columns (none for an object-free run; the docs check calls this unbound)
         for o in getattr(self, "objects", ()):
-            cols += [f"{o.obj.name}_{f}" for f in TRACE_FIELDS]
+            cols += object_columns(o.obj.name)
         return cols
 
     def csv_rows(self) -> np.ndarray:
@@ -273,7 +292,7 @@ class SimResult:
         n = len(self.t)
         rot = self.e_rot if len(self.e_rot) == n else np.zeros((n, 2))
         rel_rot = self.e_rel_rot if len(self.e_rel_rot) == n else np.zeros(n)
-        parts += [np.degrees(rot), np.degrees(rel_rot)[:, None]]
+        parts += [np.degrees(rot), np.degrees(rel_rot)[:, None], self.push]
         parts += [o.rows for o in self.objects]
         return np.hstack([np.asarray(p, dtype=float) for p in parts])
 
@@ -511,13 +530,31 @@ def simulate(
     config: SimConfig | None = None,
     progress: Callable[[float], None] | None = None,
     robot: RobotProfile | str | None = None,
+    specs: Sequence[Spec] = (),
+    category_specs: bool = True,
 ) -> SimResult:
     """Run ``validated`` on the simulated ``robot`` (default ``talos``) with
     ``perturbations``; see module docs.
 
     ``progress``, when given, is called about every 100 ms of simulated time with the
-    simulated time [s] (for a progress bar).
+    simulated time [s] (for a progress bar). The result's :attr:`SimResult.specs` are the
+    verdicts of the category specs (unless ``category_specs=False``), the task file's
+    ``specs:`` and ``specs`` (:mod:`sim.specs`); every formula is parsed before the run
+    starts (:class:`~sim.stl.SpecError` for one that does not parse).
     """
+    from sim import specs as run_specs
+
+    if not isinstance(validated, ValidatedTask):
+        raise ConfigurationError(
+            "simulate needs a ValidatedTask (petrinet_bim.validation.validate_task)"
+        )
+    task = validated.task
+    checked = (
+        (run_specs.category_specs(task) if category_specs else ())
+        + run_specs.task_specs(task)
+        + tuple(specs)
+    )
+    run_specs.parse_specs(checked, task)
     loop = TaskLoop(validated, perturbations, seed=seed, config=config, robot=robot)
     wall0 = _time.perf_counter()
     next_progress = 0.0
@@ -530,4 +567,5 @@ def simulate(
             if t >= next_progress:
                 progress(t)
                 next_progress = t + 0.1
-    return loop.result(wall_seconds=_time.perf_counter() - wall0)
+    result = loop.result(wall_seconds=_time.perf_counter() - wall0)
+    return replace(result, specs=run_specs.check_specs(result, checked))

@@ -98,6 +98,7 @@ from spatial_graph.model import (
     Table,
     Task,
     TaskProperty,
+    TaskSpec,
     Thresholds,
     Waypoint,
 )
@@ -874,6 +875,7 @@ def analyse(data: object) -> Analysis:
             scene=scene,
             objects=objects,
             properties=tuple(TaskProperty(p.name, p.formula) for p in header.properties or ()),
+            specs=tuple(TaskSpec(s.name, s.formula) for s in header.specs or ()),
         )
     return Analysis(task, tuple(_ordered(problems)))
 
@@ -1011,4 +1013,6 @@ def dump_task(task: Task) -> dict[str, object]:
     out["segments"] = segments
     if task.properties:
         out["properties"] = [{"name": p.name, "formula": p.formula} for p in task.properties]
+    if task.specs:
+        out["specs"] = [{"name": s.name, "formula": s.formula} for s in task.specs]
     return out

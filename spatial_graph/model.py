@@ -39,6 +39,7 @@ __all__ = [
     "ObjectShape",
     "HeldObject",
     "TaskProperty",
+    "TaskSpec",
     "Table",
     "Scene",
     "Segment",
@@ -248,6 +249,16 @@ class TaskProperty:
 
 
 @dataclass(frozen=True)
+class TaskSpec:
+    """A specification of the task's runs, as the task file states it (``specs:``): its
+    ``name`` and the ``formula`` text in Signal Temporal Logic over the trace's signals
+    (parsed against the run's signals by :mod:`sim.specs`, which knows them)."""
+
+    name: str
+    formula: str
+
+
+@dataclass(frozen=True)
 class Table:
     """A static table: ``position`` its centre [m], ``size`` its half-extents [m]."""
 
@@ -305,6 +316,8 @@ class Task:
     objects: tuple[HeldObject, ...] = ()
     properties: tuple[TaskProperty, ...] = ()
     """The properties of the task's net the file states (``properties:``), in order."""
+    specs: tuple[TaskSpec, ...] = ()
+    """The specifications of the task's runs the file states (``specs:``), in order."""
 
     def object(self, name: str) -> HeldObject | None:
         """The declared object called ``name``, or None."""

@@ -186,6 +186,15 @@ class PropertySpec(_Strict):
     formula: Annotated[str, Field(min_length=1, max_length=10_000)]
 
 
+class RunSpecSpec(_Strict):
+    """A specification of a run the user states: a ``name`` and a ``formula`` in Signal
+    Temporal Logic over the trace's columns (see docs/specs.md), checked on every
+    ``bimanual simulate`` of the task."""
+
+    name: Annotated[str, Field(min_length=1, max_length=200)]
+    formula: Annotated[str, Field(min_length=1, max_length=10_000)]
+
+
 class TaskHeader(_Strict):
     """A task file with its segments left raw: the loader checks each segment on its own,
     so that one broken segment does not hide the problems of the others."""
@@ -198,6 +207,7 @@ class TaskHeader(_Strict):
     scene: SceneSpec | None = None
     objects: list[ObjectSpec] | None = None
     properties: list[PropertySpec] | None = None
+    specs: list[RunSpecSpec] | None = None
     segments: Annotated[list[Any], Field(min_length=1)]
 
     @field_validator("version")

@@ -160,11 +160,17 @@ def test_an_object_free_task_runs_on_the_robot_alone() -> None:
     s = r.summary()
     assert s["objects"] == {} and s["object_events"] == []
     # the numbers of this object-free run (same seed, same push) on the robot model alone
-    assert r.csv_rows().shape == (4201, 34)
+    rows = r.csv_rows()
+    assert rows.shape == (4201, 36)
     assert s["hands"]["left"]["mean_error_mm"] == pytest.approx(1.9836454194067203, rel=1e-6)  # type: ignore[index]
     assert s["hands"]["right"]["max_error_mm"] == pytest.approx(26.206024889024107, rel=1e-6)  # type: ignore[index]
     assert s["relative"]["mean_error_mm"] == pytest.approx(7.872258201171668, rel=1e-6)  # type: ignore[index]
-    assert float(r.csv_rows().sum()) == pytest.approx(52439.59739557793, rel=1e-9)
+    # the columns the trace had before the push columns keep their numbers
+    assert float(rows[:, :34].sum()) == pytest.approx(52439.59739557793, rel=1e-9)
+    # push_L_N, push_R_N: 0 N on the left; |(0, 30, -60)| N on the right for 1.0 <= t < 1.5
+    pushed = (r.t >= 1.0) & (r.t < 1.5)
+    assert not rows[:, 34].any() and pushed.any()
+    np.testing.assert_allclose(rows[:, 35], np.where(pushed, np.hypot(30.0, 60.0), 0.0))
 
 
 def test_grasp_runs_of_roll_dough() -> None:

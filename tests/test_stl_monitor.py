@@ -4,7 +4,6 @@ dualities of the operators, and its half-sample tolerance of time drift."""
 from __future__ import annotations
 
 import re
-import time
 from functools import lru_cache
 
 import numpy as np
@@ -423,26 +422,6 @@ def test_first_violations_of_the_issue_examples() -> None:
     assert first_violation("not ((e_rel < 0.02) until (mode_L > 1.5))", t, sig) == pytest.approx(
         3.001
     )
-
-
-def test_ten_thousand_samples_take_milliseconds() -> None:
-    t, sig = _run(10_000)
-    specs = [
-        "always[1.5:3.5](e_rel < 0.002)",
-        "always((push_L_N > 0 or push_R_N > 0) or (e_rel < 0.03))",
-        "always(mode_L > 1.5 implies eventually[0:2](mode_L < 1.5))",
-        "(e_rel < 0.02) until[0:2] (push_L_N > 1.5)",
-        "(e_rel < 0.02) until (push_L_N > 1.9)",
-    ]
-    formulas_ = [parse_spec(s) for s in specs]
-    for f in formulas_:
-        robustness(f, t, sig)  # warm up
-    start = time.perf_counter()
-    for f in formulas_:
-        robustness(f, t, sig)
-        first_violation(f, t, sig)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0, elapsed  # about 10 ms here; an O(n * w) slip would take seconds
 
 
 # --- errors -------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 """``bimanual simulate FILE [--robot R] [--no-feasibility] [--perturb HAND,T0,T1,FX,FY,FZ]...
-[--seed N] [--out DIR] [--json] [--video OUT.gif]``.
+[--spec FORMULA]... [--seed N] [--out DIR] [--json] [--video OUT.gif]``.
 
 Validates FILE, checks that the robot can do it (kinematic feasibility; an infeasible task is
 refused with the same lines as ``validate --robot``, unless ``--no-feasibility``), runs it
@@ -16,8 +16,14 @@ as arrows; where no offscreen OpenGL exists it warns and writes the plots only. 
 WxH`` sets the frame size (default 640x480). ``--rerun OUT.rrd`` writes a Rerun recording
 of the run (:mod:`sim.replay`; needs the ``replay`` extra), opened with ``rerun OUT.rrd``.
 
-Exit codes: 0 the run completed, 1 the file is invalid or infeasible or the run stalled or
-diverged, 2 unreadable file or usage error (a bad ``--perturb`` or ``--seed``, a task
+``--spec FORMULA`` (repeatable) adds a Signal Temporal Logic specification over the
+trace's columns to those checked on every run (the category specs and the task file's
+``specs:``, :mod:`sim.specs`); the summary lists each with its robustness and first
+violation, and ``errors.png`` marks the violations.
+
+Exit codes: 0 the run completed and every spec holds, 1 the file is invalid or infeasible,
+the run stalled or diverged, or a spec is violated (even in a completed run), 2
+unreadable file or usage error (a bad ``--perturb``, ``--seed`` or ``--spec``, a task
 longer than the simulation's maximum).
 """
 
@@ -56,6 +62,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="HAND,T0,T1,FX,FY,FZ",
         help="push a wrist: HAND is left or right, force (FX, FY, FZ) [N] in world axes "
         "(x forward, y left, z up) for T0 <= t < T1 [s]; repeatable",
+    )
+    parser.add_argument(
+        "--spec",
+        action="append",
+        default=[],
+        metavar="FORMULA",
+        help="also check this STL specification over the trace's columns on the run, e.g. "
+        "'always[1.5:3.5](e_rel < 0.002)'; repeatable (docs/specs.md)",
     )
     parser.add_argument(
         "--seed", type=_seed, default=0, help="seed of noise and initial state (integer >= 0)"
@@ -144,11 +158,17 @@ def _print_summary(r: SimResult) -> None:
             f"  {name}: internal force max {o['internal_force_max_N']:.1f} N, "
             f"mean {o['internal_force_mean_N']:.1f} N, {fate}"
         )
+    if r.specs:
+        broken = sum(not v.satisfied for v in r.specs)
+        verdict = "all hold" if not broken else f"{broken} VIOLATED"
+        print(f"  specs: {len(r.specs)} checked, {verdict}")
+        for v in r.specs:
+            print(f"    {v.describe()}")
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate FILE; exit code as in the module docstring."""
-    from bimanual.simulation import prepare, simulate
+    from bimanual.simulation import as_specs, prepare, simulate
     from bimanual.validation import validate
     from sim.perturbation import parse_perturbation
     from spatial_graph.errors import TaskError
@@ -188,16 +208,30 @@ def run(args: argparse.Namespace) -> int:
     task = checked.task
     _warn_late_pushes(perturbations, task.duration)
     out = output_dir(args.out) if args.out else None
+    from sim.specs import parse_specs
+    from sim.stl import SpecError
+
+    specs = as_specs(args.spec)
+    try:  # before the run: a formula that does not parse is a usage error
+        parse_specs(specs, task)
+    except SpecError as exc:
+        print(f"bimanual simulate: error: --spec: {exc}", file=sys.stderr)
+        return 2
     with progress_bar(task.duration, task.name) as update:
         result = simulate(
-            checked, perturbations, seed=args.seed, feasibility=False, progress=update
+            checked,
+            perturbations,
+            seed=args.seed,
+            feasibility=False,
+            progress=update,
+            specs=specs,
         )
     if args.json:
         print_json(result.summary())
     else:
         _print_summary(result)
     _write_files(args, result, task, profile, out)
-    return 0 if result.completed else 1
+    return 0 if result.completed and result.specs_satisfied else 1
 
 
 def _write_files(

@@ -52,6 +52,7 @@ from controller.profile import DEFAULT_ROBOT, RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.perturbation import Perturbation
 from sim.runner import simulate
+from sim.specs import category_specs, violated
 from spatial_graph.bundled import load_bundled
 from spatial_graph.errors import ConfigurationError
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
@@ -179,6 +180,10 @@ class BaselineRun:
     pauses: int
     leader_switches: int
     pushes: tuple[Perturbation, ...]
+    #: how many of the original task's category specs were checked on the run, and the
+    #: names of those it violated
+    specs_checked: int = 0
+    specs_violated: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         """The row of ``experiment baselines --json``."""
@@ -188,6 +193,8 @@ class BaselineRun:
             "seconds": self.seconds,
             "e_rel_max": self.e_rel_max,
             "e_rel_mean": self.e_rel_mean,
+            "specs_checked": self.specs_checked,
+            "specs_violated": list(self.specs_violated),
         }
 
 
@@ -204,7 +211,11 @@ def run_one(
     coupled = np.array([is_tightly_coupled(s.category) for s in original.segments])
     pushes = seeded_pushes(seed, original.duration, cfg.pushes, cfg.push_n, cfg.push_duration_s)
     validated = validate_task(baseline_task(original, strategy))
-    result = simulate(validated, pushes, seed=seed, robot=profile)
+    # every strategy is held to the original task's category specs (segments line up)
+    specs = category_specs(original)
+    result = simulate(
+        validated, pushes, seed=seed, robot=profile, specs=specs, category_specs=False
+    )
     seg = result.segment
     mask = (seg[:, 0] == seg[:, 1]) & coupled[seg[:, 0]]
     rel = 1e3 * result.e_rel[mask]
@@ -220,6 +231,8 @@ def run_one(
         pauses=sum(n.startswith("pause") for n in names),
         leader_switches=sum(n.startswith("switch") for n in names),
         pushes=pushes,
+        specs_checked=len(result.specs),
+        specs_violated=violated(result.specs),
     )
 
 
@@ -300,12 +313,13 @@ def format_table(result: BaselinesResult) -> str:
         f"push(es) of {result.config.push_n:g} N per run; e_rel [mm] over the original "
         "coupled segments",
         f"{'strategy':11}{'seed':>5}{'done':>6}{'time [s]':>10}{'e_rel max':>11}"
-        f"{'e_rel mean':>12}{'pauses':>8}{'switches':>9}",
+        f"{'e_rel mean':>12}{'pauses':>8}{'switches':>9}{'specs broken':>14}",
     ]
     for r in result.runs:
         lines.append(
             f"{r.strategy:11}{r.seed:>5}{'yes' if r.completed else 'NO':>6}{_fmt(r.seconds):>10}"
             f"{_fmt(r.e_rel_max):>11}{_fmt(r.e_rel_mean):>12}{r.pauses:>8}{r.leader_switches:>9}"
+            f"{len(r.specs_violated):>8}/{r.specs_checked}"
         )
     for s in STRATEGIES:
         if result.of(s):
@@ -332,15 +346,15 @@ def markdown_table(result: BaselinesResult) -> str:
         "coupled in the original task. A: every segment uncoord_bi; B: every segment sym.",
         "",
         "| strategy | seed | completed | time [s] | e_rel max | e_rel mean | pauses | switches "
-        "| pushes (hand@t0) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| specs broken | pushes (hand@t0) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in result.runs:
         pushes = ", ".join(f"{p.hand.value[0].upper()}@{p.t0:g}" for p in r.pushes)
         lines.append(
             f"| {r.strategy} | {r.seed} | {r.completed} | {_fmt(r.seconds)} | "
             f"{_fmt(r.e_rel_max)} | {_fmt(r.e_rel_mean)} | {r.pauses} | {r.leader_switches} "
-            f"| {pushes} |"
+            f"| {len(r.specs_violated)}/{r.specs_checked} | {pushes} |"
         )
     lines += [
         "",
@@ -366,12 +380,13 @@ def csv_table(result: BaselinesResult) -> str:
     """One line per run."""
     buf = io.StringIO()
     buf.write("strategy,seed,completed,seconds,e_rel_max,e_rel_mean,coupled_rows,pauses,")
-    buf.write("leader_switches\n")
+    buf.write("leader_switches,specs_checked,specs_violated\n")
     for r in result.runs:
+        broken = "; ".join(r.specs_violated).replace('"', "'")
         buf.write(
             f"{r.strategy},{r.seed},{str(r.completed).lower()},{r.seconds:.3f},"
             f"{r.e_rel_max:.4f},{r.e_rel_mean:.4f},{r.coupled_rows},{r.pauses},"
-            f"{r.leader_switches}\n"
+            f'{r.leader_switches},{r.specs_checked},"{broken}"\n'
         )
     return buf.getvalue()
 

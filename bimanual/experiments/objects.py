@@ -41,6 +41,7 @@ from controller.profile import RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
 from sim.perturbation import Perturbation
 from sim.runner import simulate
+from sim.specs import category_specs, violated
 from spatial_graph.bundled import load_bundled
 from spatial_graph.errors import ConfigurationError, ErrorCode, TaskInvalid
 from spatial_graph.model import Task
@@ -97,6 +98,9 @@ class ObjectsRun:
     validation: str
     outcome: str
     pushes: tuple[Perturbation, ...]
+    #: how many of the original task's category specs were checked, and those violated
+    specs_checked: int = 0
+    specs_violated: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         """The row of ``experiment objects --json``."""
@@ -109,6 +113,8 @@ class ObjectsRun:
             "slipped": self.slipped,
             "dropped": self.dropped,
             "validation": self.validation,
+            "specs_checked": self.specs_checked,
+            "specs_violated": list(self.specs_violated),
         }
 
 
@@ -132,7 +138,15 @@ def run_one(
         validated = validate_task_ignoring_objects(task)
         verdict = "rejected"
     pushes = seeded_pushes(seed, original.duration, config.pushes, push_n, config.push_duration_s)
-    result = simulate(validated, pushes, seed=seed, robot=profile)
+    # every strategy is held to the original task's category specs (segments line up)
+    result = simulate(
+        validated,
+        pushes,
+        seed=seed,
+        robot=profile,
+        specs=category_specs(original),
+        category_specs=False,
+    )
     trace = next(o for o in result.objects if o.obj.name == config.obj)
     summary = trace.summary()
     return ObjectsRun(
@@ -146,6 +160,8 @@ def run_one(
         validation=verdict,
         outcome=result.outcome,
         pushes=pushes,
+        specs_checked=len(result.specs),
+        specs_violated=violated(result.specs),
     )
 
 
@@ -193,6 +209,7 @@ def _aggregate(runs: Sequence[ObjectsRun]) -> dict[str, object]:
         "f_mean": float(np.mean([r.internal_force_mean_n for r in runs])),
         "slipped": sum(r.slipped for r in runs),
         "dropped": sum(r.dropped for r in runs),
+        "specs_broken": sum(bool(r.specs_violated) for r in runs),
         "validation": runs[0].validation,
     }
 
@@ -219,12 +236,13 @@ def format_table(result: ObjectsResult) -> str:
     )
     out.write(
         f"{'strategy':<11}{'validation':<11}{'time [s]':>9}{'F_int peak [N]':>16}"
-        f"{'F_int mean [N]':>16}{'slipped':>9}{'dropped':>9}\n"
+        f"{'F_int mean [N]':>16}{'slipped':>9}{'dropped':>9}{'specs broken':>14}\n"
     )
     for s, a, n in _rows(result):
         out.write(
             f"{s:<11}{a['validation']!s:<11}{a['seconds']:>9.2f}{a['f_max']:>16.1f}"
-            f"{a['f_mean']:>16.1f}{a['slipped']:>6}/{n}{a['dropped']:>6}/{n}\n"
+            f"{a['f_mean']:>16.1f}{a['slipped']:>6}/{n}{a['dropped']:>6}/{n}"
+            f"{a['specs_broken']:>11}/{n}\n"
         )
     out.write(
         "time: mean over completed runs; F_int peak: mean over seeds of each run's peak;\n"
@@ -237,14 +255,14 @@ def markdown_table(result: ObjectsResult) -> str:
     """The per-strategy summary as a Markdown table (for the README)."""
     lines = [
         "| strategy | validation | time [s] | peak internal force [N] | mean internal "
-        "force [N] | slipped | dropped |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        "force [N] | slipped | dropped | runs breaking a spec |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     for s, a, n in _rows(result):
         lines.append(
             f"| {s} | {a['validation']} | {a['seconds']:.2f} | {a['f_max']:.1f} "
             f"(max {a['f_max_peak']:.1f}) | {a['f_mean']:.1f} | {a['slipped']}/{n} | "
-            f"{a['dropped']}/{n} |"
+            f"{a['dropped']}/{n} | {a['specs_broken']}/{n} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -51,6 +51,7 @@ from controller.profile import DEFAULT_ROBOT, RobotProfile, resolve_profile
 from petrinet_bim.validation import validate_task
 from sim.perturbation import Perturbation
 from sim.runner import SimResult, simulate
+from sim.specs import violated
 from spatial_graph.errors import ConfigurationError, UnknownCategory, UnknownKey
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
 from spatial_graph.vocabulary import DEFAULT_TYPES, Category, Grounding, Hand
@@ -219,6 +220,9 @@ class Table5Run:
     leader_switches: int
     pauses: int
     result: SimResult | None = None
+    #: how many category specs were checked on the run, and the names of those violated
+    specs_checked: int = 0
+    specs_violated: tuple[str, ...] = ()
 
 
 def run_one(
@@ -247,6 +251,8 @@ def run_one(
         leader_switches=sum(n.startswith("switch") for n in names),
         pauses=sum(n.startswith("pause") for n in names),
         result=result if keep_trace else None,
+        specs_checked=len(result.specs),
+        specs_violated=violated(result.specs),
     )
 
 
@@ -396,12 +402,21 @@ def csv_table(result: Table5Result) -> str:
 
 
 def to_json(result: Table5Result) -> dict[str, object]:
-    """``experiment table5 --json`` (fields in docs/cli.md)."""
+    """``experiment table5 --json`` (fields in docs/cli.md); each of our rows also says in
+    how many of its seeds a category spec was violated (``specs_broken``)."""
+
+    def broken(row: Table5Row) -> int:
+        return sum(
+            bool(r.specs_violated)
+            for r in result.runs
+            if r.category == row.category and r.perturbed == row.perturbed
+        )
+
     return {
         "robot": result.robot,
         "push_N": result.config.push_n,
         "seeds": result.config.seeds,
-        "rows": [r.as_dict() for r in result.rows],
+        "rows": [{**r.as_dict(), "specs_broken": broken(r)} for r in result.rows],
         "paper": [r.as_dict() for r in PAPER_TABLE_V],
     }
 
@@ -419,12 +434,14 @@ def write_outputs(result: Table5Result, out: Path) -> list[Path]:
     ]
     buf = io.StringIO()
     buf.write("category,perturbed,seed,e_a_L,e_a_R,e_rel,completed,completion_time_s,")
-    buf.write("pauses,leader_switches\n")
+    buf.write("pauses,leader_switches,specs_checked,specs_violated\n")
     for r in result.runs:
         t = "" if r.completion_time_s is None else f"{r.completion_time_s:.3f}"
+        broken = "; ".join(r.specs_violated).replace('"', "'")
         buf.write(
             f"{r.category},{str(r.perturbed).lower()},{r.seed},{r.e_a_L:.4f},{r.e_a_R:.4f},"
-            f"{r.e_rel:.4f},{str(r.completed).lower()},{t},{r.pauses},{r.leader_switches}\n"
+            f"{r.e_rel:.4f},{str(r.completed).lower()},{t},{r.pauses},{r.leader_switches},"
+            f'{r.specs_checked},"{broken}"\n'
         )
     paths.append(write_text(out / "runs.csv", buf.getvalue()))
     for r in result.runs:
