@@ -172,7 +172,7 @@ def falsify(
     given = str(checked.file)
     task_file = str(Path(given).resolve())
     carried = _worker_robot(robot, profile)
-    runs._PREPARED[(task_file, runs._robot_key(carried))] = (checked._validated, profile)
+    runs.remember(task_file, carried, checked._validated, profile)
 
     evaluated: list[Simulation] = []
     bar = tqdm(

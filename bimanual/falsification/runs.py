@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from sim.perturbation import Perturbation
     from sim.specs import Spec
 
-__all__ = ["Evaluation", "evaluate", "executor", "prepared"]
+__all__ = ["Evaluation", "evaluate", "executor", "prepared", "remember"]
 
 
 _PREPARED: dict[tuple[str, str | None], tuple[ValidatedTask, RobotProfile]] = {}
@@ -72,6 +72,18 @@ def prepared(
             _PREPARED.clear()
         hit = _PREPARED[key] = (v._validated, v.profile)
     return hit
+
+
+def remember(
+    task_file: str,
+    robot: str | RobotProfile | None,
+    validated: ValidatedTask,
+    profile: RobotProfile,
+) -> None:
+    """Keep a task this process has prepared already (the search's own, for ``jobs=1``)."""
+    if len(_PREPARED) >= _KEEP:
+        _PREPARED.clear()
+    _PREPARED[(task_file, _robot_key(robot))] = (validated, profile)
 
 
 def evaluate(
