@@ -34,7 +34,14 @@ __all__ = [
 ]
 
 #: The named experiments of :func:`experiment` (``sweep`` is :func:`sweep`).
-EXPERIMENTS: tuple[str, ...] = ("table5", "scenarios", "baselines", "robustness", "objects")
+EXPERIMENTS: tuple[str, ...] = (
+    "table5",
+    "scenarios",
+    "baselines",
+    "robustness",
+    "objects",
+    "falsify",
+)
 
 
 class ExperimentInfeasible(BimanualError):
@@ -83,6 +90,14 @@ def experiment_tasks(name: str) -> list[tuple[str, Task]]:
 
         task = load_bundled(objects.ObjectsConfig().task)
         return [(f"objects {s}", objects.strategy_task(task, s)) for s in ("categories", "B")]
+    if name == "falsify":
+        from bimanual.experiments import falsify_claim, objects
+
+        return [
+            (f"falsify {t} {s}", objects.strategy_task(load_bundled(t), s))
+            for t in falsify_claim.TASKS
+            for s in ("categories", "B")  # A has B's poses (only its categories differ)
+        ]
     raise ConfigurationError(f"unknown experiment {name!r}; choose one of {', '.join(EXPERIMENTS)}")
 
 
@@ -121,7 +136,14 @@ class ExperimentResult:
 
 
 def _run(name: str, profile: RobotProfile, seeds: int | None, duration: float | None,
-         jobs: int | None, out: Path) -> tuple[dict[str, Any], list[Path], str]:  # fmt: skip
+         jobs: int | None, out: Path, budget: int | None = None,
+         ) -> tuple[dict[str, Any], list[Path], str]:  # fmt: skip
+    if name == "falsify":
+        from bimanual.experiments import falsify_claim as fc
+
+        cfg_f = fc.FalsifyClaimConfig() if budget is None else fc.FalsifyClaimConfig(budget=budget)
+        rf = fc.run_falsify_claim(cfg_f, workers=jobs, robot=profile)
+        return fc.to_json(rf), fc.write_outputs(rf, out), fc.format_table(rf)
     if name == "table5":
         from bimanual.experiments import table5
 
@@ -175,12 +197,15 @@ def experiment(
     jobs: int | None = None,
     out: str | Path | None = None,
     feasibility: bool = True,
+    budget: int | None = None,
 ) -> ExperimentResult:
     """Run the experiment ``name`` (module docs) on ``robot`` (default talos) with
     ``seeds`` seeds (default 5; scenarios and robustness use seed 0), ``duration`` [s]
     of table5's motion (default the paper's 10 s, the push window scaled with it),
     ``jobs`` worker processes (default: the machine's cores; the numbers do not depend
-    on it), writing its files to ``out`` (default ``out/experiment-NAME``)."""
+    on it), writing its files to ``out`` (default ``out/experiment-NAME``). ``budget``
+    (falsify only) is the simulations each cell's search spends on where to push
+    (default 24)."""
     from bimanual.profiles import choose_robot
 
     if name not in EXPERIMENTS:
@@ -189,13 +214,15 @@ def experiment(
         )
     if duration is not None and name != "table5":
         raise ConfigurationError("duration is for table5 only")
+    if budget is not None and name != "falsify":
+        raise ConfigurationError("budget is for falsify only")
     profile = choose_robot(robot)
     problems = feasibility_of(experiment_tasks(name), profile)
     if problems and feasibility:
         raise ExperimentInfeasible(f"experiment {name}", profile.name, problems)
     folder = output_folder(out or f"out/experiment-{name}")
     wall0 = time.perf_counter()
-    data, paths, text = _run(name, profile, seeds, duration, jobs, folder)
+    data, paths, text = _run(name, profile, seeds, duration, jobs, folder, budget)
     return ExperimentResult(
         name, profile.name, data, tuple(paths), text, folder, problems,
         time.perf_counter() - wall0,

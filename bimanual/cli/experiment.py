@@ -17,6 +17,11 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
 * ``objects``: roll-dough with its rolling pin held in ``sym`` under the same three
   strategies and pushes as ``baselines``: internal force on the pin, slips and drops
   (:mod:`bimanual.experiments.objects`); ``--seeds`` default 5.
+* ``falsify``: for each coupled bundled task and each strategy (ours, A, B), the least
+  push that breaks the task's relative spec, pushed or not: a CMA-ES search of where to
+  push at three times the robot's push, then bisection on the force
+  (:mod:`bimanual.experiments.falsify_claim`); ``--budget`` (default 24) the search's
+  simulations per cell; ``--seeds`` is not used (seed 0).
 
 Every experiment runs on ``--robot`` (a bundled profile name or a profile YAML file; default
 ``talos``). The pushes come from the robot's profile (``experiments.push_N``: 100 N on
@@ -48,6 +53,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "baselines",
     "robustness",
     "objects",
+    "falsify",
     "sweep",
 )
 
@@ -96,6 +102,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "window scaled with it (from 30 %% to 70 %% of it); a short run for a quick look",
     )
     parser.add_argument(
+        "--budget",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="falsify only: simulations each (task, strategy) search spends on where to "
+        "push (default 24), before the bisection on the force",
+    )
+    parser.add_argument(
         "--jobs",
         type=positive_int,
         default=None,
@@ -122,7 +136,10 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None and args.name != "table5":
         print(f"{prog}: error: --duration is for table5 only", file=sys.stderr)
         return 2
-    if args.name in ("scenarios", "robustness") and args.seeds is not None:
+    if args.budget is not None and args.name != "falsify":
+        print(f"{prog}: error: --budget is for falsify only", file=sys.stderr)
+        return 2
+    if args.name in ("scenarios", "robustness", "falsify") and args.seeds is not None:
         print(f"{prog}: note: --seeds is not used by {args.name} (seed 0)", file=sys.stderr)
     try:
         result = experiment(
@@ -133,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
             jobs=args.jobs,
             out=args.out,
             feasibility=not args.no_feasibility,
+            budget=args.budget,
         )
     except RobotError as exc:
         print(f"{prog}: error: --robot: {exc.message} [{exc.code.value}]", file=sys.stderr)
