@@ -233,6 +233,11 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("internal_force_mean_N", "float"),
     ("objects_slipped", "int"),
     ("objects_dropped", "int"),
+    # the category specs and the task file's specs checked on the run (sim.specs)
+    ("specs_checked", "int"),
+    ("specs_violated", "int"),
+    ("specs_violated_names", "str"),
+    ("specs_min_robustness", "float"),
 )
 _METRICS = [name for name, _ in COLUMNS[COLUMNS.index(("outcome", "str")) :]]
 
@@ -298,6 +303,12 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
     row["max_error_mm"] = max((v for v in both if v is not None), default=None)
     row["max_rel_error_mm"] = _round(summary["relative"]["max_error_mm"])  # type: ignore[index]
     row["mujoco_warnings"] = int(result.warnings)
+    broken = [v.spec.name for v in result.specs if not v.satisfied]
+    finite = [v.robustness for v in result.specs if math.isfinite(v.robustness)]
+    row["specs_checked"] = len(result.specs)
+    row["specs_violated"] = len(broken)
+    row["specs_violated_names"] = "; ".join(broken) or None
+    row["specs_min_robustness"] = _round(min(finite), 6) if finite else None
     held = summary.get("objects") or {}
     if held:
         row["objects"] = "+".join(sorted(held))
