@@ -71,7 +71,7 @@ def execute_notebook(path: Path, workdir: Path) -> object:
 
 
 def test_the_notebooks_are_numbered_in_order() -> None:
-    assert [n[:2] for n in NAMES] == ["01", "02", "03", "04", "05"]
+    assert [n[:2] for n in NAMES] == ["01", "02", "03", "04", "05", "06"]
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -28,7 +28,7 @@ Examples
 >>> from spatial_graph.bundled import load_bundled
 >>> relative_spec(load_bundled("sym-leader-switch")).formula
 'always((abs(segment_L - 1) < 0.5 and abs(segment_R - 1) < 0.5) implies e_rel < 0.03)'
->>> direction([0.5, 0.0])
+>>> direction([1.0, 0.0])
 (0.0, 0.0, -1.0)
 """
 
