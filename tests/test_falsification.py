@@ -242,3 +242,10 @@ def test_cmaes_stops_at_the_first_falsification() -> None:
     assert r.falsified and r.simulations == BATCH and r.method == "cmaes"
     assert r.history[-1] == r.robustness < 0 and list(r.history) == sorted(r.history, reverse=True)
     assert r.robot == "talos" and r.space.force_max == 100.0  # TALOS's push_N
+
+
+def test_without_stop_the_search_spends_its_whole_budget() -> None:
+    always_broken = search(lambda xs: [-1.0] * len(xs), 4, budget=20, method="cmaes", seed=0)
+    assert len(always_broken) == 8  # the first batch breaks it: stop there
+    spent = search(lambda xs: [-1.0] * len(xs), 4, budget=20, method="cmaes", seed=0, stop=False)
+    assert len(spent) == 20

@@ -14,8 +14,9 @@ strategy) cell:
 1. **Where to push**: with the norm fixed at ``force_max`` (default three times the
    robot's experiment push: 300 N on TALOS), CMA-ES (:func:`bimanual.falsification.search`)
    searches the hand, the start (inside the coupled segments' nominal span) and the
-   direction of a push of ``duration_s`` (1 s) for the least robust run, ``budget``
-   simulations at most, stopping after the batch that first breaks the spec;
+   direction of a push of ``duration_s`` (1 s) for the least robust run, spending all of
+   its ``budget`` simulations (it does not stop at the first violation: the least robust
+   push at full force is the one likeliest to break the spec with the least);
 2. **How hard**: along the least robust push found, bisection on the norm in
    ``[0, force_max]`` (``steps`` halvings) for the least force whose run breaks it.
 
@@ -233,7 +234,9 @@ def run_cell(
     def objective(points: list[np.ndarray]) -> list[float]:
         return [rho(push_of(x, limit)) for x in points]
 
-    found = search(objective, 4, budget=config.budget, method="cmaes", seed=config.seed)
+    found = search(
+        objective, 4, budget=config.budget, method="cmaes", seed=config.seed, stop=False
+    )
     best_x, best = min(found, key=lambda xv: xv[1])
     sims = len(found)
     if best >= 0:

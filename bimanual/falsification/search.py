@@ -120,10 +120,12 @@ def search(
     budget: int,
     method: str = "cmaes",
     seed: int = 0,
+    stop: bool = True,
 ) -> list[tuple[np.ndarray, float]]:
     """Every point evaluated, with its value, in order: batches of :data:`BATCH` points
     from ``method`` passed to ``evaluate`` (which returns their values in order), until a
-    batch holds a value below 0 or ``budget`` points were evaluated."""
+    batch holds a value below 0 (unless ``stop=False``: then the whole budget goes to
+    minimising) or ``budget`` points were evaluated."""
     if method not in METHODS:
         raise ConfigurationError(f"unknown search method {method!r}; choose one of {METHODS}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
@@ -140,7 +142,7 @@ def search(
                 f"the objective returned {len(values)} values for {len(points)} points"
             )
         found += zip(points, values, strict=True)
-        if any(v < 0 for v in values):
+        if stop and any(v < 0 for v in values):
             break
         proposer.tell(points, values)
     return found
