@@ -81,9 +81,9 @@ def first_violation(result: FalsificationResult) -> int | None:
     return min(broken) + 1 if broken else None
 
 
-def run_row(row: Row, method: str, seed: int, budget: int, jobs: int) -> dict[str, object]:
-    """One search of ``row`` by ``method`` from ``seed``: its benchmark row (module docs)."""
-    found = falsify(
+def search_row(row: Row, method: str, seed: int, budget: int, jobs: int) -> FalsificationResult:
+    """One search of ``row`` by ``method`` from ``seed`` with ``budget`` simulations."""
+    return falsify(
         bundled_task_path(row.task),
         row.spec,
         hands=row.hands,
@@ -94,18 +94,28 @@ def run_row(row: Row, method: str, seed: int, budget: int, jobs: int) -> dict[st
         jobs=jobs,
         progress=None,
     )
+
+
+def row_of(row: Row, found: FalsificationResult) -> dict[str, object]:
+    """The benchmark row (module docs) of the search ``found`` of ``row``."""
     first = first_violation(found)
+    rho = found.robustness
     return {
         "task": row.task,
         "spec": row.spec,
-        "method": method,
-        "seed": seed,
-        "simulations": budget if first is None else first,
+        "method": found.method,
+        "seed": found.seed,
+        "simulations": found.budget if first is None else first,
         "falsified": first is not None,
         "evaluated": found.simulations,
-        "robustness": found.robustness if math.isfinite(found.robustness) else None,
+        "robustness": rho if math.isfinite(rho) else None,
         "seconds": round(found.seconds, 3),
     }
+
+
+def run_row(row: Row, method: str, seed: int, budget: int, jobs: int) -> dict[str, object]:
+    """One search of ``row`` by ``method`` from ``seed``: its benchmark row."""
+    return row_of(row, search_row(row, method, seed, budget, jobs))
 
 
 def _ratio(rows: list[dict[str, object]]) -> tuple[float | None, float | None, float | None]:
