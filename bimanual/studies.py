@@ -205,7 +205,7 @@ def experiment(
     ``jobs`` worker processes (default: the machine's cores; the numbers do not depend
     on it), writing its files to ``out`` (default ``out/experiment-NAME``). ``budget``
     (falsify only) is the simulations each cell's search spends on where to push
-    (default 24)."""
+    per wrist (default 16)."""
     from bimanual.profiles import choose_robot
 
     if name not in EXPERIMENTS:

@@ -59,11 +59,11 @@ def test_budget_is_for_falsify_only(capsys) -> None:  # type: ignore[no-untyped-
 @pytest.mark.slow
 def test_a_cell_finds_the_force_at_which_a_push_breaks_the_spec() -> None:
     cfg = fc.FalsifyClaimConfig(tasks=("sym-leader-switch",), strategies=("A",), budget=8, steps=2)
-    row = fc.run_cell("sym-leader-switch", "A", cfg, None)
+    row = fc.run_cell("sym-leader-switch", "A", "right", cfg, None)
     # independent arms: a push of at most 300 N breaks the relative pose
     assert row.least_force_n is not None and 0 < row.least_force_n <= row.force_max_n
     assert row.simulations == 8 + 2 and row.validation == "valid"
-    assert row.push is not None
+    assert row.push is not None and row.push.hand.value == "right" and row.hand == "right"
     assert math.isclose(float(np.linalg.norm(row.push.force)), row.least_force_n, rel_tol=1e-9)
     # the reported push does break it: rerun it
     task = load_bundled("sym-leader-switch")
@@ -74,4 +74,5 @@ def test_a_cell_finds_the_force_at_which_a_push_breaks_the_spec() -> None:
     data = fc.to_json(result)
     assert data["rows"][0]["least_force_N"] == round(row.least_force_n, 2)
     assert "sym-leader-switch" in fc.markdown_table(result)
+    assert fc.least({"right": row}) == row.least_force_n
     assert validate_task(task)  # the original stays valid

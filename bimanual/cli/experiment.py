@@ -18,10 +18,10 @@ NAME is one of ``table5``, ``scenarios``, ``baselines``, ``robustness``:
   strategies and pushes as ``baselines``: internal force on the pin, slips and drops
   (:mod:`bimanual.experiments.objects`); ``--seeds`` default 5.
 * ``falsify``: for each coupled bundled task and each strategy (ours, A, B), the least
-  push that breaks the task's relative spec, pushed or not: a CMA-ES search of where to
-  push at three times the robot's push, then bisection on the force
-  (:mod:`bimanual.experiments.falsify_claim`); ``--budget`` (default 24) the search's
-  simulations per cell; ``--seeds`` is not used (seed 0).
+  push on each wrist that breaks the task's relative spec, pushed or not: a CMA-ES search
+  of where to push at three times the robot's push, then bisection on the force
+  (:mod:`bimanual.experiments.falsify_claim`); ``--budget`` (default 16) the search's
+  simulations per wrist; ``--seeds`` is not used (seed 0).
 
 Every experiment runs on ``--robot`` (a bundled profile name or a profile YAML file; default
 ``talos``). The pushes come from the robot's profile (``experiments.push_N``: 100 N on
@@ -106,8 +106,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         type=positive_int,
         default=None,
         metavar="N",
-        help="falsify only: simulations each (task, strategy) search spends on where to "
-        "push (default 24), before the bisection on the force",
+        help="falsify only: simulations each (task, strategy, wrist) search spends on "
+        "where to push (default 16), before the bisection on the force",
     )
     parser.add_argument(
         "--jobs",

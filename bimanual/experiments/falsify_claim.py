@@ -8,13 +8,14 @@ it, the relative pose stays within the segment's pause threshold, *pushed or not
 category spec of the same name leaves out the pushed samples; here the push is the
 point.)
 
-The least force that violates it is searched in two steps, in one process per (task,
-strategy) cell:
+The least force that violates it is searched for each wrist on its own (which hand is
+pushed decides the most: the leader, the follower, one of two independent arms), in two
+steps, in one process per (task, strategy, hand) cell:
 
 1. **Where to push**: with the norm fixed at ``force_max`` (default three times the
    robot's experiment push: 300 N on TALOS), CMA-ES (:func:`bimanual.falsification.search`)
-   searches the hand, the start (inside the coupled segments' nominal span) and the
-   direction of a push of ``duration_s`` (1 s) for the least robust run, spending all of
+   searches the start (inside the coupled segments' nominal span) and the direction of a
+   push of ``duration_s`` (1 s) on that wrist for the least robust run, spending all of
    its ``budget`` simulations (it does not stop at the first violation: the least robust
    push at full force is the one likeliest to break the spec with the least);
 2. **How hard**: along the least robust push found, bisection on the norm in
@@ -59,6 +60,7 @@ __all__ = [
     "FalsifyClaimRow",
     "direction",
     "format_table",
+    "least",
     "markdown_table",
     "relative_spec",
     "run_cell",
@@ -82,7 +84,7 @@ class FalsifyClaimConfig:
     strategies: tuple[str, ...] = STRATEGIES
     force_max: float | None = None
     duration_s: float = 1.0
-    budget: int = 24
+    budget: int = 16
     steps: int = 7
     seed: int = 0
 
@@ -169,13 +171,14 @@ def _strategy_run(task: Task, strategy: str):  # type: ignore[no-untyped-def]
 
 @dataclass(frozen=True)
 class FalsifyClaimRow:
-    """One (task, strategy) cell: the least violating force found [N] (``None``: the spec
-    held up to ``force_max``), the push that breaks it there, the robustness of the least
-    robust run at ``force_max`` [m], the simulations spent, and the strategy task's
-    validation (``valid`` or ``rejected`` by the object rules)."""
+    """One (task, strategy, hand) cell: the least violating force found [N] on the wrist
+    ``hand`` (``None``: the spec held up to ``force_max``), the push that breaks it there,
+    the robustness of the least robust run at ``force_max`` [m], the simulations spent,
+    and the strategy task's validation (``valid`` or ``rejected`` by the object rules)."""
 
     task: str
     strategy: str
+    hand: str
     force_max_n: float
     least_force_n: float | None
     push: Perturbation | None
@@ -189,6 +192,7 @@ class FalsifyClaimRow:
         return {
             "task": self.task,
             "strategy": self.strategy,
+            "hand": self.hand,
             "force_max_N": self.force_max_n,
             "least_force_N": None if self.least_force_n is None else round(self.least_force_n, 2),
             "held_up_to_max": self.least_force_n is None,
@@ -204,9 +208,14 @@ class FalsifyClaimRow:
 
 
 def run_cell(
-    task_name: str, strategy: str, config: FalsifyClaimConfig, robot: RobotProfile | str | None
+    task_name: str,
+    strategy: str,
+    hand: str,
+    config: FalsifyClaimConfig,
+    robot: RobotProfile | str | None,
 ) -> FalsifyClaimRow:
-    """Search one (task, strategy) cell (module docs; a pure function of its arguments)."""
+    """Search one (task, strategy, hand) cell (module docs; a pure function of its
+    arguments)."""
     from bimanual.falsification.search import search
     from sim.runner import simulate
     from spatial_graph.bundled import load_bundled
@@ -218,11 +227,12 @@ def run_cell(
     limit = config.limit(profile)
     lo_t, hi_t = _coupled_span(original, config.duration_s)
 
+    wrist = Hand(hand)
+
     def push_of(x: Sequence[float], norm: float) -> Perturbation:
-        hand = Hand.LEFT if x[0] < 0.5 else Hand.RIGHT
-        t0 = round(lo_t + float(x[1]) * (hi_t - lo_t), 6)
-        force = tuple(norm * c for c in direction(x[2:4]))
-        return Perturbation(hand, t0, t0 + config.duration_s, force)  # type: ignore[arg-type]
+        t0 = round(lo_t + float(x[0]) * (hi_t - lo_t), 6)
+        force = tuple(norm * c for c in direction(x[1:3]))
+        return Perturbation(wrist, t0, t0 + config.duration_s, force)  # type: ignore[arg-type]
 
     def rho(push: Perturbation) -> float:
         run = simulate(
@@ -234,14 +244,12 @@ def run_cell(
     def objective(points: list[np.ndarray]) -> list[float]:
         return [rho(push_of(x, limit)) for x in points]
 
-    found = search(
-        objective, 4, budget=config.budget, method="cmaes", seed=config.seed, stop=False
-    )
+    found = search(objective, 3, budget=config.budget, method="cmaes", seed=config.seed, stop=False)
     best_x, best = min(found, key=lambda xv: xv[1])
     sims = len(found)
     if best >= 0:
         return FalsifyClaimRow(
-            task_name, strategy, limit, None, None, best, sims, verdict
+            task_name, strategy, hand, limit, None, None, best, sims, verdict
         )  # fmt: skip
     lo, hi = 0.0, limit  # the spec holds at lo (no push), breaks at hi
     for _ in range(config.steps):
@@ -252,7 +260,7 @@ def run_cell(
         else:
             lo = mid
     return FalsifyClaimRow(
-        task_name, strategy, limit, hi, push_of(best_x, hi), best, sims, verdict
+        task_name, strategy, hand, limit, hi, push_of(best_x, hi), best, sims, verdict
     )  # fmt: skip
 
 
@@ -278,9 +286,10 @@ def run_falsify_claim(
     t_order = {t: i for i, t in enumerate(cfg.tasks)}
     s_order = {s: i for i, s in enumerate(STRATEGIES)}
     jobs = [
-        Job((t_order[t], s_order[s]), run_cell, (t, s, cfg, profile))
+        Job((t_order[t], s_order[s], h), run_cell, (t, s, h, cfg, profile))
         for t in cfg.tasks
         for s in cfg.strategies
+        for h in ("left", "right")
     ]
     rows = tuple(r for _, r in run_jobs(jobs, workers, desc=desc))
     return FalsifyClaimResult(cfg, rows, profile.name)
@@ -300,36 +309,62 @@ def _push(row: FalsifyClaimRow) -> str:
     return f"{p.hand.value} at {p.t0:.2f} s, direction ({d[0]:+.2f}, {d[1]:+.2f}, {d[2]:+.2f})"
 
 
+def _cells(result: FalsifyClaimResult) -> list[tuple[str, str, dict[str, FalsifyClaimRow]]]:
+    """(task, strategy, {hand: row}) in the result's order."""
+    out: list[tuple[str, str, dict[str, FalsifyClaimRow]]] = []
+    for r in result.rows:
+        if not out or out[-1][:2] != (r.task, r.strategy):
+            out.append((r.task, r.strategy, {}))
+        out[-1][2][r.hand] = r
+    return out
+
+
+def least(rows: dict[str, FalsifyClaimRow]) -> float | None:
+    """The least violating force [N] over the hands of one (task, strategy), ``None`` when
+    no push up to ``force_max`` broke the spec."""
+    found = [r.least_force_n for r in rows.values() if r.least_force_n is not None]
+    return min(found) if found else None
+
+
+def _n(value: float | None, limit: float) -> str:
+    return f"> {limit:g}" if value is None else f"{value:.1f}"
+
+
 def format_table(result: FalsifyClaimResult) -> str:
-    """The cells as printed text."""
+    """The cells as printed text: per task and strategy the least violating force on each
+    wrist and the least of both."""
     cfg = result.config
+    limit = result.rows[0].force_max_n if result.rows else 0.0
     lines = [
         f"Least push [N] that breaks the relative spec ({result.robot}; pushes of "
-        f"{cfg.duration_s:g} s, norms up to {result.rows[0].force_max_n:g} N, "
-        f"search budget {cfg.budget}, {cfg.steps} halvings)"
-        if result.rows
-        else "no cells",
-        f"{'task':22}{'strategy':>11}{'least force':>13}{'rho at max [mm]':>17}{'sims':>6}  push",
+        f"{cfg.duration_s:g} s, norms up to {limit:g} N, search budget {cfg.budget} per "
+        f"wrist, {cfg.steps} halvings)",
+        f"{'task':22}{'strategy':>11}{'left':>10}{'right':>10}{'least':>10}  least robust push",
     ]
-    for r in result.rows:
-        rho = 1e3 * r.robustness_at_max if math.isfinite(r.robustness_at_max) else math.inf
+    for task, strategy, rows in _cells(result):
+        hands = [_n(rows[h].least_force_n, limit) if h in rows else "-" for h in ("left", "right")]
+        worst = min(rows.values(), key=lambda r: r.least_force_n or math.inf)
         lines.append(
-            f"{r.task:22}{r.strategy:>11}{_force(r):>13}{rho:>17.2f}{r.simulations:>6}  {_push(r)}"
+            f"{task:22}{strategy:>11}{hands[0]:>10}{hands[1]:>10}"
+            f"{_n(least(rows), limit):>10}  {_push(worst)}"
         )
     return "\n".join(lines)
 
 
 def markdown_table(result: FalsifyClaimResult) -> str:
     """The cells as a Markdown table (for the results docs)."""
+    limit = result.rows[0].force_max_n if result.rows else 0.0
     lines = [
-        "| task | strategy | least violating push [N] | robustness at the max [mm] | "
-        "simulations | the push |",
+        "| task | strategy | pushing the left wrist [N] | pushing the right wrist [N] | "
+        "least [N] | the push that breaks it with the least |",
         "|---|---|---:|---:|---:|---|",
     ]
-    for r in result.rows:
-        rho = 1e3 * r.robustness_at_max if math.isfinite(r.robustness_at_max) else math.inf
+    for task, strategy, rows in _cells(result):
+        hands = [_n(rows[h].least_force_n, limit) if h in rows else "-" for h in ("left", "right")]
+        worst = min(rows.values(), key=lambda r: r.least_force_n or math.inf)
         lines.append(
-            f"| {r.task} | {r.strategy} | {_force(r)} | {rho:.2f} | {r.simulations} | {_push(r)} |"
+            f"| {task} | {strategy} | {hands[0]} | {hands[1]} | {_n(least(rows), limit)} | "
+            f"{_push(worst)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -350,16 +385,15 @@ def to_json(result: FalsifyClaimResult) -> dict[str, object]:
 def csv_table(result: FalsifyClaimResult) -> str:
     """One line per cell."""
     buf = io.StringIO()
-    buf.write("task,strategy,force_max_N,least_force_N,hand,t0,fx,fy,fz,robustness_at_max,")
+    buf.write("task,strategy,hand,force_max_N,least_force_N,t0,fx,fy,fz,robustness_at_max,")
     buf.write("simulations,validation\n")
     for r in result.rows:
         p = r.push
-        push = (
-            ",,,," if p is None else f"{p.hand.value},{p.t0},{p.force[0]},{p.force[1]},{p.force[2]}"
-        )
-        least = "" if r.least_force_n is None else f"{r.least_force_n:.3f}"
+        push = ",,," if p is None else ",".join(str(v) for v in (p.t0, *p.force))
+        force = "" if r.least_force_n is None else f"{r.least_force_n:.3f}"
         buf.write(
-            f"{r.task},{r.strategy},{r.force_max_n:g},{least},{push},{r.robustness_at_max:.6g},"
+            f"{r.task},{r.strategy},{r.hand},{r.force_max_n:g},{force},{push},"
+            f"{r.robustness_at_max:.6g},"
             f"{r.simulations},{r.validation}\n"
         )
     return buf.getvalue()
