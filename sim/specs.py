@@ -13,8 +13,9 @@ numbers segments) and in the paper's terms, with the thresholds the segment take
 the task:
 
 * coupled (``sym``, ``asym_l_dom``, ``asym_r_dom``): the relative pose within the
-  segment's pause threshold while both hands are in the segment and neither is pushed
-  (``relative pose``);
+  segment's pause threshold while both hands move in the segment (both ``active``) and
+  neither is pushed (``relative pose``): the pair never moves on with its relative pose
+  broken; when it is broken the phase stops (the hands pause) until it is restored;
 * ``sym``: one hand paused pauses both (``one paused, both paused``);
 * asymmetric: a paused follower pauses its leader (``follower pauses leader``);
 * a hand that acts in a ``uni_l``/``uni_r``/``uncoord_bi``/``loosely`` segment reaches
@@ -76,7 +77,8 @@ __all__ = [
 SOURCES: tuple[str, ...] = ("category", "task", "cli")
 
 _NOT_IDENT = re.compile(r"[^A-Za-z0-9_]")
-_PAUSED = 2  # MODE_CODES[Mode.PAUSED], in the trace's numbering (docs: mode codes)
+_ACTIVE = 1  # MODE_CODES[Mode.ACTIVE], in the trace's numbering (docs: mode codes)
+_PAUSED = 2  # MODE_CODES[Mode.PAUSED]
 _GOAL_PHASE = 0.99
 
 
@@ -163,6 +165,10 @@ def _paused(h: str) -> str:
     return f"abs(mode_{h} - {_PAUSED}) < 0.5"
 
 
+def _active(h: str) -> str:
+    return f"abs(mode_{h} - {_ACTIVE}) < 0.5"
+
+
 def _mm(meters: float) -> str:
     return f"{meters * 1000:g} mm"
 
@@ -185,9 +191,9 @@ def category_specs(task: Task) -> tuple[Spec, ...]:
         if is_tightly_coupled(cat):
             specs.append(
                 Spec(
-                    f"{label}: relative pose within {_mm(pause)} while not pushed",
-                    f"always(({_in(k)} and push_L_N < 0.5 and push_R_N < 0.5) "
-                    f"implies e_rel < {pause:g})",
+                    f"{label}: relative pose within {_mm(pause)} while both hands move unpushed",
+                    f"always(({_in(k)} and {_active('L')} and {_active('R')} and "
+                    f"push_L_N < 0.5 and push_R_N < 0.5) implies e_rel < {pause:g})",
                     "category",
                     k,
                 )

@@ -86,7 +86,13 @@ def test_objects_json(tmp_path: Path) -> None:
     ]
     keys = {"seed", "seconds", "internal_force_max_N", "internal_force_mean_N", "slipped"}
     for r in rows:
-        assert keys | {"strategy", "dropped", "validation"} == set(r)
+        assert keys | {
+            "strategy",
+            "dropped",
+            "validation",
+            "specs_checked",
+            "specs_violated",
+        } == set(r)
         assert r["internal_force_max_N"] >= r["internal_force_mean_N"] >= 0
     assert "| A | rejected |" in (tmp_path / "objects.md").read_text()
 

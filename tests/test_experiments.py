@@ -160,7 +160,16 @@ def test_table5_outputs(short_table: table5.Table5Result, tmp_path) -> None:  # 
     data = table5.to_json(short_table)
     assert data["seeds"] == 1
     assert len(data["rows"]) == 8 and len(data["paper"]) == 8
-    assert set(data["rows"][0]) == {"category", "perturbed", "e_a_L", "e_a_R", "e_rel"}
+    assert set(data["rows"][0]) == {
+        "category",
+        "perturbed",
+        "e_a_L",
+        "e_a_R",
+        "e_rel",
+        "specs_broken",
+    }
+    # the category specs of the reference task hold in every seed of every cell
+    assert all(r["specs_broken"] == 0 for r in data["rows"])
     paths = table5.write_outputs(short_table, tmp_path)
     names = {p.name for p in paths}
     assert {"table5.md", "table5.csv", "table5.json", "fig10-sym.png"} <= names
@@ -207,7 +216,17 @@ def test_baselines_one_seed() -> None:
         assert r.completed and r.coupled_rows > 0
         assert math.isfinite(r.e_rel_max) and r.e_rel_mean <= r.e_rel_max
     rows = baselines.to_json(result)["rows"]
-    assert set(rows[0]) == {"strategy", "seed", "seconds", "e_rel_max", "e_rel_mean"}
+    assert set(rows[0]) == {
+        "strategy",
+        "seed",
+        "seconds",
+        "e_rel_max",
+        "e_rel_mean",
+        "specs_checked",
+        "specs_violated",
+    }
+    # every strategy is held to the original task's 7 category specs
+    assert {r["specs_checked"] for r in rows} == {7}
     check = baselines.claim_check(result)
     assert set(check) >= {"time_close_to_A", "e_rel_close_to_B"}
 

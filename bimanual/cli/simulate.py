@@ -211,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
     from sim.specs import parse_specs
     from sim.stl import SpecError
 
-    specs = as_specs(args.spec)
+    specs = as_specs(getattr(args, "spec", None) or [])
     try:  # before the run: a formula that does not parse is a usage error
         parse_specs(specs, task)
     except SpecError as exc:
