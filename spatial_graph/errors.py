@@ -64,6 +64,7 @@ __all__ = [
     "UnknownBundledTask",
     "UnknownCategory",
     "UnknownKey",
+    "caret_line",
 ]
 
 
@@ -148,6 +149,20 @@ class Problem:
         where = ": ".join(parts)
         prefix = f"{where}: " if where else ""
         return f"{prefix}[{self.code.value}] {self.message}"
+
+
+def caret_line(text: str, column: int) -> str:
+    """The line of ``text`` holding the 1-based ``column``, indented, with a caret under
+    that column: how the parsers of formulas (properties, specs) point at an error.
+
+    >>> print(caret_line("always(e_rell < 1)", 8))
+      always(e_rell < 1)
+             ^
+    """
+    start = text.rfind("\n", 0, column - 1) + 1
+    end = text.find("\n", start)
+    line = text[start : end if end >= 0 else len(text)]
+    return f"  {line}\n  {' ' * (column - 1 - start)}^"
 
 
 class BimanualError(Exception):

@@ -107,6 +107,7 @@ from petrinet_bim.properties.syntax import (
     Until,
 )
 from petrinet_bim.templates import lead_place, place_name
+from spatial_graph.errors import caret_line
 from spatial_graph.vocabulary import Hand
 
 __all__ = ["FormulaSyntaxError", "MAX_NESTING", "parse_formula", "VOCABULARY"]
@@ -130,14 +131,6 @@ _LTL_UNARY: dict[str, Callable[[Formula], Formula]] = {"X": Next, "F": Finally, 
 _PREFIX = frozenset(_CTL_UNARY) | frozenset(_LTL_UNARY) | {"E", "A"}  # nest when read
 
 
-def _caret(text: str, column: int) -> str:
-    """The line of ``text`` holding 1-based ``column`` with a caret under it."""
-    start = text.rfind("\n", 0, column - 1) + 1
-    end = text.find("\n", start)
-    line = text[start : end if end >= 0 else len(text)]
-    return f"  {line}\n  {' ' * (column - 1 - start)}^"
-
-
 class FormulaSyntaxError(PropertyError):
     """Text that is not a property; ``column`` (1-based) is where reading stopped, ``reason``
     says why, and the message shows the text with a caret under the column."""
@@ -146,7 +139,7 @@ class FormulaSyntaxError(PropertyError):
         self.reason = reason
         self.text = text
         self.column = column
-        super().__init__(f"{reason} at column {column}\n{_caret(text, column)}")
+        super().__init__(f"{reason} at column {column}\n{caret_line(text, column)}")
 
 
 @dataclass(frozen=True)
@@ -550,7 +543,7 @@ class _Parser:
                 hint = f"; close matches: {', '.join(map(repr, close))}" if close else ""
                 raise PropertyError(
                     f"no {what} {name!r} in the net {self.net.name!r}{hint} (column {column})"
-                    f"\n{_caret(self.text, column)}"
+                    f"\n{caret_line(self.text, column)}"
                 )
 
 

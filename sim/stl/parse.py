@@ -113,6 +113,7 @@ from sim.stl.syntax import (
     Until,
     format_number,
 )
+from spatial_graph.errors import caret_line
 
 __all__ = ["MAX_NESTING", "SpecSyntaxError", "parse_spec"]
 
@@ -124,14 +125,6 @@ MAX_NESTING = 64
 _UNITS = {"s": 1.0, "ms": 1e3, "us": 1e6, "ns": 1e9}
 
 
-def _caret(text: str, column: int) -> str:
-    """The line of ``text`` holding 1-based ``column`` with a caret under it."""
-    start = text.rfind("\n", 0, column - 1) + 1
-    end = text.find("\n", start)
-    line = text[start : end if end >= 0 else len(text)]
-    return f"  {line}\n  {' ' * (column - 1 - start)}^"
-
-
 class SpecSyntaxError(SpecError):
     """Text that is not a specification, or names an unknown signal: ``column`` (1-based)
     is where, ``reason`` says why, and the message shows the text with a caret under the
@@ -141,7 +134,7 @@ class SpecSyntaxError(SpecError):
         self.reason = reason
         self.text = text
         self.column = column
-        super().__init__(f"{reason} at column {column}\n{_caret(text, column)}")
+        super().__init__(f"{reason} at column {column}\n{caret_line(text, column)}")
 
 
 @dataclass(frozen=True)
