@@ -41,6 +41,7 @@ __all__ = [
     "default_jobs",
     "local_executor",
     "run_jobs",
+    "run_on",
 ]
 
 
@@ -126,18 +127,29 @@ class ProcessPool:
             return
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=ctx) as pool:
-            pending: dict[Future[Any], Job] = {pool.submit(_run, job): job for job in jobs}
             try:
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        job = pending.pop(fut)
-                        exc = fut.exception()
-                        yield job, exc, None if exc is not None else fut.result()
+                yield from run_on(pool, jobs)
             finally:
-                for fut in pending:
-                    fut.cancel()
                 pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_on(
+    pool: ProcessPoolExecutor, jobs: Sequence[Job]
+) -> Iterator[tuple[Job, BaseException | None, Any]]:
+    """Submit ``jobs`` to ``pool`` (kept open by the caller) and yield ``(job, exception or
+    None, result)`` as each finishes; closing the iterator early cancels the jobs not yet
+    started."""
+    pending: dict[Future[Any], Job] = {pool.submit(_run, job): job for job in jobs}
+    try:
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                job = pending.pop(fut)
+                exc = fut.exception()
+                yield job, exc, None if exc is not None else fut.result()
+    finally:
+        for fut in pending:
+            fut.cancel()
 
 
 def local_executor(workers: int | None, n_jobs: int) -> Executor:

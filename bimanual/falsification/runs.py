@@ -20,11 +20,11 @@ import math
 import multiprocessing
 import time
 from collections.abc import Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from bimanual.experiments.parallel import Executor, InProcess, Job
+from bimanual.experiments.parallel import Executor, InProcess, Job, run_on
 
 if TYPE_CHECKING:
     from controller.profile import RobotProfile
@@ -117,10 +117,6 @@ def _warm(task_file: str, robot: str | RobotProfile | None) -> None:
     prepared(task_file, robot)
 
 
-def _run(job: Job) -> Any:
-    return job()
-
-
 class _Pool:
     """Worker processes (spawned) kept for every batch of one search."""
 
@@ -134,17 +130,7 @@ class _Pool:
 
     def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
         """Run ``jobs`` on the pool; yields as they finish."""
-        pending: dict[Future[Any], Job] = {self._pool.submit(_run, job): job for job in jobs}
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    job = pending.pop(fut)
-                    exc = fut.exception()
-                    yield job, exc, None if exc is not None else fut.result()
-        finally:
-            for fut in pending:
-                fut.cancel()
+        return run_on(self._pool, jobs)
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
