@@ -24,7 +24,8 @@ pushes rarely break them (a median of at least 20 simulations for random search)
 "ratios": {task: ratio}, "ratio", "goal_met"}`` (``evaluated``: the simulations the search
 ran, its last batch included); the default is a table. Every search runs in ``--jobs``
 worker processes (default 2); the results do not depend on it. Each finished search is
-reported on stderr. On the project's 2-core machine the full run takes about 40 minutes.
+reported on stderr. The full run is about 3,200 simulations: 71 minutes on the project's
+2-core machine while it was shared with another job (docs/benchmarks.md).
 """
 
 from __future__ import annotations
