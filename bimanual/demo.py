@@ -383,6 +383,8 @@ def _simulation_section(
 def _specs_lines(result: SimResult) -> list[str]:
     """The specifications checked on the run: each with its robustness and first
     violation (the category specs generated from the segments, and any others)."""
+    from sim.specs import robustness_text
+
     rows = []
     for v in result.specs:
         rho = v.robustness
@@ -390,7 +392,7 @@ def _specs_lines(result: SimResult) -> list[str]:
             [
                 v.spec.name,
                 f"`{v.spec.formula}`",
-                "inf" if rho == float("inf") else f"{rho:.4g}",
+                robustness_text(rho, 4),
                 "holds" if v.satisfied else f"**violated** at t = {v.first_violation_s} s",
             ]
         )

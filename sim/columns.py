@@ -11,7 +11,12 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["OBJECT_FIELDS", "TRACE_COLUMNS", "object_columns"]
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from spatial_graph.model import Task
+
+__all__ = ["OBJECT_FIELDS", "TRACE_COLUMNS", "has_scene", "object_columns", "traced_objects"]
 
 #: The columns every run has (units in docs/cli.md), objects' columns follow.
 TRACE_COLUMNS: tuple[str, ...] = (
@@ -66,3 +71,13 @@ OBJECT_FIELDS: tuple[str, ...] = (
 def object_columns(name: str) -> tuple[str, ...]:
     """The trace columns of the object called ``name``."""
     return tuple(f"{name}_{f}" for f in OBJECT_FIELDS)
+
+
+def has_scene(task: Task) -> bool:
+    """True when ``task`` declares a table or objects (it then runs on a scene model)."""
+    return bool(task.objects) or (task.scene is not None and task.scene.table is not None)
+
+
+def traced_objects(task: Task) -> tuple[str, ...]:
+    """The objects whose columns a run of ``task`` has: every declared one on a scene."""
+    return tuple(o.name for o in task.objects) if has_scene(task) else ()

@@ -41,6 +41,7 @@ import numpy as np
 
 from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import HANDS
+from sim.columns import has_scene
 from sim.robot import SimRobot, build_spec, compile_spec, index_maps, load_robot
 from spatial_graph.model import HeldObject, ObjectShape, Scene, Task
 
@@ -67,11 +68,6 @@ _PARK_SPACING_M = 0.5
 _WORLD_CONTYPE, _WORLD_CONAFFINITY = 2, 5  # table and floor: touch the robot and objects
 _OBJECT_CONTYPE, _OBJECT_CONAFFINITY = 4, 0  # objects: the table and the floor only
 _FLOOR_CLEARANCE_M = 0.01
-
-
-def has_scene(task: Task) -> bool:
-    """True when ``task`` declares a table or objects (it then runs on a scene model)."""
-    return bool(task.objects) or (task.scene is not None and task.scene.table is not None)
 
 
 @dataclass(frozen=True, eq=False)

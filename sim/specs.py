@@ -51,8 +51,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sim.columns import TRACE_COLUMNS, object_columns
+from sim.columns import TRACE_COLUMNS, object_columns, traced_objects
 from sim.stl import SpecError, first_violation, parse_spec, robustness
+from sim.stl.syntax import quote_name
 from spatial_graph.errors import ConfigurationError
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Category, Hand, is_tightly_coupled, leader_of
@@ -68,6 +69,7 @@ __all__ = [
     "check_spec",
     "check_specs",
     "parse_specs",
+    "robustness_text",
     "signal_names",
     "task_specs",
     "violated",
@@ -128,7 +130,7 @@ class SpecVerdict:
     def describe(self) -> str:
         """One line for the human summary."""
         rho = self.robustness
-        value = f"{rho:+.6g}" if math.isfinite(rho) else ("+inf" if rho > 0 else "-inf")
+        value = robustness_text(rho)
         if self.satisfied:
             return f"holds    {self.spec.name} (robustness {value})"
         when = self.first_violation_s
@@ -136,21 +138,23 @@ class SpecVerdict:
         return f"VIOLATED {self.spec.name} (robustness {value}{at}): {self.spec.formula}"
 
 
+def robustness_text(rho: float, digits: int = 6) -> str:
+    """A robustness for people: signed, ``digits`` significant digits; an infinite one
+    (no sample in a window) as ``vacuous`` or ``never holds``, never ``inf``."""
+    if math.isfinite(rho):
+        return f"{rho:+.{digits}g}"
+    return "vacuous" if rho > 0 else "never holds"
+
+
 def _alias(name: str) -> str:
     return _NOT_IDENT.sub("_", name)
-
-
-def _traced_objects(task: Task) -> tuple[str, ...]:
-    """The objects a run of ``task`` traces: all declared ones when it runs on a scene."""
-    scene = bool(task.objects) or (task.scene is not None and task.scene.table is not None)
-    return tuple(o.name for o in task.objects) if scene else ()
 
 
 def signal_names(task: Task) -> tuple[str, ...]:
     """Every signal a spec on a run of ``task`` may name: the trace's columns and the
     identifier aliases of the objects' columns."""
     names = list(TRACE_COLUMNS)
-    for obj in _traced_objects(task):
+    for obj in traced_objects(task):
         cols = list(object_columns(obj))
         names += cols
         names += [a for a in (_alias(c) for c in cols) if a not in cols]
@@ -173,17 +177,11 @@ def _mm(meters: float) -> str:
     return f"{meters * 1000:g} mm"
 
 
-def _quoted(name: str) -> str:
-    if _NOT_IDENT.search(name) is None and not name[:1].isdigit():
-        return name
-    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
 def category_specs(task: Task) -> tuple[Spec, ...]:
     """The specs the categories of ``task``'s segments state, in segment order (module
     docs), then one per traced object for its internal force."""
     specs: list[Spec] = []
-    traced = set(_traced_objects(task))
+    traced = set(traced_objects(task))
     for k, seg in enumerate(task.segments, start=1):
         label = f"segment {k}" + (f" {seg.name!r}" if seg.name else "")
         pause = seg.thresholds.pause
@@ -245,7 +243,7 @@ def category_specs(task: Task) -> tuple[Spec, ...]:
                 Spec(
                     f"{label}: {hand.value} hand holds {held!r}",
                     f"always(({_in(k, h)} and mode_{h} > 0.5) implies "
-                    f"{_quoted(f'{held}_grasp_{h}')} > 0.5)",
+                    f"{quote_name(f'{held}_grasp_{h}')} > 0.5)",
                     "category",
                     k,
                     hand,
@@ -256,7 +254,7 @@ def category_specs(task: Task) -> tuple[Spec, ...]:
             specs.append(
                 Spec(
                     f"object {obj.name!r}: internal force below {obj.max_force:g} N",
-                    f"always({_quoted(f'{obj.name}_f_int')} < {obj.max_force:g})",
+                    f"always({quote_name(f'{obj.name}_f_int')} < {obj.max_force:g})",
                     "category",
                 )
             )

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from bimanual.cli import main
 from bimanual.experiments import falsify_claim as fc
+from bimanual.experiments.objects import validated_strategy_task
 from petrinet_bim.validation import validate_task
 from sim.runner import simulate
 from sim.stl import parse_spec
@@ -67,7 +68,7 @@ def test_a_cell_finds_the_force_at_which_a_push_breaks_the_spec() -> None:
     assert math.isclose(float(np.linalg.norm(row.push.force)), row.least_force_n, rel_tol=1e-9)
     # the reported push does break it: rerun it
     task = load_bundled("sym-leader-switch")
-    validated, _ = fc._strategy_run(task, "A")
+    validated, _ = validated_strategy_task(task, "A")
     run = simulate(validated, [row.push], specs=[fc.relative_spec(task)], category_specs=False)
     assert not run.specs[-1].satisfied
     result = fc.FalsifyClaimResult(cfg, (row,))

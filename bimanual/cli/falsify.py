@@ -166,9 +166,11 @@ def _window(args: argparse.Namespace) -> tuple[float, float] | None:
 
 
 def _print_summary(r: FalsificationResult) -> None:
+    from sim.specs import robustness_text
+
     p = r.perturbation
     rho = r.robustness
-    value = f"{rho:+.6g}" if math.isfinite(rho) else "+inf"
+    value = robustness_text(rho)
     verdict = "FALSIFIED" if r.falsified else "not falsified"
     print(
         f"{r.task} on {r.robot}: {verdict} after {r.simulations} simulation"

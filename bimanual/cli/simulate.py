@@ -208,24 +208,21 @@ def run(args: argparse.Namespace) -> int:
     task = checked.task
     _warn_late_pushes(perturbations, task.duration)
     out = output_dir(args.out) if args.out else None
-    from sim.specs import parse_specs
     from sim.stl import SpecError
 
-    specs = as_specs(getattr(args, "spec", None) or [])
-    try:  # before the run: a formula that does not parse is a usage error
-        parse_specs(specs, task)
+    try:  # every formula is parsed before the run starts: one that does not is usage
+        with progress_bar(task.duration, task.name) as update:
+            result = simulate(
+                checked,
+                perturbations,
+                seed=args.seed,
+                feasibility=False,
+                progress=update,
+                specs=as_specs(getattr(args, "spec", None) or []),
+            )
     except SpecError as exc:
         print(f"bimanual simulate: error: --spec: {exc}", file=sys.stderr)
         return 2
-    with progress_bar(task.duration, task.name) as update:
-        result = simulate(
-            checked,
-            perturbations,
-            seed=args.seed,
-            feasibility=False,
-            progress=update,
-            specs=specs,
-        )
     if args.json:
         print_json(result.summary())
     else:

@@ -49,7 +49,7 @@ from bimanual.experiments.parallel import Job, run_jobs
 from controller.profile import DEFAULT_ROBOT, RobotProfile, resolve_profile
 from sim.perturbation import Perturbation
 from sim.specs import Spec
-from spatial_graph.errors import ConfigurationError, ErrorCode, TaskInvalid
+from spatial_graph.errors import ConfigurationError
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Hand, is_tightly_coupled
 
@@ -154,21 +154,6 @@ def _coupled_span(task: Task, push_s: float) -> tuple[float, float]:
     return lo, max(lo, hi)
 
 
-def _strategy_run(task: Task, strategy: str):  # type: ignore[no-untyped-def]
-    """The validated task of ``strategy`` on ``task`` (an object rule the strategy breaks
-    is set aside, as ``experiment objects`` does)."""
-    from bimanual.experiments.objects import strategy_task
-    from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
-
-    built = strategy_task(task, strategy)
-    try:
-        return validate_task(built), "valid"
-    except TaskInvalid as exc:
-        if not any(p.code is ErrorCode.OBJECT for p in exc.problems):
-            raise
-        return validate_task_ignoring_objects(built), "rejected"
-
-
 @dataclass(frozen=True)
 class FalsifyClaimRow:
     """One (task, strategy, hand) cell: the least violating force found [N] on the wrist
@@ -216,6 +201,7 @@ def run_cell(
 ) -> FalsifyClaimRow:
     """Search one (task, strategy, hand) cell (module docs; a pure function of its
     arguments)."""
+    from bimanual.experiments.objects import validated_strategy_task
     from bimanual.falsification.search import search
     from sim.runner import simulate
     from spatial_graph.bundled import load_bundled
@@ -223,7 +209,7 @@ def run_cell(
     profile = resolve_profile(robot)
     original = load_bundled(task_name)
     spec = relative_spec(original)
-    validated, verdict = _strategy_run(original, strategy)
+    validated, verdict = validated_strategy_task(original, strategy)
     limit = config.limit(profile)
     lo_t, hi_t = _coupled_span(original, config.duration_s)
 
@@ -394,7 +380,8 @@ def csv_table(result: FalsifyClaimResult) -> str:
         buf.write(
             f"{r.task},{r.strategy},{r.hand},{r.force_max_n:g},{force},{push},"
             f"{r.robustness_at_max:.6g},"
-            f"{r.simulations},{r.validation}\n"
+            if math.isfinite(r.robustness_at_max)
+            else f",{r.simulations},{r.validation}\n"
         )
     return buf.getvalue()
 

@@ -38,7 +38,7 @@ import numpy as np
 from bimanual.experiments.baselines import STRATEGIES, BaselinesConfig, baseline_task, seeded_pushes
 from bimanual.experiments.parallel import Job, run_jobs
 from controller.profile import RobotProfile, resolve_profile
-from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
+from petrinet_bim.validation import ValidatedTask, validate_task, validate_task_ignoring_objects
 from sim.perturbation import Perturbation
 from sim.runner import simulate
 from sim.specs import category_specs, violated
@@ -50,6 +50,7 @@ __all__ = [
     "ObjectsConfig",
     "ObjectsRun",
     "ObjectsResult",
+    "validated_strategy_task",
     "strategy_task",
     "run_one",
     "run_objects",
@@ -80,6 +81,19 @@ def strategy_task(task: Task, strategy: str) -> Task:
         replace(b, hold=o.hold) for b, o in zip(base.segments, task.segments, strict=True)
     )
     return replace(base, segments=segments)
+
+
+def validated_strategy_task(task: Task, strategy: str) -> tuple[ValidatedTask, str]:
+    """:func:`strategy_task` validated, and ``"valid"``; or, when only the object rules
+    reject it (A holds one object in two independent hands), validated without them, and
+    ``"rejected"``, so that it can still run and be compared."""
+    built = strategy_task(task, strategy)
+    try:
+        return validate_task(built), "valid"
+    except TaskInvalid as exc:
+        if not any(p.code is ErrorCode.OBJECT for p in exc.problems):
+            raise
+        return validate_task_ignoring_objects(built), "rejected"
 
 
 @dataclass(frozen=True)
@@ -128,15 +142,7 @@ def run_one(
     original = load_bundled(config.task)
     if original.object(config.obj) is None:
         raise ConfigurationError(f"task {config.task!r} declares no object {config.obj!r}")
-    task = strategy_task(original, strategy)
-    try:
-        validated = validate_task(task)
-        verdict = "valid"
-    except TaskInvalid as exc:
-        if not any(p.code is ErrorCode.OBJECT for p in exc.problems):
-            raise
-        validated = validate_task_ignoring_objects(task)
-        verdict = "rejected"
+    validated, verdict = validated_strategy_task(original, strategy)
     pushes = seeded_pushes(seed, original.duration, config.pushes, push_n, config.push_duration_s)
     # every strategy is held to the original task's category specs (segments line up)
     result = simulate(
