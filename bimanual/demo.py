@@ -667,8 +667,9 @@ def _run_line(result: SimResult) -> str:
 @dataclass(frozen=True)
 class DemoResult:
     """What the demo did: the ``report`` path, whether everything validated, verified and
-    both runs completed (``ok``), the validations of the bundled tasks, the net report, the
-    held-pin run (``run``) and the leader-switch run (``switch_run``)."""
+    both runs completed with every spec holding (``ok``), the validations of the bundled
+    tasks, the net report, the held-pin run (``run``) and the leader-switch run
+    (``switch_run``)."""
 
     report: Path
     ok: bool
@@ -769,5 +770,6 @@ def demo(
     path = write_text(folder / "report.md", "\n".join(lines))
     logic_ok = all(r.sound for r in results)
     feasible = (checked.valid and checked_switch.valid) or not feasibility
-    ok = logic_ok and report.sound and result.completed and switch_run.completed and feasible
+    runs_ok = all(r.completed and r.specs_satisfied for r in (result, switch_run))
+    ok = logic_ok and report.sound and runs_ok and feasible
     return DemoResult(path, ok, tuple(results), report, result, switch_run)
