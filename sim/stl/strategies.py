@@ -27,8 +27,8 @@ Examples
 >>> isinstance(f, Until), parse_spec(f.text) == f
 (True, True)
 >>> g = find(formulas(["x"], truth_constants=False), lambda f: len(f.text) > 30)
->>> sorted(g.signals)
-['x']
+>>> g.signals <= {"x"}  # only the signals given (a formula may compare constants only)
+True
 """
 
 from __future__ import annotations
