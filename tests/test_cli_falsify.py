@@ -41,6 +41,10 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str,
         (["--method", "grid"], "invalid choice: 'grid'"),
         (["--seed", "-1"], "--seed: must be an integer in [0, 2^63)"),
         (["--jobs", "2", "--scheduler", "tcp://localhost:1"], "give --jobs or --scheduler"),
+        (["--popsize", "1"], "the population size is an integer in [2, 256], got 1"),
+        (["--popsize", "0"], "--popsize: expected a positive integer"),
+        (["--sigma0", "0"], "--sigma0: expected a finite number > 0"),
+        (["--sigma0", "2"], "the step size sigma0 is a number in (0, 1]"),
     ],
 )
 def test_bad_options_are_usage_errors(extra, message, capsys) -> None:
@@ -82,10 +86,11 @@ def _specs_of(command: str, capsys) -> dict[str, float]:
 @pytest.mark.slow
 def test_a_falsified_spec_its_files_and_the_command_that_reproduces_it(tmp_path, capsys) -> None:
     out = tmp_path / "out"
-    argv = ["falsify", UNI_R, "--spec", EDGE, "--budget", "8", "--jobs", "1"]
+    argv = ["falsify", UNI_R, "--spec", EDGE, "--budget", "8", "--jobs", "1", "--popsize", "8"]
     code, stdout, _ = _run([*argv, "--out", str(out), "--json"], capsys)
     data = json.loads(stdout)
     assert code == 1 and data["falsified"] is True and data["simulations"] == 8
+    assert data["popsize"] == 8 and data["sigma0"] == 0.3
     assert data["robustness"] < 0 and data["history"][-1] == data["robustness"]
     assert set(data) >= {"perturbation", "command", "method", "spec", "seed", "robot"}
     assert " --seed 0 " in data["command"] and " --robot talos " in data["command"]

@@ -246,6 +246,42 @@ def test_cmaes_stops_at_the_first_falsification() -> None:
 
 def test_without_stop_the_search_spends_its_whole_budget() -> None:
     always_broken = search(lambda xs: [-1.0] * len(xs), 4, budget=20, method="cmaes", seed=0)
-    assert len(always_broken) == 8  # the first batch breaks it: stop there
+    assert len(always_broken) == BATCH  # the first batch breaks it: stop there
     spent = search(lambda xs: [-1.0] * len(xs), 4, budget=20, method="cmaes", seed=0, stop=False)
     assert len(spent) == 20
+
+
+@pytest.mark.parametrize("method", ["cmaes", "random"])
+@pytest.mark.parametrize("popsize", [2, 6, 11])
+def test_a_batch_is_the_population_size(method: str, popsize: int) -> None:
+    sizes: list[int] = []
+
+    def objective(xs: list[np.ndarray]) -> list[float]:
+        sizes.append(len(xs))
+        return [1.0] * len(xs)
+
+    found = search(objective, 5, budget=30, method=method, seed=2, popsize=popsize)
+    assert len(found) == 30 and sum(sizes) == 30
+    assert sizes[:-1] == [popsize] * (len(sizes) - 1) and 0 < sizes[-1] <= popsize
+
+
+def test_random_points_do_not_depend_on_the_batch_size() -> None:
+    small = search(lambda xs: [1.0] * len(xs), 5, budget=24, method="random", seed=3, popsize=3)
+    large = search(lambda xs: [1.0] * len(xs), 5, budget=24, method="random", seed=3, popsize=8)
+    assert all((a == b).all() for (a, _), (b, _) in zip(small, large, strict=True))
+
+
+def test_the_step_size_changes_the_cmaes_points() -> None:
+    narrow = search(lambda xs: [1.0] * len(xs), 5, budget=4, seed=0, sigma0=0.05)
+    wide = search(lambda xs: [1.0] * len(xs), 5, budget=4, seed=0, sigma0=0.5)
+    spread = [max(float(abs(x - 0.5).max()) for x, _ in found) for found in (narrow, wide)]
+    assert spread[0] < 0.25 < spread[1]
+
+
+@pytest.mark.parametrize(
+    "options", [{"popsize": 1}, {"popsize": 2.5}, {"popsize": True}, {"sigma0": 0.0},
+                {"sigma0": 1.5}, {"sigma0": float("nan")}]
+)  # fmt: skip
+def test_bad_search_options_are_refused(options: dict[str, object]) -> None:
+    with pytest.raises(ConfigurationError, match="population size|step size"):
+        search(lambda xs: [1.0] * len(xs), 3, budget=8, **options)  # type: ignore[arg-type]

@@ -1,6 +1,7 @@
 """``bimanual falsify FILE --spec FORMULA|NAME [--robot R] [--hands left,right]
 [--force-max N] [--window-min S] [--window-max S] [--budget N] [--method {cmaes,random}]
-[--seed N] [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]``.
+[--popsize N] [--sigma0 S] [--seed N] [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR]
+[--json]``.
 
 Validates FILE and checks that the robot can do it, as ``simulate`` does, then searches the
 pushes on the wrists (:func:`bimanual.falsify`: the hand, the start and duration of the
@@ -39,6 +40,8 @@ PROG = "bimanual falsify"
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add the ``falsify`` sub-command."""
+    from bimanual.falsification.search import BATCH, SIGMA0
+
     parser = subparsers.add_parser(
         "falsify",
         help="search the pushes on the wrists for one that breaks an STL spec",
@@ -91,6 +94,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         choices=("cmaes", "random"),
         default="cmaes",
         help="how the pushes are proposed (default cmaes)",
+    )
+    parser.add_argument(
+        "--popsize",
+        type=positive_int,
+        default=BATCH,
+        metavar="N",
+        help=f"simulations per batch: CMA-ES's population size (default {BATCH}, 2 to 256)",
+    )
+    parser.add_argument(
+        "--sigma0",
+        type=_positive("--sigma0"),
+        default=SIGMA0,
+        metavar="S",
+        help=f"CMA-ES's initial step size in units of the push box (default {SIGMA0}, at most 1)",
     )
     parser.add_argument(
         "--seed",
@@ -195,10 +212,11 @@ def run(args: argparse.Namespace) -> int:
         return _usage("--window-min must not be more than --window-max (default 0.2 and 2.0 s)")
     from bimanual.experiments.parallel import JobError, default_jobs
     from bimanual.falsification import falsify
-    from bimanual.falsification.search import BATCH
+    from bimanual.falsification.search import check_search_options
     from bimanual.simulation import prepare
     from bimanual.validation import validate
     from sim.stl import SpecError
+    from spatial_graph.errors import ConfigurationError
 
     logic = validate(args.file, feasibility=False)
     if logic.unreadable:
@@ -212,8 +230,12 @@ def run(args: argparse.Namespace) -> int:
     if checked.problems:
         print_infeasible(checked.problems, args.file, checked.profile.name, False)
         return 1
+    try:
+        check_search_options(args.popsize, args.sigma0)
+    except ConfigurationError as exc:
+        return _usage(str(exc))
     out = output_dir(args.out) if args.out else None
-    jobs = 1 if args.scheduler else args.jobs or min(default_jobs(), BATCH)
+    jobs = 1 if args.scheduler else args.jobs or min(default_jobs(), args.popsize)
     try:
         result = falsify(
             checked,
@@ -227,6 +249,8 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             jobs=jobs,
             scheduler=args.scheduler,
+            popsize=args.popsize,
+            sigma0=args.sigma0,
         )
     except SpecError as exc:
         return _usage(f"--spec: {exc}")

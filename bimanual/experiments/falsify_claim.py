@@ -73,6 +73,11 @@ __all__ = [
 TASKS: tuple[str, ...] = ("sym-leader-switch", "asym-l-dom", "asym-r-dom", "roll-dough-objects")
 
 
+#: CMA-ES's population here: two generations of 8 in the budget of 16 the table was measured
+#: with (the falsify command's default population is smaller; docs/results.md).
+CLAIM_POPSIZE = 8
+
+
 @dataclass(frozen=True)
 class FalsifyClaimConfig:
     """The search: ``tasks`` and ``strategies``, ``force_max`` [N] (``None``: three times
@@ -230,7 +235,15 @@ def run_cell(
     def objective(points: list[np.ndarray]) -> list[float]:
         return [rho(push_of(x, limit)) for x in points]
 
-    found = search(objective, 3, budget=config.budget, method="cmaes", seed=config.seed, stop=False)
+    found = search(
+        objective,
+        3,
+        budget=config.budget,
+        method="cmaes",
+        seed=config.seed,
+        stop=False,
+        popsize=CLAIM_POPSIZE,
+    )
     best_x, best = min(found, key=lambda xv: xv[1])
     sims = len(found)
     if best >= 0:

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bimanual.falsification.result import FalsificationResult, Simulation, command
-from bimanual.falsification.search import METHODS, search
+from bimanual.falsification.search import BATCH, METHODS, SIGMA0, check_search_options, search
 from bimanual.falsification.space import DEFAULT_WINDOW, PushSpace
 from bimanual.validation import Validation
 from spatial_graph.errors import ArgumentTypeError, ConfigurationError
@@ -124,6 +124,8 @@ def falsify(
     jobs: int = 1,
     scheduler: str | None = None,
     progress: str | None = "falsify",
+    popsize: int = BATCH,
+    sigma0: float = SIGMA0,
 ) -> FalsificationResult:
     """Search the pushes on the wrists for the least robust run of ``spec`` on the task
     file ``task`` (or its :class:`~bimanual.validation.Validation`; see
@@ -162,6 +164,7 @@ def falsify(
     if isinstance(hands, str):
         hands = tuple(h.strip() for h in hands.split(","))
     _check(budget, method, seed, jobs, scheduler)
+    check_search_options(popsize, sigma0)
     wall0 = time.perf_counter()
     checked = prepare(task, robot)
     model, profile = checked.task, checked.profile
@@ -200,7 +203,15 @@ def falsify(
             return [e.robustness for _, e in done]
 
         try:
-            search(objective, space.dim, budget=budget, method=method, seed=seed)
+            search(
+                objective,
+                space.dim,
+                budget=budget,
+                method=method,
+                seed=seed,
+                popsize=popsize,
+                sigma0=sigma0,
+            )
         finally:
             bar.close()
     best = min(evaluated, key=lambda r: r.robustness)
@@ -216,4 +227,6 @@ def falsify(
         runs=tuple(evaluated),
         seconds=time.perf_counter() - wall0,
         command=command(given, best.push, chosen.formula, seed, _command_robot(robot, checked)),
+        popsize=popsize,
+        sigma0=float(sigma0),
     )

@@ -110,8 +110,9 @@ class Simulation:
 class FalsificationResult:
     """A search for the least robust run of ``spec`` on ``task`` (the task's name; its
     file ``task_file``) on ``robot``, by ``method`` with ``seed`` and a ``budget`` of
-    simulations over the pushes of ``space``: every simulation (``runs``, in order), the
-    wall time ``seconds`` and the ``command`` that reproduces the least robust run."""
+    simulations over the pushes of ``space`` (batches of ``popsize``; CMA-ES's initial step
+    ``sigma0``): every simulation (``runs``, in order), the wall time ``seconds`` and the
+    ``command`` that reproduces the least robust run."""
 
     task: str
     task_file: str
@@ -124,6 +125,8 @@ class FalsificationResult:
     runs: tuple[Simulation, ...]
     seconds: float
     command: str
+    popsize: int = 4
+    sigma0: float = 0.3
 
     @property
     def best(self) -> Simulation:
@@ -167,6 +170,8 @@ class FalsificationResult:
             "robustness": _finite(self.robustness),
             "simulations": self.simulations,
             "method": self.method,
+            "popsize": self.popsize,
+            "sigma0": self.sigma0,
             "perturbation": push_json(best.push),
             "command": self.command,
             "history": [_finite(h) for h in self.history],

@@ -4,11 +4,12 @@ until one is falsified (a value below 0) or the budget of evaluations is spent.
 Two methods propose the points:
 
 * ``cmaes``: the covariance matrix adaptation evolution strategy of the ``cma`` package,
-  ask/tell with the bounds [0, 1], from the centre of the box with step size 0.3, one
-  generation of :data:`BATCH` points per batch; it minimises the value. When the strategy
-  stops (it has converged), it restarts from a random point of the box.
+  ask/tell with the bounds [0, 1], from the centre of the box with step size ``sigma0``
+  (default :data:`SIGMA0`), one generation of ``popsize`` points per batch (default
+  :data:`BATCH`); it minimises the value. When the strategy stops (it has converged), it
+  restarts from a random point of the box.
 * ``random``: points drawn uniformly from the box with ``numpy.random.default_rng(seed)``,
-  :data:`BATCH` at a time.
+  ``popsize`` at a time (the points do not depend on it, only how many run together).
 
 Both are deterministic per ``seed``, whatever evaluates the points: the strategy's
 random numbers live in their own generator (``cma`` draws from numpy's global one; the
@@ -35,13 +36,16 @@ import numpy as np
 
 from spatial_graph.errors import ConfigurationError
 
-__all__ = ["BATCH", "METHODS", "search"]
+__all__ = ["BATCH", "METHODS", "SIGMA0", "check_search_options", "search"]
 
 #: The search methods.
 METHODS: tuple[str, ...] = ("cmaes", "random")
-#: Points per batch (CMA-ES's population size): evaluated together, in parallel.
-BATCH = 8
-#: CMA-ES's initial step size, in units of the box.
+#: Points per batch by default (CMA-ES's population size): evaluated together, in parallel.
+#: Four rather than ``cma``'s default for five dimensions (8): a generation is told to the
+#: strategy twice as often within a budget, which took fewer simulations to the first
+#: violation in the falsification benchmark's model study (docs/benchmarks.md).
+BATCH = 4
+#: CMA-ES's initial step size by default, in units of the box.
 SIGMA0 = 0.3
 #: What CMA-ES is told for an infinite value (a vacuous spec): large, but finite.
 _CAP = 1e9
@@ -66,8 +70,10 @@ class _Random:
 class _CMAES:
     """CMA-ES with the bounds [0, 1], on a numpy random state of its own."""
 
-    def __init__(self, dim: int, seed: int) -> None:
+    def __init__(self, dim: int, seed: int, popsize: int, sigma0: float) -> None:
         self._dim = dim
+        self._popsize = popsize
+        self._sigma0 = sigma0
         self._rng = np.random.default_rng(seed)  # the restarts' starting points
         legacy = np.random.RandomState(np.random.SeedSequence(seed).generate_state(1)[0])
         self._state = legacy.get_state()
@@ -90,12 +96,12 @@ class _CMAES:
 
         options = {
             "bounds": [0.0, 1.0],
-            "popsize": BATCH,
+            "popsize": self._popsize,
             "seed": math.nan,  # "do nothing": the state is ours (_own_state)
             "verbose": -9,
         }
         with self._own_state():
-            return cma.CMAEvolutionStrategy(list(x0), SIGMA0, options)
+            return cma.CMAEvolutionStrategy(list(x0), self._sigma0, options)
 
     def ask(self, n: int) -> list[np.ndarray]:
         with self._own_state():
@@ -103,7 +109,7 @@ class _CMAES:
         return [np.clip(np.asarray(p, dtype=float), 0.0, 1.0) for p in points[:n]]
 
     def tell(self, points: list[np.ndarray], values: Sequence[float]) -> None:
-        if len(points) < BATCH:
+        if len(points) < self._popsize:
             return  # the last, cut batch: nothing follows it
         told = [min(_CAP, max(-_CAP, v)) for v in values]
         with self._own_state():
@@ -121,21 +127,25 @@ def search(
     method: str = "cmaes",
     seed: int = 0,
     stop: bool = True,
+    popsize: int = BATCH,
+    sigma0: float = SIGMA0,
 ) -> list[tuple[np.ndarray, float]]:
-    """Every point evaluated, with its value, in order: batches of :data:`BATCH` points
+    """Every point evaluated, with its value, in order: batches of ``popsize`` points
     from ``method`` passed to ``evaluate`` (which returns their values in order), until a
     batch holds a value below 0 (unless ``stop=False``: then the whole budget goes to
-    minimising) or ``budget`` points were evaluated."""
+    minimising) or ``budget`` points were evaluated. ``sigma0`` is CMA-ES's initial step
+    size in units of the box."""
     if method not in METHODS:
         raise ConfigurationError(f"unknown search method {method!r}; choose one of {METHODS}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise ConfigurationError(f"the budget is a number of simulations >= 1, got {budget!r}")
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**63:
         raise ConfigurationError(f"the seed is an integer in [0, 2^63), got {seed!r}")
-    proposer = _CMAES(dim, seed) if method == "cmaes" else _Random(dim, seed)
+    check_search_options(popsize, sigma0)
+    proposer = _CMAES(dim, seed, popsize, sigma0) if method == "cmaes" else _Random(dim, seed)
     found: list[tuple[np.ndarray, float]] = []
     while len(found) < budget:
-        points = proposer.ask(min(BATCH, budget - len(found)))
+        points = proposer.ask(min(popsize, budget - len(found)))
         values = [float(v) for v in evaluate(points)]
         if len(values) != len(points):
             raise ConfigurationError(
@@ -146,3 +156,19 @@ def search(
             break
         proposer.tell(points, values)
     return found
+
+
+def check_search_options(popsize: object, sigma0: object) -> None:
+    """Raise :class:`~spatial_graph.errors.ConfigurationError` unless ``popsize`` is an
+    integer in [2, 256] and ``sigma0`` a step size in (0, 1]."""
+    if isinstance(popsize, bool) or not isinstance(popsize, int) or not 2 <= popsize <= 256:
+        raise ConfigurationError(f"the population size is an integer in [2, 256], got {popsize!r}")
+    if (
+        isinstance(sigma0, bool)
+        or not isinstance(sigma0, int | float)
+        or not math.isfinite(sigma0)
+        or not 0 < sigma0 <= 1
+    ):
+        raise ConfigurationError(
+            f"the step size sigma0 is a number in (0, 1] (units of the box), got {sigma0!r}"
+        )
