@@ -41,7 +41,7 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
@@ -62,6 +62,10 @@ class SensedState:
     * ``q`` (n,) [rad], ``qvel`` (n,) [rad/s]: arm joint angles and velocities
     * ``jacobian`` (2, 6, n): world-aligned TCP Jacobians (rows v [m/s], omega [rad/s])
     * ``bias`` (n,) [Nm]: torques that hold the arms against gravity (and Coriolis forces)
+    * ``grasp_wrench`` (2, 6): the wrench each hand's grasp exerts on the object it holds
+      (force [N], then moment [Nm] about the object's centre of mass, world axes), what a
+      wrist force-torque sensor measures, moved to the object; zeros for a hand that holds
+      nothing (and on a plant that cannot measure it)
     """
 
     time: float
@@ -71,6 +75,7 @@ class SensedState:
     qvel: np.ndarray
     jacobian: np.ndarray
     bias: np.ndarray
+    grasp_wrench: np.ndarray = field(default_factory=lambda: np.zeros((2, 6)))
 
     @classmethod
     def zeros(cls, n: int) -> SensedState:

@@ -379,6 +379,17 @@ class ObjectTracker:
             self._lost_at[name] = None
             self.events.append(ObjectEvent(t, "object-dropped", name, None, z0 - z))
 
+    def grasp_wrenches(self, out: np.ndarray) -> None:
+        """Write into ``out`` (2, 6) the wrench each hand's active grasp exerts on its object
+        (:class:`controller.plant.SensedState.grasp_wrench`), zeros for a hand that holds
+        nothing."""
+        out.fill(0.0)
+        if not self._any_active:
+            return
+        for holders in self._active.values():
+            for g in holders:
+                out[g.run.hand_index] = g.force
+
     def traces(self, n: int) -> tuple[ObjectTrace, ...]:
         """The first ``n`` rows of every object's trace."""
         return tuple(

@@ -193,6 +193,8 @@ class MujocoPlant:
                 mujoco.mj_jacSite(m, d, full[h, :3], full[h, 3:], self._sites[h])
             np.take(full, self._qvel_index, axis=2, out=s.jacobian)
         s.time = d.time
+        if self.objects is not None:
+            self.objects.grasp_wrenches(s.grasp_wrench)
         return s
 
     def apply(self, tau: np.ndarray) -> None:
