@@ -38,10 +38,14 @@ __all__ = [
     "Hold",
     "ObjectShape",
     "HeldObject",
+    "GraspOffsets",
+    "DEFAULT_SQUEEZE_N",
     "TaskProperty",
     "TaskSpec",
     "Table",
     "Scene",
+    "SceneBox",
+    "TABLE_NAME",
     "Segment",
     "Task",
     "rpy_to_quat",
@@ -226,16 +230,71 @@ _SIZE_NAMES = {
 }
 
 
+#: The internal force [N] the hands keep on an object held in both hands when its file sets
+#: no ``squeeze_N`` (at most a quarter of its ``max_force``): enough to hold it, far from
+#: crushing it.
+DEFAULT_SQUEEZE_N = 2.0
+
+
+@dataclass(frozen=True)
+class GraspOffsets:
+    """Where each hand grasps an object: the hand's TCP pose in the object's frame (``None``:
+    the default grasp of :func:`spatial_graph.objects.grasp_offset`)."""
+
+    left: Pose | None = None
+    right: Pose | None = None
+
+    def of(self, hand: Hand) -> Pose | None:
+        """The offset of ``hand``, or None."""
+        return self.left if hand is Hand.LEFT else self.right
+
+    def mirrored(self) -> GraspOffsets:
+        """The offsets of the mirrored task: the hands swapped, each offset mirrored."""
+        return GraspOffsets(
+            None if self.right is None else self.right.mirrored(),
+            None if self.left is None else self.left.mirrored(),
+        )
+
+
 @dataclass(frozen=True)
 class HeldObject:
     """An object the hands may hold: ``size`` [m] per :class:`ObjectShape`, ``mass`` [kg],
-    ``max_force`` [N] (the internal load a grasp withstands before it slips)."""
+    ``max_force`` [N] (the internal load a grasp withstands before it slips).
+
+    ``at`` is its resting pose in the world frame before its first grasp (``None``: it
+    starts in the hand of its first holding segment); ``squeeze_N`` [N] the internal force
+    the hands keep on it while both hold it (``None``: :attr:`squeeze`'s default);
+    ``grasp`` the optional grasp offsets per hand."""
 
     name: str
     shape: ObjectShape
     size: tuple[float, ...]
     mass: float
     max_force: float
+    at: Pose | None = None
+    squeeze_N: float | None = None
+    grasp: GraspOffsets = field(default_factory=GraspOffsets)
+
+    @property
+    def squeeze(self) -> float:
+        """The internal force [N] to keep on the object in two hands: ``squeeze_N``, or
+        :data:`DEFAULT_SQUEEZE_N` capped at a quarter of ``max_force``."""
+        if self.squeeze_N is not None:
+            return self.squeeze_N
+        return min(DEFAULT_SQUEEZE_N, 0.25 * self.max_force)
+
+    @property
+    def grip_half_length(self) -> float:
+        """Half the object's extent along its local z axis [m] (the default grip axis)."""
+        return float(self.size[0] if self.shape is ObjectShape.SPHERE else self.size[-1])
+
+    def mirrored(self) -> HeldObject:
+        """The object of the mirrored task: resting pose and grasp offsets mirrored."""
+        return replace(
+            self,
+            at=None if self.at is None else self.at.mirrored(),
+            grasp=self.grasp.mirrored(),
+        )
 
 
 @dataclass(frozen=True)
@@ -267,17 +326,45 @@ class Table:
 
 
 @dataclass(frozen=True)
+class SceneBox:
+    """A fixed box of the scene (a shelf, a second table): its ``name``, ``position`` its
+    centre [m] and ``size`` its half-extents [m] along the world axes."""
+
+    name: str
+    position: Vec3
+    size: Vec3
+
+
+#: The name :meth:`Scene.fixed_boxes` gives the table.
+TABLE_NAME = "table"
+
+
+@dataclass(frozen=True)
 class Scene:
-    """What stands around the robot in the world frame: at most one table."""
+    """What stands around the robot in the world frame: at most one ``table`` and any
+    number of named fixed ``boxes``."""
 
     table: Table | None = None
+    boxes: tuple[SceneBox, ...] = ()
+
+    def fixed_boxes(self) -> tuple[SceneBox, ...]:
+        """Every fixed box: the table first (named :data:`TABLE_NAME`), then ``boxes``."""
+        table = () if self.table is None else (
+            SceneBox(TABLE_NAME, self.table.position, self.table.size),
+        )  # fmt: skip
+        return (*table, *self.boxes)
 
     def mirrored(self) -> Scene:
         """The scene mirrored in the x-z plane (y -> -y)."""
-        if self.table is None:
-            return self
-        x, y, z = self.table.position
-        return Scene(Table((x, -y, z), self.table.size))
+        table = self.table
+        if table is not None:
+            x, y, z = table.position
+            table = Table((x, -y, z), table.size)
+        boxes = tuple(
+            SceneBox(b.name, (b.position[0], -b.position[1], b.position[2]), b.size)
+            for b in self.boxes
+        )
+        return Scene(table, boxes)
 
 
 @dataclass(frozen=True)
@@ -355,4 +442,5 @@ class Task:
             start_right=self.start_left.mirrored(),
             segments=segments,
             scene=self.scene.mirrored() if self.scene is not None else None,
+            objects=tuple(o.mirrored() for o in self.objects),
         )
