@@ -44,6 +44,10 @@ from spatial_graph.units import length_finding, mass_finding, position_finding
 from spatial_graph.vocabulary import Category, Hand
 
 __all__ = [
+    "GRASP_TOLERANCE_M",
+    "GRASP_TOLERANCE_RAD",
+    "grasp_offset",
+    "grasp_point",
     "MAX_RELATIVE_SHIFT_M",
     "MAX_RELATIVE_TURN_RAD",
     "INDEPENDENT_CATEGORIES",
@@ -63,6 +67,57 @@ MAX_RELATIVE_TURN_RAD = 0.05
 INDEPENDENT_CATEGORIES = frozenset({Category.UNCOORD_BI, Category.LOOSELY})
 
 _HANDS = (Hand.LEFT, Hand.RIGHT)
+
+#: Largest distance [m] between a hand's TCP and its grasp point on a resting object for
+#: the hand to take it: the validation demands it of the demonstrated pose a first holder
+#: arrives at, the simulation of the pose the hand really reaches.
+GRASP_TOLERANCE_M = 0.02
+#: Largest angle [rad] between a hand's orientation and its grasp's, checked only for a
+#: grasp offset the file gives (a default grasp fixes no orientation).
+GRASP_TOLERANCE_RAD = 0.35
+
+
+def grasp_offset(obj: HeldObject, hand: Hand, two_handed: bool) -> Pose:
+    """Where ``hand`` grasps ``obj``: its TCP pose in the object's frame.
+
+    The offset the file gives in ``grasp``, else the default: for an object held in both
+    hands (``two_handed``) the left TCP at (0, 0, -h) and the right at (0, 0, +h), ``h``
+    :attr:`~spatial_graph.model.HeldObject.grip_half_length` (the object's local z axis,
+    a cylinder's axis, runs from the left grasp to the right one); for one hand the
+    object's origin. Default offsets have the identity orientation, which means "any": only
+    their position is checked.
+
+    >>> from spatial_graph.model import ObjectShape
+    >>> pin = HeldObject("pin", ObjectShape.CYLINDER, (0.025, 0.2), 0.8, 40.0)
+    >>> grasp_offset(pin, Hand.LEFT, True).position, grasp_offset(pin, Hand.RIGHT, True).position
+    ((0.0, 0.0, -0.2), (0.0, 0.0, 0.2))
+    >>> grasp_offset(pin, Hand.RIGHT, False).position
+    (0.0, 0.0, 0.0)
+    """
+    given = obj.grasp.of(hand)
+    if given is not None:
+        return given
+    if not two_handed:
+        return Pose((0.0, 0.0, 0.0))
+    h = obj.grip_half_length
+    return Pose((0.0, 0.0, -h if hand is Hand.LEFT else h))
+
+
+def grasp_point(obj: HeldObject, hand: Hand, two_handed: bool, object_pose: Pose) -> Pose:
+    """The world pose of ``hand``'s grasp on ``obj`` when the object is at ``object_pose``:
+    ``object_pose`` times :func:`grasp_offset`.
+
+    A flat tray 0.5 m wide in y, turned so that its local z axis (its 0.25 m half-extent)
+    runs along the world's -y, from the left hand to the right one:
+
+    >>> from spatial_graph.model import ObjectShape
+    >>> tray = HeldObject("tray", ObjectShape.BOX, (0.15, 0.01, 0.25), 0.5, 30.0)
+    >>> at = Pose.from_rpy((0.4, 0.0, 0.0), (math.pi / 2, 0.0, 0.0))
+    >>> [round(v, 3) + 0.0 for v in grasp_point(tray, Hand.LEFT, True, at).position]
+    [0.4, 0.25, 0.0]
+    """
+    m = object_pose.matrix() @ grasp_offset(obj, hand, two_handed).matrix()
+    return Pose.from_matrix(m)
 
 
 def _finite(pose: Pose) -> bool:
