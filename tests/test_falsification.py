@@ -213,7 +213,7 @@ def test_the_result_json_and_files(tmp_path) -> None:
     assert row["input"].startswith("[0.0 0.0 0.0 0.0 0.0 0.0 0.0; 0.5 0.0 0.0 0.0 0.0 10.0 -20.0;")
     sims = list(csv.DictReader((tmp_path / "simulations.csv").open()))
     assert tuple(sims[0]) == SIMULATION_COLUMNS
-    assert [s["robustness"] for s in sims] == ["-0.25", "inf"]
+    assert [s["robustness"] for s in sims] == ["-0.25", ""]  # the vacuous run: no inf
     assert json.loads((tmp_path / "falsification.json").read_text()) == data
 
 

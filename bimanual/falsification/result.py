@@ -14,6 +14,9 @@ The files (:meth:`FalsificationResult.write`):
 * ``simulations.csv``: every simulation, in order: ``simulation``, ``hand``, ``t0``,
   ``t1``, ``fx``, ``fy``, ``fz``, ``robustness``, ``outcome``, ``first_violation_s``,
   ``wall_s`` (numbers written with ``repr``: they read back bit for bit);
+
+an infinite robustness (a vacuous spec: no sample falls in its window) is an empty cell
+in both files, as it is ``null`` in the JSON: no file holds ``inf`` or ``nan``.
 * ``falsification.json``: :meth:`FalsificationResult.to_json`, the ``--json`` object.
 """
 
@@ -85,6 +88,11 @@ def command(task_file: str, push: Perturbation, formula: str, seed: int, robot: 
     return shlex.join([*argv, "--json"])
 
 
+def _cell(value: float) -> str:
+    """A robustness as a CSV cell: ``repr`` (reads back bit for bit), empty when infinite."""
+    return repr(float(value)) if math.isfinite(value) else ""
+
+
 @dataclass(frozen=True)
 class Simulation:
     """One simulation of the search: its ``index`` (0-based), the ``push``, the spec's
@@ -101,9 +109,10 @@ class Simulation:
     def row(self) -> list[object]:
         """Its ``simulations.csv`` row."""
         p = self.push
-        numbers = [repr(float(v)) for v in (p.t0, p.t1, *p.force, self.robustness)]
+        numbers = [repr(float(v)) for v in (p.t0, p.t1, *p.force)]
         when = "" if self.first_violation_s is None else repr(self.first_violation_s)
-        return [self.index, p.hand.value, *numbers, self.outcome, when, f"{self.wall_s:.3f}"]
+        rho = _cell(self.robustness)
+        return [self.index, p.hand.value, *numbers, rho, self.outcome, when, f"{self.wall_s:.3f}"]
 
 
 @dataclass(frozen=True)
@@ -201,7 +210,7 @@ class FalsificationResult:
             self.spec.name,
             self.simulations,
             f"{self.seconds:.3f}",
-            repr(rho) if math.isfinite(rho) else ("inf" if rho > 0 else "-inf"),
+            _cell(rho),
             "yes" if self.falsified else "no",
             arch_input(self.perturbation),
         ]
