@@ -28,6 +28,15 @@ Outcomes (:attr:`ControlLoop.outcome`, one of :data:`OUTCOMES`; ``None`` while r
   also stops as ``stalled`` when ``max_time_s`` is spent before the final marking.
 * ``diverged``: the measured state is not finite, or the plant's health check failed; the
   run stops at once and is never ``completed``.
+* ``dropped``: a held object fell (the plant's
+  :meth:`~controller.plant.DropWatchingPlant.dropped`: a grasp slipped and the object fell,
+  or a released object fell off what it was put on); the run stops at once, is never
+  ``completed``, and :attr:`ControlLoop.drop` says which object, from which hand, when,
+  and the internal force on it before it went.
+
+A grasp the plant cannot make (the hand is not at the object's grasp point: its
+:meth:`~controller.plant.GraspingPlant.hold` answers a :class:`GraspMiss`) ends the run
+``stalled`` at once, the stall blaming that hand with the cause ``grasp missed: ...``.
 
 "No push acting" needs to know when someone pushes on purpose (a perturbation in
 simulation, an operator on a real robot): the loop takes those times as plain ``(t0, t1)``
@@ -42,7 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.plant import GraspingPlant, Plant, StallExplainingPlant
+from controller.plant import DropWatchingPlant, GraspingPlant, Plant, StallExplainingPlant
 from controller.robot_model import HANDS, ArmModel, inverse_kinematics
 from controller.task_controller import TaskController
 from petrinet_bim.modes import Mode
@@ -57,6 +66,8 @@ __all__ = [
     "MODE_CODES",
     "OUTCOMES",
     "ControlLoop",
+    "Drop",
+    "GraspMiss",
     "GraspRun",
     "HoldEvent",
     "LoopReport",
@@ -74,7 +85,7 @@ _CODE_OF_VALUE: dict[str, int] = {m._value_: i for m, i in MODE_CODES.items()}
 _PAUSED = MODE_CODES[Mode.PAUSED]
 _READY = MODE_CODES[Mode.READY]
 #: Possible values of :attr:`ControlLoop.outcome` once a run is over (module docs).
-OUTCOMES = ("completed", "stalled", "diverged")
+OUTCOMES = ("completed", "stalled", "diverged", "dropped")
 #: Periods between two health checks of the plant: 10 ms at 1 kHz.
 HEALTH_EVERY_STEPS = 10
 #: Periods between two arm postures kept in :attr:`LoopTrace.frames` (25 Hz at 1 kHz).
@@ -135,6 +146,40 @@ class HoldEvent:
 
 
 @dataclass(frozen=True)
+class GraspMiss:
+    """Why a plant could not make a grasp: the hand's TCP is ``distance_m`` [m] from its
+    grasp point ``target`` [m] (or turned too far from it), in words ``cause`` (starting
+    ``grasp missed:``)."""
+
+    distance_m: float
+    target: tuple[float, float, float]
+    cause: str
+
+
+@dataclass(frozen=True)
+class Drop:
+    """A held object that fell: the ``object``, the ``hand`` it fell from (the last one to
+    hold it), the time ``t`` [s] the fall was detected, the ``internal_force_N`` [N] on it
+    the last period both hands held it (0 for an object never held in two), and ``cause``
+    in words."""
+
+    object: str
+    hand: Hand | None
+    t: float
+    internal_force_N: float
+    cause: str
+
+    def to_json(self) -> dict[str, object]:
+        """The ``drop`` object of ``simulate --json``."""
+        return {
+            "object": self.object,
+            "hand": None if self.hand is None else self.hand.value,
+            "t": round(self.t, 4),
+            "internal_force_N": round(self.internal_force_N, 3),
+        }
+
+
+@dataclass(frozen=True)
 class Stall:
     """Why a run stopped early: ``hand`` (``None``: neither could be blamed), ``since_s``
     [s] when the hand stopped progressing, its error ``error_mm`` [mm] and ``target`` [m]
@@ -163,7 +208,8 @@ class LoopReport:
     :data:`OUTCOMES`, ``None`` while it runs), ``cause`` (``None`` when completed), the
     ``stall`` (when stalled), ``completion_time_s`` [s] (``None`` unless the final marking
     was reached), the grasps made and released (``hold_events``, in time order), the
-    ``periods`` run and the time of the last one ``last_time_s`` [s]."""
+    ``periods`` run and the time of the last one ``last_time_s`` [s], and the ``drop``
+    (when dropped)."""
 
     outcome: str | None
     cause: str | None
@@ -172,6 +218,7 @@ class LoopReport:
     hold_events: tuple[HoldEvent, ...]
     periods: int
     last_time_s: float
+    drop: Drop | None = None
 
 
 def arm_stall_cause(arm: ArmModel, q: np.ndarray, hand_index: int, targets: np.ndarray) -> str:
@@ -300,6 +347,7 @@ class ControlLoop:
         self.outcome: str | None = None
         self.cause: str | None = None
         self.stall: Stall | None = None
+        self.drop: Drop | None = None
         self.n = 0
         self.last_time = 0.0
         # grasps: the runs per hand, the run each hand is in, the segments last seen
@@ -307,6 +355,7 @@ class ControlLoop:
         self._runs_by_hand = tuple(tuple(r for r in runs if r.hand_index == k) for k in (0, 1))
         self._has_grasps = bool(runs)
         self._grasping = plant if isinstance(plant, GraspingPlant) else None
+        self._dropping = plant if runs and isinstance(plant, DropWatchingPlant) else None
         self._current: list[GraspRun | None] = [None, None]
         self._held = (-1, -1)
         self.hold_events: list[HoldEvent] = []
@@ -372,6 +421,13 @@ class ControlLoop:
             if held != self._held:
                 self._regrasp(held, t)
         plant.step()
+        if self._dropping is not None:
+            drop = self._dropping.dropped()
+            if drop is not None:
+                self.outcome, self.cause, self.drop, self.stall = "dropped", drop.cause, drop, None
+                return False
+        if self.outcome is not None:  # a grasp missed in this period
+            return False
         if ctrl.done:
             if self.completion_time_s is None:
                 self.completion_time_s = t
@@ -410,8 +466,9 @@ class ControlLoop:
                     current[k] = run
                     event = HoldEvent(t, "hold", run, held[k])
                     self.hold_events.append(event)
-                    if plant is not None:
-                        plant.hold(event)
+                    miss = None if plant is None else plant.hold(event)
+                    if miss is not None and self.outcome is None:
+                        self._missed(k, t, miss)
                     break
 
     def _watch_stall(
@@ -477,6 +534,13 @@ class ControlLoop:
             f"(error {err_mm:.1f} mm at t = {t:.2f} s): {cause}"
         )
 
+    def _missed(self, hand_index: int, t: float, miss: GraspMiss) -> None:
+        """End the run ``stalled`` at once: hand ``hand_index`` could not take its object."""
+        hand = HANDS[hand_index]
+        self.stall = Stall(hand, t, 1e3 * miss.distance_m, miss.target, miss.cause)
+        self.outcome = "stalled"
+        self.cause = f"{miss.cause} at t = {t:.2f} s"
+
     def _finish_budget(self, t: float) -> None:
         if self.completion_time_s is not None:
             self.outcome = "completed"
@@ -498,6 +562,7 @@ class ControlLoop:
             hold_events=tuple(self.hold_events),
             periods=self.n,
             last_time_s=self.last_time,
+            drop=self.drop,
         )
 
     def run(self) -> LoopReport:

@@ -15,12 +15,16 @@ Besides these the loop reads :attr:`Plant.time` at the start of each period, ask
 :meth:`Plant.health` every :data:`controller.loop.HEALTH_EVERY_STEPS` periods (and once at
 the end of a completed run) whether the state is still physical, and calls
 :meth:`Plant.tcp_poses` once before the first period (the poses held until the first
-targets are computed). Two further capabilities are optional, looked up once when a loop is
-built, and never called per period:
+targets are computed). Further capabilities are optional, looked up once when a loop is
+built:
 
 * :class:`GraspingPlant`: :meth:`~GraspingPlant.hold` and :meth:`~GraspingPlant.release`,
   called when a hand enters or leaves a run of segments that hold an object (close or open
-  a gripper; weld an object in simulation);
+  a gripper; weld an object in simulation); ``hold`` may answer that the hand is not at
+  the object (:class:`controller.loop.GraspMiss`: the run stalls);
+* :class:`DropWatchingPlant`: :meth:`~DropWatchingPlant.dropped`, whether an object has
+  fallen (:class:`controller.loop.Drop`: the run ends ``dropped``), the one hook called
+  every period, and only for a task whose segments hold objects;
 * :class:`StallExplainingPlant`: :meth:`~StallExplainingPlant.explain_stall`, the likely
   cause of a stall in words (contacts, joint limits), called once when the loop stops a
   stalled run.
@@ -47,9 +51,9 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 if TYPE_CHECKING:
-    from controller.loop import HoldEvent
+    from controller.loop import Drop, GraspMiss, HoldEvent
 
-__all__ = ["GraspingPlant", "Plant", "SensedState", "StallExplainingPlant"]
+__all__ = ["DropWatchingPlant", "GraspingPlant", "Plant", "SensedState", "StallExplainingPlant"]
 
 
 @dataclass(eq=False)
@@ -134,8 +138,10 @@ class GraspingPlant(Protocol):
     :meth:`Plant.apply` and :meth:`Plant.step` of the period where a hand enters or leaves
     a run of segments holding an object; releases come before grasps, left before right."""
 
-    def hold(self, event: HoldEvent) -> None:
-        """Grasp ``event.object`` with hand ``event.hand_index`` (0 left, 1 right) now."""
+    def hold(self, event: HoldEvent) -> GraspMiss | None:
+        """Grasp ``event.object`` with hand ``event.hand_index`` (0 left, 1 right) now;
+        ``None`` when the grasp is made, else why the hand cannot take the object (it is not
+        at its grasp point: the loop ends the run ``stalled``)."""
         ...
 
     def release(self, event: HoldEvent) -> None:
@@ -151,4 +157,15 @@ class StallExplainingPlant(Protocol):
         """The likely cause, in one sentence, of a stall of hand ``hand_index`` (0 left,
         1 right) whose (2, 4, 4) current targets are ``targets`` [m]; ``None``: no idea
         (the loop then gives a generic cause)."""
+        ...
+
+
+@runtime_checkable
+class DropWatchingPlant(Protocol):
+    """A plant that can tell when an object has fallen (optional, module docs)."""
+
+    def dropped(self) -> Drop | None:
+        """The first object that has fallen (a grasp slipped, or a released object fell
+        off what it was put on), or ``None``; called after every :meth:`Plant.step` of a
+        task that holds objects, so keep it to an attribute read."""
         ...

@@ -74,8 +74,9 @@ def object_columns(name: str) -> tuple[str, ...]:
 
 
 def has_scene(task: Task) -> bool:
-    """True when ``task`` declares a table or objects (it then runs on a scene model)."""
-    return bool(task.objects) or (task.scene is not None and task.scene.table is not None)
+    """True when ``task`` declares objects or fixed boxes (a table, shelves): it then runs
+    on a scene model."""
+    return bool(task.objects) or (task.scene is not None and bool(task.scene.fixed_boxes()))
 
 
 def traced_objects(task: Task) -> tuple[str, ...]:

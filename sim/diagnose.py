@@ -4,8 +4,10 @@
 (:class:`controller.plant.StallExplainingPlant`) with :func:`stall_cause`. Checked in this
 order, and the first that applies is reported:
 
-1. **a contact**: MuJoCo contacts between the blamed hand's arm and another body (the other
-   arm, the torso, a leg);
+1. **a contact**: MuJoCo contacts between the blamed hand's arm and another body, named: a
+   scene box by its name (``the table``, ``the shelf``), the floor, the other arm, the
+   robot's own body (the torso, a leg); and an object the hand holds touching a box (``the
+   left hand's tray touches the table``);
 2. **a joint at its limit**: an arm joint of that hand within
    :data:`JOINT_LIMIT_MARGIN_RAD` of its range end;
 3. **target out of reach**: inverse kinematics of the hand's target from the current
@@ -35,8 +37,13 @@ def stall_cause(plant: MujocoPlant, hand_index: int, targets: np.ndarray) -> str
     """One sentence on the likely cause of a stall of ``hand_index`` (0 left, 1 right) on
     ``plant``, whose current (2, 4, 4) targets [m] are ``targets``."""
     hand = HANDS[hand_index]
+    clauses = []
     contacts = plant.contacts_of(hand_index)
     if contacts:
-        return f"a contact: the {hand.value} arm touches {', '.join(contacts)}"
+        clauses.append(f"the {hand.value} arm touches {', '.join(contacts)}")
+    for name, partner in plant.held_contacts_of(hand_index):
+        clauses.append(f"the {hand.value} hand's {name} touches the {partner}")
+    if clauses:
+        return "a contact: " + "; ".join(clauses)
     q = np.asarray(plant.state.q, dtype=float)
     return arm_stall_cause(plant.robot.arm, q, hand_index, targets)

@@ -18,8 +18,12 @@ warning, or a state outside physical bounds (joint speeds, a TCP far from the ro
 The plant implements the optional capabilities of the protocol as well: held objects
 (:meth:`MujocoPlant.hold` and :meth:`~MujocoPlant.release` drive the
 :class:`sim.objects.ObjectTracker` of :meth:`MujocoPlant.track_objects`, whose loads are
-measured after each physics step) and the likely cause of a stall
-(:meth:`MujocoPlant.explain_stall`: contacts, joint limits, reach, from :mod:`sim.diagnose`).
+measured after each physics step; :meth:`MujocoPlant.dropped` tells the loop of an object
+that fell) and the likely cause of a stall (:meth:`MujocoPlant.explain_stall`: contacts,
+joint limits, reach, from :mod:`sim.diagnose`). A contact partner is named from MuJoCo's
+contacts (:meth:`MujocoPlant.contacts_of`): a scene's box by its name (``table``,
+``shelf``), the floor, the other arm, the robot's own body; an object a hand holds that
+touches a box counts as that hand's contact.
 """
 
 from __future__ import annotations
@@ -30,9 +34,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from controller.loop import HoldEvent
+from controller.loop import Drop, GraspMiss, HoldEvent
 from controller.payload import Payload
 from controller.plant import SensedState
+from controller.robot_model import HANDS
 from sim.diagnose import stall_cause
 from sim.objects import ObjectTracker
 from sim.perturbation import Impulse, Perturbation, apply_perturbations
@@ -215,11 +220,17 @@ class MujocoPlant:
         if objects is not None:
             objects.after_physics(t)
 
-    def hold(self, event: HoldEvent) -> None:
-        """Weld ``event.object`` to the hand (:meth:`sim.objects.ObjectTracker.hold`); a
-        plant without tracked objects ignores it."""
+    def hold(self, event: HoldEvent) -> GraspMiss | None:
+        """Weld ``event.object`` to the hand (:meth:`sim.objects.ObjectTracker.hold`), or
+        the miss of a hand that is not at it; a plant without tracked objects ignores it."""
         if self.objects is not None:
-            self.objects.hold(event)
+            return self.objects.hold(event)
+        return None
+
+    def dropped(self) -> Drop | None:
+        """The first held object that fell (:meth:`sim.objects.ObjectTracker.dropped`)."""
+        objects = self.objects
+        return None if objects is None else objects.drop
 
     def release(self, event: HoldEvent) -> None:
         """Release the weld of ``event`` (:meth:`sim.objects.ObjectTracker.release`)."""
@@ -261,16 +272,39 @@ class MujocoPlant:
         return None
 
     def contacts_of(self, hand_index: int) -> list[str]:
-        """Names of the bodies touching ``hand``'s arm now (other than the arm itself)."""
+        """What touches ``hand``'s arm now (other than the arm itself), each in words: a
+        scene box by its name (``the table``), ``the floor``, ``the right arm (LINK)``,
+        ``the robot's body (LINK)``."""
         own = self.robot.arm_body_ids[hand_index]
+        other_arm = self.robot.arm_body_ids[1 - hand_index]
         m, d = self.model, self.data
+        names = {} if self.objects is None else self.objects.scene.geom_names
         out: list[str] = []
         for c in d.contact[: d.ncon]:
-            b1, b2 = (int(m.geom_bodyid[g]) for g in c.geom)
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            b1, b2 = int(m.geom_bodyid[g1]), int(m.geom_bodyid[g2])
             if (b1 in own) == (b2 in own):
                 continue
-            other = b2 if b1 in own else b1
-            name = self.robot.body_name(other)
-            if name not in out:
-                out.append(name)
+            geom, body = (g2, b2) if b1 in own else (g1, b1)
+            if geom in names:
+                what = f"the {names[geom]}"
+            elif body in other_arm:
+                what = f"the {HANDS[1 - hand_index].value} arm ({self.robot.body_name(body)})"
+            else:
+                what = f"the robot's body ({self.robot.body_name(body)})"
+            if what not in out:
+                out.append(what)
         return out
+
+    def held_contacts_of(self, hand_index: int) -> list[tuple[str, str]]:
+        """``(object, partner)`` for each object ``hand`` holds that touches a scene box
+        or the floor now."""
+        objects = self.objects
+        if objects is None:
+            return []
+        return [
+            (name, partner)
+            for name in objects.held_by(hand_index)
+            for partner in objects.touching(name)
+            if not partner.startswith("object:")
+        ]

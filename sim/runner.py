@@ -18,6 +18,12 @@ Outcomes (:attr:`SimResult.outcome`, decided by :class:`controller.loop.ControlL
   cause (target out of reach, a joint at its limit, a contact, the other hand).
 * ``diverged``: a non-finite state, a MuJoCo warning, or a state outside physical bounds
   (:data:`sim.plant.PHYSICAL_BOUNDS`); the run stops at once and is never ``completed``.
+* ``dropped``: a held object fell (its last grasp slipped and it fell, or it fell off what
+  a planned release put it on, :mod:`sim.objects`); the run stops at once, is never
+  ``completed``, and :attr:`SimResult.drop` says which object, from which hand, when, and
+  the internal force before it.
+* a hand that does not arrive at a resting object's grasp point ends the run ``stalled``
+  at once, with the cause ``grasp missed: ...`` and the distance.
 * without either, the run stops at ``max_time_s`` (default three times the task's duration
   plus the push windows plus 2 s) as ``stalled``, with the cause "time budget spent".
 
@@ -54,6 +60,7 @@ from controller.loop import (
     MODE_CODES,
     OUTCOMES,
     ControlLoop,
+    Drop,
     LoopTrace,
     Stall,
     default_time_budget,
@@ -164,7 +171,7 @@ class SimResult:
     frame_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 14)))
     frame_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     robot: str = DEFAULT_ROBOT
-    #: ``completed``, ``stalled`` or ``diverged`` (module docs)
+    #: ``completed``, ``stalled``, ``diverged`` or ``dropped`` (module docs)
     outcome: str = "completed"
     #: why the run did not complete (``None`` when it did)
     cause: str | None = None
@@ -182,6 +189,8 @@ class SimResult:
     #: the verdict of every specification checked on the run (:mod:`sim.specs`), in order:
     #: the category specs, the task file's ``specs:``, then those asked for
     specs: tuple[SpecVerdict, ...] = ()
+    #: the object that fell, when the outcome is ``dropped``
+    drop: Drop | None = None
 
     @property
     def push(self) -> np.ndarray:
@@ -237,6 +246,7 @@ class SimResult:
             "outcome": self.outcome,
             "cause": self.cause,
             "stall": None if self.stall is None else self.stall.to_json(),
+            "drop": None if self.drop is None else self.drop.to_json(),
             "hands": hands,
             "relative": {
                 "scope": "whole run",
@@ -517,9 +527,14 @@ class TaskLoop(ControlLoop):
             segment_thresholds=tuple(
                 (s.thresholds.pause, s.thresholds.resume) for s in task.segments
             ),
-            objects=() if self.objects is None else self.objects.traces(n),
+            objects=() if self.objects is None else self.objects.traces(n, self._desired_end(n)),
             object_events=() if self.objects is None else tuple(self.objects.events),
+            drop=self.drop if outcome == "dropped" else None,
         )
+
+    def _desired_end(self, n: int) -> np.ndarray | None:
+        """(2, 3, 4) the hands' desired poses of the last row (``None`` before the first)."""
+        return None if n == 0 else self._recorded.poses[n - 1, 4:6].copy()
 
 
 def simulate(

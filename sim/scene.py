@@ -1,19 +1,23 @@
-"""The MuJoCo scene of a task with a table and objects: the robot plus what stands around it.
+"""The MuJoCo scene of a task with fixed boxes and objects: the robot plus what stands around it.
 
 :func:`load_scene` compiles, once per (robot, scene, objects), the profile's robot
 (:func:`sim.robot.build_spec`, with the same contact exclusions as :func:`sim.robot.load_robot`)
 and adds:
 
 * a **floor**: a plane just below the robot's lowest geometry, so a dropped object lands;
-* the **table** (if the task has one): a static box, its centre and half-extents from the
-  task file; it collides with the robot and with the objects;
+* every **fixed box** of the scene (:meth:`spatial_graph.model.Scene.fixed_boxes`: the
+  table, then the named ``boxes``): a static box geom named as the box (the table's geom
+  and body are ``table``; another box's body is ``box:NAME``), its centre and half-extents
+  from the task file, world axes; boxes collide with the robot and with the objects;
 * one **free body per object** (``object:NAME``): a box, cylinder (axis = local z) or
-  sphere of the declared size and mass. Objects collide with the table and the floor, not
+  sphere of the declared size and mass. Objects collide with the boxes and the floor, not
   with the robot (a grasp is modelled by its weld, and the object's volume would otherwise
   intersect the fingers that hold it) and not with each other (a task's demonstration does
   not plan around the objects it put down: the bundled roll-dough rolls its pin where the
-  bowl was put aside). Before its first grasp an object is parked
-  out of the way (behind the robot, weightless: ``gravcomp`` 1), so it costs no contacts;
+  bowl was put aside). An object with a resting pose (``at``) starts there, under gravity,
+  and rests on what is below it until a hand takes it. An object without one is parked
+  out of the way until its first grasp (behind the robot, weightless: ``gravcomp`` 1), so
+  it costs no contacts;
 * one **weld** (MuJoCo ``equality``, inactive) per (object, hand) pair the task's holds
   name, between the hand's TCP link and the object, with :data:`GRASP_SOLREF`. The
   relative pose of a weld is set when its grasp is made (:mod:`sim.objects`), so every run
@@ -43,9 +47,11 @@ from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import HANDS
 from sim.columns import has_scene
 from sim.robot import SimRobot, build_spec, compile_spec, index_maps, load_robot
-from spatial_graph.model import HeldObject, ObjectShape, Scene, Task
+from spatial_graph.model import TABLE_NAME, HeldObject, ObjectShape, Scene, SceneBox, Task
 
 __all__ = [
+    "BOX_PREFIX",
+    "FLOOR_NAME",
     "GRASP_SOLREF",
     "OBJECT_PREFIX",
     "PARK_POSITION",
@@ -60,12 +66,16 @@ the 1 ms step (the time constant is ten steps), stiff enough that a held object 
 hand within a fraction of a millimetre under its weight."""
 
 OBJECT_PREFIX = "object:"
+#: The name of the floor's geom (a contact partner is named by it).
+FLOOR_NAME = "floor"
+#: Body name prefix of a fixed box other than the table (its geom is named as the box).
+BOX_PREFIX = "box:"
 #: Where objects wait before their first grasp [m]: 2 m behind the robot, 0.5 m apart.
 PARK_POSITION = (-2.0, 0.0, 0.0)
 _PARK_SPACING_M = 0.5
 # collision bits (two geoms touch when contype of one & conaffinity of the other): the
 # robot's geoms are contype 1 / conaffinity 1 (MuJoCo's default)
-_WORLD_CONTYPE, _WORLD_CONAFFINITY = 2, 5  # table and floor: touch the robot and objects
+_WORLD_CONTYPE, _WORLD_CONAFFINITY = 2, 5  # boxes and floor: touch the robot and objects
 _OBJECT_CONTYPE, _OBJECT_CONAFFINITY = 4, 0  # objects: the table and the floor only
 _FLOOR_CLEARANCE_M = 0.01
 
@@ -80,7 +90,9 @@ class ObjectScene:
     quaternion w x y z) and ``qvel`` address (6: linear world, angular local);
     ``weld_ids[(name, hand_index)]`` the equality id of that grasp; ``tcp_body_ids`` the
     (left, right) TCP link bodies the welds attach to; ``park`` per object its parking
-    position [m]; ``floor_z`` [m] the floor height.
+    position [m]; ``floor_z`` [m] the floor height; ``boxes`` the fixed boxes
+    (:meth:`~spatial_graph.model.Scene.fixed_boxes`); ``geom_names`` the scene's own geoms
+    by id (every box, the floor, every object geom ``object:NAME``), to name contacts.
     """
 
     robot: SimRobot
@@ -92,6 +104,14 @@ class ObjectScene:
     tcp_body_ids: tuple[int, int]
     park: dict[str, tuple[float, float, float]] = field(repr=False)
     floor_z: float
+    boxes: tuple[SceneBox, ...] = ()
+    geom_names: dict[int, str] = field(default_factory=dict, repr=False)
+
+    @property
+    def object_geoms(self) -> dict[int, str]:
+        """Per object geom id the object's name."""
+        n = len(OBJECT_PREFIX)
+        return {g: s[n:] for g, s in self.geom_names.items() if s.startswith(OBJECT_PREFIX)}
 
     @property
     def object_names(self) -> tuple[str, ...]:
@@ -111,7 +131,12 @@ def _floor_height(robot: SimRobot) -> float:
 
 
 def _add_object(spec: mujoco.MjSpec, obj: HeldObject, park: tuple[float, float, float]) -> None:
-    body = spec.worldbody.add_body(name=OBJECT_PREFIX + obj.name, pos=list(park), gravcomp=1.0)
+    if obj.at is None:  # parked, weightless, until its first grasp
+        body = spec.worldbody.add_body(name=OBJECT_PREFIX + obj.name, pos=list(park), gravcomp=1.0)
+    else:  # at rest where the task puts it, under gravity
+        body = spec.worldbody.add_body(
+            name=OBJECT_PREFIX + obj.name, pos=list(obj.at.position), quat=list(obj.at.quat)
+        )
     body.add_freejoint(name=OBJECT_PREFIX + obj.name)
     kind = {
         ObjectShape.BOX: mujoco.mjtGeom.mjGEOM_BOX,
@@ -154,22 +179,26 @@ def _load_scene_cached(
     spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
     floor_z = _floor_height(bare)
     spec.worldbody.add_geom(
-        name="floor",
+        name=FLOOR_NAME,
         type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[5.0, 5.0, 0.05],
         pos=[0.0, 0.0, floor_z],
         contype=_WORLD_CONTYPE,
         conaffinity=_WORLD_CONAFFINITY,
     )
-    if scene is not None and scene.table is not None:
-        table = spec.worldbody.add_body(name="table", pos=list(scene.table.position))
-        table.add_geom(
-            name="table",
+    boxes = () if scene is None else scene.fixed_boxes()
+    for box in boxes:
+        table = box.name == TABLE_NAME
+        body = spec.worldbody.add_body(
+            name=box.name if table else BOX_PREFIX + box.name, pos=list(box.position)
+        )
+        body.add_geom(
+            name=box.name,
             type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=list(scene.table.size),
+            size=list(box.size),
             contype=_WORLD_CONTYPE,
             conaffinity=_WORLD_CONAFFINITY,
-            rgba=[0.55, 0.4, 0.25, 1.0],
+            rgba=[0.55, 0.4, 0.25, 1.0] if table else [0.45, 0.45, 0.5, 1.0],
         )
     park: dict[str, tuple[float, float, float]] = {}
     for i, obj in enumerate(objects):
@@ -210,6 +239,8 @@ def _load_scene_cached(
         qpos_adr[obj.name] = int(model.jnt_qposadr[joint])
         dof_adr[obj.name] = int(model.jnt_dofadr[joint])
     weld_ids = {(name, k): model.equality(f"grasp:{name}:{HANDS[k].value}").id for name, k in pairs}
+    own = [FLOOR_NAME, *(b.name for b in boxes), *(OBJECT_PREFIX + o.name for o in objects)]
+    geom_names = {model.geom(g).id: g for g in own}
     return ObjectScene(
         robot=robot,
         objects=objects,
@@ -220,6 +251,8 @@ def _load_scene_cached(
         tcp_body_ids=(model.body(tcp_links[0]).id, model.body(tcp_links[1]).id),
         park=park,
         floor_z=floor_z,
+        boxes=boxes,
+        geom_names=geom_names,
     )
 
 
