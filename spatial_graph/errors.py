@@ -81,6 +81,7 @@ class ErrorCode(str, Enum):
     SYNC = "sync"
     UNITS = "units"
     OBJECT = "object"
+    FORCE = "force"
     THRESHOLD = "threshold"
     WAYPOINTS = "waypoints"
     TEMPORAL = "temporal"

@@ -88,12 +88,14 @@ from yaml.resolver import Resolver
 
 from spatial_graph.errors import ErrorCode, Problem, TaskInvalid, TaskUnreadable
 from spatial_graph.model import (
+    GraspOffsets,
     HandSpec,
     HeldObject,
     Hold,
     ObjectShape,
     Pose,
     Scene,
+    SceneBox,
     Segment,
     Table,
     Task,
@@ -102,7 +104,13 @@ from spatial_graph.model import (
     Thresholds,
     Waypoint,
 )
-from spatial_graph.objects import declared_object_problems, hold_problems, scene_problems
+from spatial_graph.objects import (
+    declared_object_problems,
+    force_problems,
+    hold_problems,
+    placement_problems,
+    scene_problems,
+)
 from spatial_graph.schema import (
     DefaultsSpec,
     HandBlock,
@@ -757,21 +765,20 @@ def _part(model: type[BaseModel], value: object) -> Any:
         return None
 
 
-def _objects(raw: object) -> tuple[tuple[HeldObject, ...], list[str] | None]:
-    """The usable declared objects, and every declared name (None if a name is unknown)."""
+def _objects(raw: object, out: _Collector) -> tuple[tuple[HeldObject, ...], list[str] | None]:
+    """The usable declared objects, and every declared name (None if a name is unknown).
+    Problems of their poses (``at``, ``grasp``: orientation forms, unit checks) go to
+    ``out``; an object whose pose cannot be built is left out (its problem is reported)."""
     if raw is None:
         return (), []
     if not isinstance(raw, list):
         return (), None
     objects = []
     names: list[str] | None = []
-    for item in raw:
+    for i, item in enumerate(raw, start=1):
         spec = _part(ObjectSpec, item)
-        if spec is not None:
-            shape = ObjectShape(spec.shape)
-            objects.append(
-                HeldObject(spec.name, shape, tuple(spec.size), spec.mass, spec.max_force)
-            )
+        if spec is not None and (obj := _object(spec, f"objects[{i}]", out)) is not None:
+            objects.append(obj)
         name = item.get("name") if isinstance(item, dict) else None
         if isinstance(name, str) and names is not None:
             names.append(name)
@@ -780,14 +787,39 @@ def _objects(raw: object) -> tuple[tuple[HeldObject, ...], list[str] | None]:
     return tuple(objects), names
 
 
+def _object(spec: ObjectSpec, where: str, out: _Collector) -> HeldObject | None:
+    """The :class:`HeldObject` of a validated spec, or None when a pose of it is unusable."""
+    at = None
+    if spec.at is not None and (at := _pose(spec.at, f"{where}.at", None, out)) is None:
+        return None
+    offsets: dict[Hand, Pose | None] = {Hand.LEFT: None, Hand.RIGHT: None}
+    for hand in _HANDS if spec.grasp is not None else ():
+        given = getattr(spec.grasp, hand.value)
+        if given is not None:
+            offsets[hand] = _pose(given, f"{where}.grasp.{hand.value}", None, out)
+            if offsets[hand] is None:
+                return None
+    return HeldObject(
+        spec.name,
+        ObjectShape(spec.shape),
+        tuple(spec.size),
+        spec.mass,
+        spec.max_force,
+        at=at,
+        squeeze_N=spec.squeeze_N,
+        grasp=GraspOffsets(offsets[Hand.LEFT], offsets[Hand.RIGHT]),
+    )
+
+
 def _scene(raw: object) -> Scene | None:
     spec = _part(SceneSpec, raw) if raw is not None else None
     if spec is None:
         return None
     table = spec.table
+    boxes = tuple(SceneBox(b.name, _vec(b.position), _vec(b.size)) for b in spec.boxes or ())
     if table is None:
-        return Scene()
-    return Scene(Table(_vec(table.position), _vec(table.size)))
+        return Scene(boxes=boxes)
+    return Scene(Table(_vec(table.position), _vec(table.size)), boxes)
 
 
 def _vec(v: Sequence[float]) -> tuple[float, float, float]:
@@ -843,10 +875,11 @@ def analyse(data: object) -> Analysis:
             top.add(ErrorCode.NUMERIC, sentence, hand)
         if (sentence := position_finding(pose.position)) is not None:
             top.add(ErrorCode.UNITS, f"start pose: {sentence}", hand)
-    objects, names = _objects(data.get("objects"))
+    objects, names = _objects(data.get("objects"), top)
     scene = _scene(data.get("scene"))
     problems.extend(top.problems)
     problems.extend(declared_object_problems(objects))
+    problems.extend(force_problems(objects))
     if scene is not None:
         problems.extend(scene_problems(scene))
 
@@ -855,6 +888,7 @@ def analyse(data: object) -> Analysis:
     for index, raw in enumerate(raw_segments if isinstance(raw_segments, list) else (), 1):
         segments.append(_analyse_segment(raw, index, base, inherit_skip, problems))
     problems.extend(hold_problems(names, start, segments))
+    problems.extend(placement_problems(objects, scene, start, segments))
 
     left, right = start.get(Hand.LEFT), start.get(Hand.RIGHT)
     task = None
@@ -951,6 +985,39 @@ def _pose_doc(pose: Pose) -> dict[str, object]:
     return {"position": list(pose.position), "rotation": pose.matrix()[:3, :3].tolist()}
 
 
+def _scene_doc(scene: Scene) -> dict[str, object]:
+    """The ``scene`` block of a scene: its table and boxes, each only where it has them."""
+    doc: dict[str, object] = {}
+    if scene.table is not None:
+        doc["table"] = {"position": list(scene.table.position), "size": list(scene.table.size)}
+    if scene.boxes:
+        doc["boxes"] = [
+            {"name": b.name, "position": list(b.position), "size": list(b.size)}
+            for b in scene.boxes
+        ]
+    return doc
+
+
+def _object_doc(obj: HeldObject) -> dict[str, object]:
+    """An ``objects`` entry; ``at``, ``squeeze_N`` and ``grasp`` only where the object has
+    them (so an object-free or pose-free task's document does not change)."""
+    doc: dict[str, object] = {
+        "name": obj.name,
+        "shape": obj.shape.value,
+        "size": list(obj.size),
+        "mass": obj.mass,
+        "max_force": obj.max_force,
+    }
+    if obj.at is not None:
+        doc["at"] = _pose_doc(obj.at)
+    if obj.squeeze_N is not None:
+        doc["squeeze_N"] = obj.squeeze_N
+    grasp = {h.value: _pose_doc(p) for h in _HANDS if (p := obj.grasp.of(h)) is not None}
+    if grasp:
+        doc["grasp"] = grasp
+    return doc
+
+
 def dump_task(task: Task) -> dict[str, object]:
     """A format-version-1 document of ``task`` (orientations as quaternions).
 
@@ -993,23 +1060,9 @@ def dump_task(task: Task) -> dict[str, object]:
         "start": {"left": _pose_doc(task.start_left), "right": _pose_doc(task.start_right)},
     }
     if task.scene is not None:
-        table = task.scene.table
-        out["scene"] = (
-            {}
-            if table is None
-            else {"table": {"position": list(table.position), "size": list(table.size)}}
-        )
+        out["scene"] = _scene_doc(task.scene)
     if task.objects:
-        out["objects"] = [
-            {
-                "name": o.name,
-                "shape": o.shape.value,
-                "size": list(o.size),
-                "mass": o.mass,
-                "max_force": o.max_force,
-            }
-            for o in task.objects
-        ]
+        out["objects"] = [_object_doc(o) for o in task.objects]
     out["segments"] = segments
     if task.properties:
         out["properties"] = [{"name": p.name, "formula": p.formula} for p in task.properties]

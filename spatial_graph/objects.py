@@ -39,7 +39,17 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from spatial_graph.errors import ErrorCode, Problem
-from spatial_graph.model import HeldObject, Pose, Scene, Segment, Task, Waypoint
+from spatial_graph.model import (
+    TABLE_NAME,
+    HeldObject,
+    ObjectShape,
+    Pose,
+    Scene,
+    SceneBox,
+    Segment,
+    Task,
+    Waypoint,
+)
 from spatial_graph.units import length_finding, mass_finding, position_finding
 from spatial_graph.vocabulary import Category, Hand
 
@@ -56,6 +66,12 @@ __all__ = [
     "declared_object_problems",
     "scene_problems",
     "hold_problems",
+    "force_problems",
+    "MAX_GRASP_OFFSET_M",
+    "MAX_BOX_PENETRATION_M",
+    "RESERVED_BOX_NAMES",
+    "box_penetration",
+    "placement_problems",
     "task_object_problems",
 ]
 
@@ -67,6 +83,16 @@ MAX_RELATIVE_TURN_RAD = 0.05
 INDEPENDENT_CATEGORIES = frozenset({Category.UNCOORD_BI, Category.LOOSELY})
 
 _HANDS = (Hand.LEFT, Hand.RIGHT)
+
+#: Farthest a grasp offset's position may lie from its object's centre [m]: a grasp further
+#: away is not on the object (a slip of units or of frames, world instead of object).
+MAX_GRASP_OFFSET_M = 0.5
+#: Deepest a resting object may sink into a fixed box [m]: deeper, the physics would push
+#: it out at the first step (a contact's usual few millimetres are allowed).
+MAX_BOX_PENETRATION_M = 0.005
+#: Names a scene box may not take: the table's (:data:`~spatial_graph.model.TABLE_NAME`,
+#: which :meth:`~spatial_graph.model.Scene.fixed_boxes` gives it) and the simulation's floor.
+RESERVED_BOX_NAMES = frozenset({TABLE_NAME, "floor"})
 
 #: Largest distance [m] between a hand's TCP and its grasp point on a resting object for
 #: the hand to take it: the validation demands it of the demonstrated pose a first holder
@@ -244,29 +270,308 @@ def declared_object_problems(objects: Sequence[HeldObject]) -> tuple[Problem, ..
                 )
         if (sentence := mass_finding(obj.mass)) is not None:
             out.append(Problem(ErrorCode.UNITS, f"{where}: {sentence}"))
+        out.extend(_resting_problems(obj, where))
     return tuple(out)
 
 
-def scene_problems(scene: Scene) -> tuple[Problem, ...]:
-    """Problems of the scene's table: sizes finite and positive (``numeric``), position and
-    sizes plausible in metres (``units``)."""
-    table = scene.table
-    if table is None:
-        return ()
+def force_problems(objects: Sequence[HeldObject]) -> tuple[Problem, ...]:
+    """Problems (code ``force``) of the declared objects' squeeze: a ``squeeze_N`` not
+    below the object's ``max_force`` (the grasp would slip under its own squeeze). Numbers
+    that are not finite are ``numeric`` problems of :func:`declared_object_problems`.
+
+    >>> from spatial_graph.model import ObjectShape
+    >>> box = HeldObject("box", ObjectShape.BOX, (0.1, 0.1, 0.1), 1.0, 40.0, squeeze_N=50.0)
+    >>> print(force_problems([box])[0].message)  # doctest: +NORMALIZE_WHITESPACE
+    objects[1] 'box': squeeze_N 50 N is not below max_force 40 N (the grasp would slip
+    under its own squeeze)
+    """
     out: list[Problem] = []
-    if not all(math.isfinite(v) for v in table.position):
-        out.append(Problem(ErrorCode.NUMERIC, "scene.table: position holds a non-finite number"))
-    elif (sentence := position_finding(table.position)) is not None:
-        out.append(Problem(ErrorCode.UNITS, f"scene.table: {sentence}"))
-    for axis, value in zip("xyz", table.size, strict=True):
-        what = f"scene.table: half-extent {axis}"
+    for i, obj in enumerate(objects, start=1):
+        squeeze, limit = obj.squeeze_N, obj.max_force
+        if squeeze is None or not (math.isfinite(squeeze) and math.isfinite(limit)):
+            continue
+        if limit > 0 and squeeze >= limit:
+            out.append(
+                Problem(
+                    ErrorCode.FORCE,
+                    f"objects[{i}] {obj.name!r}: squeeze_N {squeeze:g} N is not below "
+                    f"max_force {limit:g} N (the grasp would slip under its own squeeze)",
+                )
+            )
+    return tuple(out)
+
+
+def _resting_problems(obj: HeldObject, where: str) -> list[Problem]:
+    """Problems of an object's ``at``, ``squeeze_N`` and ``grasp`` on their own."""
+    out: list[Problem] = []
+    if obj.at is not None:
+        if not _finite(obj.at):
+            out.append(Problem(ErrorCode.NUMERIC, f"{where}: at holds a non-finite number"))
+        elif (sentence := position_finding(obj.at.position)) is not None:
+            out.append(Problem(ErrorCode.UNITS, f"{where}: at: {sentence}"))
+    squeeze = obj.squeeze_N
+    if squeeze is not None and (not math.isfinite(squeeze) or squeeze < 0):
+        out.append(
+            Problem(
+                ErrorCode.NUMERIC,
+                f"{where}: squeeze_N must be a finite number >= 0 [N], got {squeeze}",
+            )
+        )
+    for hand in _HANDS:
+        offset = obj.grasp.of(hand)
+        if offset is None:
+            continue
+        what = f"{where}: grasp.{hand.value}"
+        if not _finite(offset):
+            out.append(
+                Problem(ErrorCode.NUMERIC, f"{what} holds a non-finite number", None, None, hand)
+            )
+            continue
+        distance = float(np.linalg.norm(offset.position))
+        if distance > MAX_GRASP_OFFSET_M:
+            out.append(
+                Problem(
+                    ErrorCode.OBJECT,
+                    f"{what} lies {distance:.3g} m from the object's centre, more than "
+                    f"{MAX_GRASP_OFFSET_M} m: a grasp offset is in the object's frame, in "
+                    "metres",
+                    None,
+                    None,
+                    hand,
+                )
+            )
+    return out
+
+
+def scene_problems(scene: Scene) -> tuple[Problem, ...]:
+    """Problems of the scene's table and boxes: sizes finite and positive (``numeric``),
+    position and sizes plausible in metres (``units``); box names unique and not
+    ``table`` or ``floor`` (``object``)."""
+    out: list[Problem] = []
+    if scene.table is not None:
+        out.extend(_box_problems("scene.table", scene.table.position, scene.table.size))
+    seen: set[str] = set()
+    for i, box in enumerate(scene.boxes, start=1):
+        where = f"scene.boxes[{i}] {box.name!r}"
+        if box.name in RESERVED_BOX_NAMES:
+            out.append(
+                Problem(
+                    ErrorCode.OBJECT,
+                    f"{where}: the name {box.name!r} is reserved (the scene's "
+                    f"{'table block' if box.name == TABLE_NAME else 'floor'}); name the box "
+                    "after what it is, such as 'shelf'",
+                )
+            )
+        elif box.name in seen:
+            out.append(Problem(ErrorCode.OBJECT, f"{where}: the name is used by another box"))
+        seen.add(box.name)
+        out.extend(_box_problems(where, box.position, box.size))
+    return tuple(out)
+
+
+def _box_problems(where: str, position: Sequence[float], size: Sequence[float]) -> list[Problem]:
+    """A fixed box's position finite and in metres, half-extents finite, > 0 and in metres."""
+    out: list[Problem] = []
+    if not all(math.isfinite(v) for v in position):
+        out.append(Problem(ErrorCode.NUMERIC, f"{where}: position holds a non-finite number"))
+    elif (sentence := position_finding(position)) is not None:
+        out.append(Problem(ErrorCode.UNITS, f"{where}: {sentence}"))
+    for axis, value in zip("xyz", size, strict=True):
+        what = f"{where}: half-extent {axis}"
         if not math.isfinite(value) or value <= 0:
             out.append(
                 Problem(ErrorCode.NUMERIC, f"{what} must be a finite length > 0 [m], got {value}")
             )
         elif (sentence := length_finding(what, value)) is not None:
             out.append(Problem(ErrorCode.UNITS, sentence))
+    return out
+
+
+def _support(obj: HeldObject, pose: Pose, n: np.ndarray) -> float:
+    """The support function of ``obj`` at ``pose``: its farthest extent along unit ``n``."""
+    rotation = pose.matrix()[:3, :3]
+    centre = float(np.dot(pose.position, n))
+    local = rotation.T @ n
+    if obj.shape is ObjectShape.BOX:
+        return centre + float(np.dot(np.abs(local), obj.size))
+    if obj.shape is ObjectShape.SPHERE:
+        return centre + float(obj.size[0])
+    radius, half = obj.size
+    along = abs(float(local[2]))
+    return centre + half * along + radius * math.sqrt(max(0.0, 1.0 - along * along))
+
+
+def _directions() -> np.ndarray:
+    """Unit directions spread over a half sphere (a Fibonacci lattice, 400 of them)."""
+    k = np.arange(400) + 0.5
+    z = k / 400.0
+    phi = math.pi * (3.0 - math.sqrt(5.0)) * k
+    r = np.sqrt(1.0 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+_DIRECTIONS = _directions()
+
+
+def box_penetration(obj: HeldObject, pose: Pose, box: SceneBox) -> float:
+    """How deep [m] ``obj`` at ``pose`` sinks into the fixed ``box`` (0 when apart): the
+    least overlap of the two along any direction, that is the shortest push that
+    separates them.
+
+    The directions tried are the box's and the object's axes, their cross products and 400
+    spread over the sphere, so the depth is exact for faces against faces (an object lying
+    on a table) and at most a little too deep otherwise.
+
+    >>> cup = HeldObject("cup", ObjectShape.CYLINDER, (0.04, 0.05), 0.2, 20.0)
+    >>> table = SceneBox("table", (0.5, 0.0, -0.1), (0.3, 0.4, 0.05))
+    >>> box_penetration(cup, Pose((0.45, 0.0, 0.0)), table)  # standing on the top face
+    0.0
+    >>> round(box_penetration(cup, Pose((0.45, 0.0, -0.01)), table), 6)
+    0.01
+    """
+    if not (_finite(pose) and all(math.isfinite(v) for v in (*box.position, *box.size))):
+        return 0.0
+    rotation = pose.matrix()[:3, :3]
+    axes = [np.eye(3)[i] for i in range(3)] + [rotation[:, i] for i in range(3)]
+    crosses = [np.cross(a, b) for a in axes[:3] for b in axes[3:]]
+    candidates = [v / np.linalg.norm(v) for v in (*axes, *crosses) if np.linalg.norm(v) > 1e-9]
+    depth = math.inf
+    centre = np.asarray(box.position, dtype=float)
+    half = np.asarray(box.size, dtype=float)
+    for n in (*candidates, *_DIRECTIONS):
+        box_extent = float(np.dot(np.abs(n), half))
+        box_hi, box_lo = float(centre @ n) + box_extent, float(centre @ n) - box_extent
+        obj_hi, obj_lo = _support(obj, pose, n), -_support(obj, pose, -n)
+        overlap = min(obj_hi - box_lo, box_hi - obj_lo)
+        if overlap <= 0:
+            return 0.0
+        depth = min(depth, overlap)
+    return float(depth)
+
+
+def _angle(a: Pose, b: Pose) -> float:
+    """The angle [rad] of the rotation between two orientations."""
+    dot = abs(float(np.dot(a.quat, b.quat)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def placement_problems(
+    objects: Sequence[HeldObject],
+    scene: Scene | None,
+    start: Mapping[Hand, Pose | None],
+    segments: Sequence[Segment | None],
+) -> tuple[Problem, ...]:
+    """Problems (code ``object``) of where objects rest and where the hands grasp them:
+
+    * a grasp offset is given for a hand that never holds that object;
+    * a resting object (with ``at``) is not where its first holder arrives: each hand
+      holding it in its first holding segment must enter that segment within
+      :data:`GRASP_TOLERANCE_M` of its :func:`grasp_point`, and within
+      :data:`GRASP_TOLERANCE_RAD` of its orientation when the file gives that hand's
+      offset;
+    * a resting object sinks more than :data:`MAX_BOX_PENETRATION_M` into a fixed box.
+
+    ``segments[k]`` is segment ``k + 1``, None where it could not be built: a hand whose
+    entry pose is unknown there is not checked."""
+    out: list[Problem] = []
+    entries = entry_poses(start, segments)
+    for i, obj in enumerate(objects, start=1):
+        where = f"objects[{i}] {obj.name!r}"
+        holders = {
+            hand
+            for seg in segments
+            if seg is not None
+            for hand in _HANDS
+            if seg.hold.of(hand) == obj.name
+        }
+        for hand in _HANDS:
+            if obj.grasp.of(hand) is not None and hand not in holders and None not in segments:
+                out.append(
+                    Problem(
+                        ErrorCode.OBJECT,
+                        f"{where}: grasp.{hand.value} is given, but the {hand.value} hand "
+                        "never holds the object",
+                        None,
+                        None,
+                        hand,
+                    )
+                )
+        if obj.at is None or not _finite(obj.at):
+            continue
+        for box in scene.fixed_boxes() if scene is not None else ():
+            depth = box_penetration(obj, obj.at, box)
+            if depth > MAX_BOX_PENETRATION_M:
+                out.append(
+                    Problem(
+                        ErrorCode.OBJECT,
+                        f"{where}: resting at its 'at' pose it sinks {_fmt_mm(depth)} into "
+                        f"the fixed box {box.name!r} (at most "
+                        f"{_fmt_mm(MAX_BOX_PENETRATION_M)}: the physics would push it out); "
+                        "raise it onto the box's surface",
+                    )
+                )
+        out.extend(_arrival_problems(obj, where, entries, segments))
     return tuple(out)
+
+
+def _arrival_problems(
+    obj: HeldObject,
+    where: str,
+    entries: Sequence[Mapping[Hand, Pose | None]],
+    segments: Sequence[Segment | None],
+) -> list[Problem]:
+    """The hands of ``obj``'s first holding segment that do not arrive at their grasp."""
+    out: list[Problem] = []
+    for k, seg in enumerate(segments, start=1):
+        if seg is None:
+            return out  # the first holding segment is unknown: nothing to check
+        hands = [h for h in _HANDS if seg.hold.of(h) == obj.name]
+        if not hands:
+            continue
+        two_handed = seg.hold.both == obj.name
+        advice = (
+            "start the hand at the grasp point"
+            if k == 1
+            else "end the hand's previous segment at the grasp point"
+        ) + ", or move the object"
+        for hand in hands:
+            entry = entries[k - 1][hand]
+            if entry is None or not _finite(entry):
+                continue
+            target = grasp_point(obj, hand, two_handed, obj.at)  # type: ignore[arg-type]
+            distance = float(np.linalg.norm(np.subtract(entry.position, target.position)))
+            turn = _angle(entry, target) if obj.grasp.of(hand) is not None else 0.0
+            if distance > GRASP_TOLERANCE_M:
+                out.append(
+                    Problem(
+                        ErrorCode.OBJECT,
+                        f"holds {obj.name!r} ({where}), which rests at its 'at' pose, but "
+                        f"the hand enters the segment {_fmt_mm(distance)} from its grasp "
+                        f"point {_vector(target.position)} (at most "
+                        f"{_fmt_mm(GRASP_TOLERANCE_M)}); {advice}",
+                        k,
+                        seg.name,
+                        hand,
+                    )
+                )
+            elif turn > GRASP_TOLERANCE_RAD:
+                out.append(
+                    Problem(
+                        ErrorCode.OBJECT,
+                        f"holds {obj.name!r} ({where}), which rests at its 'at' pose, but "
+                        f"the hand enters the segment turned {turn:.3f} rad from its grasp "
+                        f"orientation (at most {GRASP_TOLERANCE_RAD} rad)",
+                        k,
+                        seg.name,
+                        hand,
+                    )
+                )
+        return out
+    return out
+
+
+def _vector(values: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{round(v, 6) + 0.0:.3g}" for v in values) + "]"
 
 
 def _fmt_mm(metres: float) -> str:
@@ -338,10 +643,13 @@ def hold_problems(
 
 
 def task_object_problems(task: Task) -> tuple[Problem, ...]:
-    """Every object and scene problem of ``task`` (declared objects, scene, holds)."""
+    """Every object and scene problem of ``task`` (declared objects and their squeeze,
+    scene, holds, resting poses and grasps)."""
     out = list(declared_object_problems(task.objects))
+    out.extend(force_problems(task.objects))
     if task.scene is not None:
         out.extend(scene_problems(task.scene))
     start = {Hand.LEFT: task.start_left, Hand.RIGHT: task.start_right}
     out.extend(hold_problems([o.name for o in task.objects], start, task.segments))
+    out.extend(placement_problems(task.objects, task.scene, start, task.segments))
     return tuple(out)

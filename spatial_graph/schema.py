@@ -43,7 +43,9 @@ __all__ = [
     "DefaultsSpec",
     "HoldSpec",
     "TableSpec",
+    "BoxSpec",
     "SceneSpec",
+    "GraspSpec",
     "ObjectSpec",
     "TaskHeader",
     "TaskFile",
@@ -151,10 +153,30 @@ class TableSpec(_Strict):
     size: Vector3
 
 
+class BoxSpec(_Strict):
+    """A named fixed box of the scene (a shelf, a second table): ``position`` its centre [m]
+    and ``size`` its half-extents [m] along the world axes. Its name must be unique and not
+    ``table`` or ``floor`` (checked by :mod:`spatial_graph.objects`, code ``object``)."""
+
+    name: str
+    position: Vector3
+    size: Vector3
+
+
 class SceneSpec(_Strict):
-    """What stands around the robot; currently at most one table."""
+    """What stands around the robot: at most one table and any number of named fixed
+    boxes."""
 
     table: TableSpec | None = None
+    boxes: list[BoxSpec] | None = None
+
+
+class GraspSpec(_Strict):
+    """Where each hand grasps an object: the hand's TCP pose in the object's frame. A hand
+    left out takes the default grasp (see ``docs/objects.md``)."""
+
+    left: PoseSpec | None = None
+    right: PoseSpec | None = None
 
 
 ShapeName = Literal["box", "cylinder", "sphere"]
@@ -168,6 +190,11 @@ class ObjectSpec(_Strict):
     ``size`` [m]: a box's three half-extents, a cylinder's radius and half-length (its axis
     along the object's z), a sphere's radius. ``mass`` [kg]. ``max_force`` [N]: the internal
     load (squeeze, stretch, twist) a grasp withstands before it slips.
+
+    ``at``: the object's resting pose in the world frame before its first grasp (left
+    out: it starts in the hands of its first holding segment). ``squeeze_N`` [N]: the
+    internal force the hands keep on it while both hold it (left out: the default, 2 N or
+    a quarter of ``max_force``). ``grasp``: the hands' grasp offsets in the object's frame.
     """
 
     name: str
@@ -175,6 +202,9 @@ class ObjectSpec(_Strict):
     size: SizeVector
     mass: float
     max_force: float
+    at: PoseSpec | None = None
+    squeeze_N: float | None = None
+    grasp: GraspSpec | None = None
 
 
 class PropertySpec(_Strict):

@@ -47,7 +47,13 @@ from dataclasses import dataclass
 
 from spatial_graph.errors import ErrorCode, Problem
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Thresholds
-from spatial_graph.objects import declared_object_problems, hold_problems, scene_problems
+from spatial_graph.objects import (
+    declared_object_problems,
+    force_problems,
+    hold_problems,
+    placement_problems,
+    scene_problems,
+)
 from spatial_graph.units import position_finding, threshold_finding
 from spatial_graph.vocabulary import (
     CONTRADICTORY,
@@ -424,9 +430,14 @@ def _check_objects(task: Task) -> Iterator[Problem]:
         yield from scene_problems(task.scene)
 
 
+def _check_force(task: Task) -> Iterator[Problem]:
+    yield from force_problems(task.objects)
+
+
 def _check_holds(task: Task) -> Iterator[Problem]:
     start = {Hand.LEFT: task.start_left, Hand.RIGHT: task.start_right}
     yield from hold_problems([o.name for o in task.objects], start, task.segments)
+    yield from placement_problems(task.objects, task.scene, start, task.segments)
 
 
 #: Task-wide rules.
@@ -440,9 +451,11 @@ TASK_RULES: tuple[TaskRule | ProblemRule, ...] = (
         "objects and table: sizes fit the shape, finite, positive, in metres",
         _check_objects,
     ),
+    ProblemRule(ErrorCode.FORCE, "objects: squeeze_N below max_force", _check_force),
     ProblemRule(
         ErrorCode.OBJECT,
-        "holds name declared objects; one object in both hands only while they stay rigid",
+        "holds name declared objects; one object in both hands only while they stay rigid; "
+        "a resting object where its first holder arrives, clear of the fixed boxes",
         _check_holds,
     ),
 )
