@@ -29,8 +29,9 @@ def run_robot(task: Task, profile: RobotProfile) -> SimRobot:
 
 def write_outputs(result: SimResult, out: str | Path) -> list[Path]:
     """Write the summary, trace, event log and plots of ``result`` into the folder
-    ``out`` (created if needed); a run with objects also gets its object events and
-    internal-force plot. Returns the paths written."""
+    ``out`` (created if needed); a run with objects also gets its object events, its
+    internal-force plot and ``objects.png`` (per object: internal force, ``max_force``,
+    ``squeeze``, grasp spans, events, how it ended). Returns the paths written."""
     from bimanual.plots import computed_figure, errors_figure, positions_figure
     from spatial_graph.files import (
         output_folder,
@@ -56,7 +57,7 @@ def write_outputs(result: SimResult, out: str | Path) -> list[Path]:
 
 
 def _object_outputs(result: SimResult, out: Path) -> list[Path]:
-    from bimanual.plots import internal_force_figure
+    from bimanual.plots import internal_force_figure, objects_figure
     from spatial_graph.files import write_figure, write_json, write_text
 
     lines = ["t,kind,object,hand,value"]
@@ -66,6 +67,7 @@ def _object_outputs(result: SimResult, out: Path) -> list[Path]:
         write_text(out / "object-events.csv", "\n".join(lines) + "\n"),
         write_json(out / "object-events.json", [e.to_json() for e in result.object_events]),
         write_figure(out / "internal-force.png", internal_force_figure(result)),
+        write_figure(out / "objects.png", objects_figure(result)),
     ]
 
 

@@ -236,3 +236,66 @@ def internal_force_figure(result: SimResult, title: str | None = None) -> Figure
         ax.text(0.5, 0.5, "no object held by both hands", transform=ax.transAxes, ha="center")
     ax.set_title(title or f"{result.task_name}: internal force on held objects")
     return fig
+
+
+_EVENT_STYLE = {
+    "object-grasped": ("tab:green", "^"),
+    "object-released": ("tab:gray", "v"),
+    "object-slipped": ("tab:red", "x"),
+    "object-dropped": ("black", "X"),
+}
+
+
+def objects_figure(result: SimResult, title: str | None = None) -> Figure:
+    """One panel per object: its internal force [N] over time, its ``max_force`` (dashed)
+    and ``squeeze`` (dotted), the spans each hand grasps it shaded (left blue, right
+    orange), its events marked (grasped, released, slipped, dropped) and how it ended in
+    the panel's title."""
+    objects = result.objects
+    fig = Figure(figsize=(10, 2.6 * max(1, len(objects)) + 0.6), layout="constrained")
+    axes = fig.subplots(max(1, len(objects)), 1, sharex=True, squeeze=False)[:, 0]
+    if not objects:
+        axes[0].text(0.5, 0.5, "no objects", transform=axes[0].transAxes, ha="center")
+    t = result.t
+    for ax, o in zip(axes, objects, strict=False):
+        ax.plot(t, o.column("f_int"), color="tab:purple", lw=1.0, label="internal force")
+        ax.axhline(o.obj.max_force, color="tab:red", ls="--", lw=0.8, label="max_force")
+        ax.axhline(o.obj.squeeze, color="tab:purple", ls=":", lw=0.8, label="squeeze")
+        for k, (column, colour) in enumerate((("grasp_L", "tab:blue"), ("grasp_R", "tab:orange"))):
+            held = o.column(column) > 0
+            if held.any():
+                ax.fill_between(
+                    t,
+                    0,
+                    1,
+                    where=held,
+                    transform=ax.get_xaxis_transform(),
+                    color=colour,
+                    alpha=0.12,
+                    lw=0,
+                    label=f"{'left' if k == 0 else 'right'} grasp",
+                )
+        for e in result.object_events:
+            if e.object != o.obj.name:
+                continue
+            colour, marker = _EVENT_STYLE.get(e.kind, ("black", "o"))
+            ax.axvline(e.t, color=colour, lw=0.7, alpha=0.6)
+            ax.plot(
+                [e.t], [1.0], marker, color=colour, ms=7, transform=ax.get_xaxis_transform(),
+                label=e.kind, clip_on=False,
+            )  # fmt: skip
+        _boundaries(ax, result, label=False)
+        ax.set_ylabel("force [N]")
+        ax.grid(alpha=0.3)
+        ax.set_title(
+            f"{o.obj.name}: ended {o.ended} ({o.distance_m * 1e3:.0f} mm from where the task "
+            f"put it), peak {float(o.column('f_int').max()) if len(t) else 0.0:.1f} N",
+            fontsize=9,
+            loc="left",
+        )
+        handles, labels = ax.get_legend_handles_labels()
+        unique = dict(zip(labels, handles, strict=True))
+        ax.legend(unique.values(), unique.keys(), fontsize=7, ncol=4, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title or f"{result.task_name}: objects")
+    return fig

@@ -10,7 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controller.loop import HEALTH_EVERY_STEPS, ControlLoop, HoldEvent, grasp_runs
+from controller.loop import (
+    HEALTH_EVERY_STEPS,
+    OUTCOMES,
+    ControlLoop,
+    Drop,
+    GraspMiss,
+    HoldEvent,
+    grasp_runs,
+)
 from controller.pinocchio_plant import PinocchioPlant, pinocchio_loop
 from controller.plant import SensedState
 from controller.task_controller import TaskController
@@ -102,6 +110,31 @@ class GrippingPlant(CountingPlant):
 
     def release(self, event: HoldEvent) -> None:
         self.told.append(event)
+
+
+class MissingPlant(GrippingPlant):
+    """A :class:`GrippingPlant` whose right hand never arrives at the object."""
+
+    def hold(self, event: HoldEvent) -> GraspMiss | None:  # type: ignore[override]
+        super().hold(event)
+        if event.hand_index == 1:
+            return GraspMiss(0.084, (0.42, -0.2, 0.05), "grasp missed: the right hand is far")
+        return None
+
+
+class DroppingPlant(GrippingPlant):
+    """A :class:`GrippingPlant` that reports a drop of the pin from ``drop_at`` [s]."""
+
+    def __init__(self, inner: PinocchioPlant, drop_at: float) -> None:
+        super().__init__(inner)
+        self.drop_at = drop_at
+        self.asked = 0
+
+    def dropped(self) -> Drop | None:
+        self.asked += 1
+        if self.inner.time < self.drop_at:
+            return None
+        return Drop("pin", Hand.LEFT, self.drop_at, 12.5, "dropped: the pin fell")
 
 
 def _parts(validated: ValidatedTask) -> tuple[TaskController, PinocchioPlant]:
@@ -217,3 +250,45 @@ def test_bad_settings_are_configuration_errors() -> None:
         ControlLoop(ctrl, object())  # type: ignore[arg-type]
     with pytest.raises(ConfigurationError, match="TaskController"):
         ControlLoop(object(), inner)  # type: ignore[arg-type]
+
+
+def test_a_missed_grasp_stalls_at_once_blaming_that_hand(tmp_path: Path) -> None:
+    path = tmp_path / "hold.yaml"
+    path.write_text(_HOLD_TASK)
+    ctrl, inner = _parts(validate_task(load_task(path)))
+    loop = ControlLoop(ctrl, MissingPlant(inner))
+    report = loop.run()
+    assert report.outcome == "stalled" and report.completion_time_s is None
+    assert report.periods == 1  # the grasps are made at t = 0: the run stops there
+    assert report.stall is not None and report.stall.hand is Hand.RIGHT
+    assert report.stall.error_mm == pytest.approx(84.0)
+    assert report.stall.target == (0.42, -0.2, 0.05)
+    assert report.stall.cause == "grasp missed: the right hand is far"
+    assert report.cause == "grasp missed: the right hand is far at t = 0.00 s"
+
+
+def test_a_drop_ends_the_run_dropped_never_completed(tmp_path: Path) -> None:
+    path = tmp_path / "hold.yaml"
+    path.write_text(_HOLD_TASK)
+    ctrl, inner = _parts(validate_task(load_task(path)))
+    plant = DroppingPlant(inner, drop_at=0.3)
+    loop = ControlLoop(ctrl, plant)
+    report = loop.run()
+    assert "dropped" in OUTCOMES
+    assert report.outcome == "dropped" and report.cause == "dropped: the pin fell"
+    assert report.completion_time_s is None and report.stall is None
+    assert report.drop is not None and report.drop.to_json() == {
+        "object": "pin",
+        "hand": "left",
+        "t": 0.3,
+        "internal_force_N": 12.5,
+    }
+    assert report.last_time_s == pytest.approx(0.3, abs=2e-3)
+    assert plant.asked == report.periods  # asked after every period's step
+
+
+def test_an_object_free_task_never_asks_for_drops() -> None:
+    ctrl, inner = _parts(validate_task(load_bundled("uni-r")))
+    plant = DroppingPlant(inner, drop_at=0.0)
+    assert ControlLoop(ctrl, plant, max_time_s=0.05).run().outcome == "stalled"  # budget
+    assert plant.asked == 0

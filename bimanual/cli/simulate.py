@@ -10,7 +10,8 @@ With ``--out`` it also writes ``summary.json``, ``trace.csv`` (one row per 1 ms 
 step), ``events.csv`` / ``events.json`` (the scheduler's event log) and the plots
 ``positions.png`` (Fig. 8 style), ``computed.png`` (Fig. 10 style) and ``errors.png``; a
 task with objects also gets ``object-events.csv`` / ``object-events.json`` (grasps made
-and released, slips, drops) and ``internal-force.png``.
+and released, slips, drops), ``internal-force.png`` and ``objects.png`` (per object its
+internal force against ``max_force`` and ``squeeze``, grasp spans, events).
 ``--video`` renders the run headless (:func:`bimanual.outputs.write_video`), pushes drawn
 as arrows; where no offscreen OpenGL exists it warns and writes the plots only. ``--size
 WxH`` sets the frame size (default 640x480). ``--rerun OUT.rrd`` writes a Rerun recording
@@ -22,7 +23,8 @@ trace's columns to those checked on every run (the category specs and the task f
 violation, and ``errors.png`` marks the violations.
 
 Exit codes: 0 the run completed and every spec holds, 1 the file is invalid or infeasible,
-the run stalled or diverged, or a spec is violated (even in a completed run), 2
+the run stalled, diverged or dropped an object (a dropped object never exits 0), or a spec
+is violated (even in a completed run), 2
 unreadable file or usage error (a bad ``--perturb``, ``--seed`` or ``--spec``, a task
 longer than the simulation's maximum).
 """
@@ -153,10 +155,12 @@ def _print_summary(r: SimResult) -> None:
     ]
     print(f"  {len(s['events'])} transitions fired, {len(fired)} of them pause/resume/switch")
     for name, o in s["objects"].items():
-        fate = "dropped" if o["dropped"] else "slipped" if o["slipped"] else "held"
+        slipped = ", slipped" if o["slipped"] and o["ended"] != "dropped" else ""
+        on = f" on the {o['rests_on']}" if o["rests_on"] and o["ended"] != "held" else ""
         print(
             f"  {name}: internal force max {o['internal_force_max_N']:.1f} N, "
-            f"mean {o['internal_force_mean_N']:.1f} N, {fate}"
+            f"mean {o['internal_force_mean_N']:.1f} N, {o['ended']}{on} "
+            f"({1e3 * o['distance_m']:.0f} mm from where the task put it){slipped}"
         )
     if r.specs:
         broken = sum(not v.satisfied for v in r.specs)
