@@ -398,6 +398,7 @@ class MotionGenerator:
         xi_left_measured: np.ndarray,
         xi_right_measured: np.ndarray,
         previous: MotionTargets | None = None,
+        relative: np.ndarray | None = None,
     ) -> MotionTargets:
         """Targets for one control step.
 
@@ -405,7 +406,8 @@ class MotionGenerator:
         ``phi_left`` / ``phi_right``: phases in [0, 1] within each hand's segment;
         ``xi_left_measured`` / ``xi_right_measured``: measured TCP poses ``xi_h,c`` (4x4,
         world); ``previous``: this generator's output of the last step (``None`` at the
-        first), whose targets a ``READY`` or ``COMPLETED`` hand holds.
+        first), whose targets a ``READY`` or ``COMPLETED`` hand holds; ``relative``: the
+        grasp's relative pose the coupled rules track (:meth:`targets_into`).
 
         This is :meth:`targets_into` on fresh buffers, returning read-only copies (a held
         hand gets ``previous``'s own array back); the control loop calls
@@ -418,7 +420,7 @@ class MotionGenerator:
             b.targets[0] = previous.left
             b.targets[1] = previous.right
             b.has_targets = True
-        compliant_l, compliant_r, leader = self.targets_into(step, phi_left, phi_right, b)
+        compliant_l, compliant_r, leader = self.targets_into(step, phi_left, phi_right, b, relative)
         out = []
         for k, held in enumerate(
             (
@@ -448,6 +450,7 @@ class MotionGenerator:
         phi_left: float,
         phi_right: float,
         buffers: MotionBuffers,
+        relative: np.ndarray | None = None,
     ) -> tuple[bool, bool, Hand | None]:
         """The motion rules of the module docstring, written into ``buffers`` (no
         allocation: the 1 kHz loop's form; :meth:`targets` wraps it).
@@ -459,6 +462,14 @@ class MotionGenerator:
         hand holds them, as :meth:`targets` holds ``previous``; at the first call with
         these buffers it holds ``xi_h,d``). Returns ``(compliant_left, compliant_right,
         leader)`` as in :class:`MotionTargets`.
+
+        ``relative`` (4x4, optional): the relative pose (right in left) the coupled rules
+        track instead of the demonstrated ``xi_rel``, written into ``buffers.xi_rel``: the
+        grasp as made while both hands hold one object
+        (:class:`controller.task_controller.TaskController` passes it). It applies where a
+        hand follows, and to ``shared``, whose right target then becomes the left one
+        composed with ``relative`` (the midpoint kept); global, compliant and waiting
+        hands are unaffected. ``None`` (the default): the rules as above, unchanged.
 
         >>> from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
         >>> from spatial_graph.vocabulary import Category, SpatialType as S
@@ -531,6 +542,13 @@ class MotionGenerator:
         else:
             b._inverse_into_scratch(0)
             np.matmul(inv, des_r, out=rel)
+        coupled = relative is not None and (
+            role_l is Role.FOLLOWER
+            or role_r is Role.FOLLOWER
+            or (role_l is Role.SHARED and role_r is Role.SHARED)
+        )
+        if coupled:
+            np.copyto(rel, relative)  # the grasp as made replaces the demonstration
 
         mode_l, mode_r = sl.mode, sr.mode
         hold_l = mode_l is Mode.READY or (mode_l is Mode.COMPLETED and role_l is not Role.FOLLOWER)
@@ -566,5 +584,14 @@ class MotionGenerator:
             np.copyto(tg_r, des_r)
             if delta is not None:
                 tg_r[:3, 3] += delta
+        if coupled and delta is not None and not (hold_l or hold_r):
+            # shared: the right target is the left one composed with the grasp's relative
+            # pose, both shifted by half the change so that their midpoint (the object
+            # frame) stays where the shared rule put it
+            old_r = tg_r[:3, 3].copy()
+            np.matmul(tg_l, rel, out=tg_r)
+            half = 0.5 * (old_r - tg_r[:3, 3])
+            tg_l[:3, 3] += half
+            tg_r[:3, 3] += half
         b.has_targets = True
         return role_l is Role.COMPLIANT, role_r is Role.COMPLIANT, leader

@@ -30,21 +30,47 @@ import math
 
 import numpy as np
 
+from controller.cooperative import InternalForceGains, InternalForceLaw
 from controller.gains import ImpedanceGains
 from controller.impedance import ControlOutput, ImpedanceController
-from controller.motion import MotionBuffers, MotionGenerator, MotionParams
+from controller.motion import MotionBuffers, MotionGenerator, MotionParams, Role
 from controller.payload import Payload
 from controller.plant import SensedState
-from petrinet_bim.modes import StepResult
+from petrinet_bim.modes import Mode, StepResult
 from petrinet_bim.scheduler import Scheduler
 from petrinet_bim.validation import ValidatedTask
 from spatial_graph.errors import ConfigurationError, DivergenceError
+from spatial_graph.model import HeldObject, Task
+from spatial_graph.vocabulary import Hand
 
 __all__ = [
     "TWIST_FILTER_TIME_CONSTANT_S",
     "TWIST_JUMP_LIMITS",
     "TaskController",
+    "coupled_holds",
 ]
+
+_COUPLED_ROLES = (Role.FOLLOWER, Role.LEADER_SWITCH, Role.SHARED)
+
+
+def coupled_holds(task: Task, generator: MotionGenerator) -> tuple[HeldObject | None, ...]:
+    """Per segment of ``task``, the object both hands hold in it where the segment couples
+    the hands (a hand follows the other, ``sym`` of either grounding), else ``None``: the
+    segments where the controller protects what the hands hold.
+
+    >>> from spatial_graph.bundled import load_bundled
+    >>> task = load_bundled("roll-dough-objects")
+    >>> [None if o is None else o.name for o in coupled_holds(task, MotionGenerator(task))]
+    [None, None, 'rolling-pin', None]
+    """
+    out: list[HeldObject | None] = []
+    for k, seg in enumerate(task.segments):
+        name = seg.hold.both
+        roles = (generator.role(k, Hand.LEFT), generator.role(k, Hand.RIGHT))
+        coupled = any(r in _COUPLED_ROLES for r in roles)
+        out.append(task.object(name) if name is not None and coupled else None)
+    return tuple(out)
+
 
 TWIST_FILTER_TIME_CONSTANT_S = 0.01
 """Time constant [s] of the first-order low-pass on the finite-difference target twists.
@@ -147,6 +173,7 @@ class TaskController:
         params: MotionParams | None = None,
         dt: float = 0.001,
         payload: Payload | None = None,
+        force_gains: InternalForceGains | None = None,
     ) -> None:
         if not isinstance(validated, ValidatedTask):
             raise ConfigurationError(
@@ -185,6 +212,18 @@ class TaskController:
         self._seg_l = self._seg_r = 0
         self._phi_l = self._phi_r = 0.0
         self._scale = (1.0, 1.0)
+        # what both hands hold, per segment, where the segment couples them; the object
+        # and the grasp's relative pose (right in left) of the current two-handed hold
+        self._holds = coupled_holds(validated.task, self.generator)
+        self._protects = any(o is not None for o in self._holds)
+        self.force_law = InternalForceLaw(
+            force_gains or InternalForceGains(), self.impedance.n_dof, dt
+        )
+        self._hold: HeldObject | None = None
+        self._relative = np.eye(4)
+        self._force_bias = np.zeros(0)
+        self.force_active = False
+        """Whether the internal-force law acted on this period's torques."""
         self.errors: tuple[float, float] = (0.0, 0.0)
         self.phases: tuple[float, float] = (0.0, 0.0)
         self.step_result: StepResult | None = None
@@ -214,6 +253,12 @@ class TaskController:
             bias = self._payload_bias = np.add(
                 state.bias, payload.torques(state.jacobian, state.tcp_position, state.tcp_rotation)
             )
+        if self._hold is not None:
+            tau_force = self._internal_force_torques(state)
+            if tau_force is not None:
+                bias = self._force_bias = np.add(bias, tau_force)
+        elif self.force_active:
+            self.force_active = False
         out = self.impedance.compute(
             state.jacobian,
             state.tcp_position,
@@ -249,7 +294,11 @@ class TaskController:
         self._seg_l, self._seg_r = result.left.segment, result.right.segment
         self._phi_l, self._phi_r = phi_l, phi_r
         self.phases = (phi_l, phi_r)
-        compliant_l, compliant_r, _ = gen.targets_into(result, phi_l, phi_r, self.buffers)
+        if self._protects:
+            self._track_hold(result)
+        compliant_l, compliant_r, _ = gen.targets_into(
+            result, phi_l, phi_r, self.buffers, None if self._hold is None else self._relative
+        )
         scale = (0.0 if compliant_l else 1.0, 0.0 if compliant_r else 1.0)
         if scale != self._scale:
             self.impedance.set_hand_stiffness_scale(*scale)
@@ -258,3 +307,56 @@ class TaskController:
         if result.done:
             self.done = True
         return out
+
+    @property
+    def hold_object(self) -> HeldObject | None:
+        """The object both hands hold in a coupled segment now (``None``: no such hold):
+        while it is set, the coupled rules track :attr:`grasp_relative` and the
+        internal-force law regulates the object's squeeze."""
+        return self._hold
+
+    @property
+    def grasp_relative(self) -> np.ndarray:
+        """The relative pose (right TCP in the left one, 4x4) measured when the current
+        two-handed hold began (identity before any)."""
+        return self._relative
+
+    def _track_hold(self, result: StepResult) -> None:
+        """Follow the two-handed holds of the task (after the scheduler step): a hand
+        ready to start a segment still holds what it held in the one before, as the loop
+        makes its grasps (:class:`controller.loop.ControlLoop`). A hold that starts takes
+        the measured relative pose of the TCPs as its relative target and restarts the
+        internal-force law."""
+        sl, sr = result.left, result.right
+        hl = sl.segment - (sl.mode is Mode.READY)
+        hr = sr.segment - (sr.mode is Mode.READY)
+        holds = self._holds
+        obj = holds[hl] if hl >= 0 else None
+        if obj is not None and hr != hl:
+            other = holds[hr] if hr >= 0 else None
+            if other is None or other.name != obj.name:
+                obj = None
+        previous = self._hold
+        if obj is None:
+            self._hold = None
+            return
+        if previous is None or previous.name != obj.name:
+            m = self.buffers.measured
+            rot_l = m[0, :3, :3]
+            rel = self._relative
+            rel[:3, :3] = rot_l.T @ m[1, :3, :3]
+            rel[:3, 3] = rot_l.T @ (m[1, :3, 3] - m[0, :3, 3])
+            self.force_law.reset()
+        self._hold = obj
+
+    def _internal_force_torques(self, state: SensedState) -> np.ndarray | None:
+        """The internal-force law's torques of this period, or ``None`` while either grasp
+        measures no load (not made yet, slipped, or a plant without wrist sensing)."""
+        w = state.grasp_wrench
+        hold = self._hold
+        if hold is None or not (w[0].any() and w[1].any()):
+            self.force_active = False
+            return None
+        self.force_active = True
+        self.force_law.update(w, state.tcp_position, hold.squeeze)
+        return self.force_law.torques(state.jacobian)
