@@ -125,7 +125,17 @@ def test_the_payload_term_keeps_holding_out_of_the_tracking_error(held: SimResul
 def test_summary_and_trace_carry_the_object(held: SimResult, tmp_path: Path) -> None:
     s = held.summary()
     pin = s["objects"]["pin"]  # type: ignore[index]
-    assert set(pin) == {"internal_force_max_N", "internal_force_mean_N", "slipped", "dropped"}
+    assert set(pin) == {
+        "internal_force_max_N",
+        "internal_force_mean_N",
+        "slipped",
+        "dropped",
+        "ended",
+        "distance_m",
+        "rests_on",
+        "planned",
+    }
+    assert pin["ended"] == "placed" and pin["rests_on"] == "table"  # let go above the table
     assert 0.0 <= pin["internal_force_mean_N"] <= pin["internal_force_max_N"] < 40.0
     header = held.csv_header()
     assert header[-len(TRACE_FIELDS) :] == [f"pin_{f}" for f in TRACE_FIELDS]
@@ -135,7 +145,7 @@ def test_summary_and_trace_carry_the_object(held: SimResult, tmp_path: Path) -> 
     assert "object-grasped" in (tmp_path / "object-events.csv").read_text()
 
 
-def test_internal_force_past_max_force_slips_then_the_pin_drops_onto_the_table(
+def test_internal_force_past_max_force_slips_then_the_pin_drops_and_the_run_ends_dropped(
     slipped: SimResult,
 ) -> None:
     slips = [e for e in slipped.object_events if e.kind == "object-slipped"]
@@ -145,9 +155,18 @@ def test_internal_force_past_max_force_slips_then_the_pin_drops_onto_the_table(
     assert [e.kind for e in slipped.object_events].count("object-dropped") == 1
     pin = slipped.objects[0]
     assert pin.slipped and pin.dropped
-    assert pin.column("z")[-1] == pytest.approx(TABLE_TOP_Z + PIN_RADIUS, abs=3e-3)
+    # the run stops at the drop: the pin has fallen more than 5 cm, onto the table or not
+    z = pin.column("z")
+    assert z[-1] >= TABLE_TOP_Z + PIN_RADIUS - 3e-3
+    assert z[slipped.t >= slips[-1].t][0] - z[-1] > 0.05
     s = slipped.summary()["objects"]["pin"]  # type: ignore[index]
-    assert s["slipped"] is True and s["dropped"] is True
+    assert s["slipped"] is True and s["dropped"] is True and s["ended"] == "dropped"
+    assert slipped.outcome == "dropped" and not slipped.completed
+    drop = slipped.summary()["drop"]
+    assert drop["object"] == "pin" and drop["t"] == pytest.approx(slipped.t[-1], abs=2e-3)  # type: ignore[index]
+    assert drop["internal_force_N"] == pytest.approx(slips[0].value, abs=1e-3)  # type: ignore[index]
+    assert drop["hand"] == slips[-1].hand  # type: ignore[index]
+    assert slipped.cause is not None and slipped.cause.startswith("dropped: the pin fell")
 
 
 def test_an_object_free_task_runs_on_the_robot_alone() -> None:

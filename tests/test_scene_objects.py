@@ -47,7 +47,7 @@ start:
   right: {{position: [0.42, -0.20, 0.05], rpy: [0, 0, 0]}}
 objects:
   - {{name: box, shape: box, size: [0.03, 0.06, 0.2], mass: 0.5, max_force: {max_force}}}
-segments:
+segments:{wait}
   - name: carry
     category: sym
     grounding: leader-switch
@@ -73,6 +73,18 @@ segments:
 """
 
 
+_WAIT = """
+  - name: wait
+    category: uncoord_bi
+    duration: 0.5
+    left:
+      waypoints:
+        - {t: 0.5, position: [0.42, 0.20, 0.13], rpy: [0, 0, 0]}
+    right:
+      waypoints:
+        - {t: 0.5, position: [0.42, -0.20, 0.13], rpy: [0, 0, 0]}"""
+
+
 def _task(
     tmp: Path,
     name: str,
@@ -82,12 +94,16 @@ def _task(
     at_x: float = 0.42,
     scene: Scene | None = None,
     max_force: float = 40.0,
+    above: float = 0.0,
 ) -> ValidatedTask:
-    """The box resting at (at_x, 0, REST_Z), carried by both hands to (x, z) and let go."""
+    """The box resting at (at_x, 0, REST_Z + above), carried by both hands to (x, z) and
+    let go; with ``above`` the hands first wait 0.5 s where they start."""
     path = tmp / f"{name}.yaml"
-    path.write_text(_TASK.format(name=name, x=x, z=z, max_force=max_force))
+    wait = _WAIT if above else ""
+    path.write_text(_TASK.format(name=name, x=x, z=z, max_force=max_force, wait=wait))
     task = load_task(path)
-    box = dataclasses.replace(task.objects[0], at=Pose.from_rpy((at_x, 0.0, REST_Z), UPRIGHT))
+    at = Pose.from_rpy((at_x, 0.0, REST_Z + above), UPRIGHT)
+    box = dataclasses.replace(task.objects[0], at=at)
     scene = Scene(table=TABLE) if scene is None else scene
     return validate_task(dataclasses.replace(task, objects=(box,), scene=scene))
 
@@ -162,18 +178,21 @@ def test_the_sensed_grasp_wrench_is_the_trackers_per_grasp_force(tmp_path: Path)
 
 
 def test_a_hand_that_does_not_arrive_stalls_with_grasp_missed(tmp_path: Path) -> None:
-    r = simulate(_task(tmp_path, "missed", at_x=0.50), seed=0)
+    # the box is put 8 cm above the table, where the hands will take it; it falls onto
+    # the table while they wait: they arrive where it was, not where it is
+    r = simulate(_task(tmp_path, "missed", above=0.08), seed=0)
     assert r.outcome == "stalled" and not r.completed
     assert r.stall is not None and r.stall.hand is not None
-    assert r.stall.hand.value == "left" and r.stall.since_s == 0.0
-    assert r.stall.cause.startswith("grasp missed: the left hand is 0.08")
+    assert r.stall.hand.value == "left" and 0.5 <= r.stall.since_s < 0.8
+    assert r.stall.cause.startswith("grasp missed: the left hand is 0.0")
     assert r.stall.cause.endswith(
         f"m from the box's grasp point (tolerance {GRASP_TOLERANCE_M:g} m)"
     )
-    assert 75.0 < r.stall.error_mm < 85.0
+    assert 70.0 < r.stall.error_mm < 90.0
     assert r.object_events == ()  # no grasp made
     s = r.objects[0].summary()
-    assert s["ended"] == "untouched" and s["rests_on"] == "table" and s["distance_m"] < 0.005
+    assert s["ended"] == "untouched" and s["rests_on"] == "table"
+    assert s["distance_m"] == pytest.approx(0.08, abs=0.005)  # from its 'at': it fell
 
 
 def test_a_box_let_go_beside_the_shelf_drops_and_the_run_ends_dropped(tmp_path: Path) -> None:
