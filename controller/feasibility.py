@@ -589,13 +589,28 @@ def check_feasibility(
     plan = nominal_plan(task, period_s)
     solver = _Solver(arm)
     clearance = _Clearance(collision_model(profile)) if collisions else None
+    scene = None
+    if task.objects or (task.scene is not None and task.scene.fixed_boxes()):
+        from controller.feasibility_scene import SceneCheck
+
+        coll = clearance.coll if clearance is not None else None
+        scene = SceneCheck(
+            task, arm, coll, plan.t, plan.targets, plan.segment, plan.at_waypoint, timeline(task)
+        )
     problems: list[Problem] = []
     index: dict[tuple[int | None, Hand | None, ErrorCode], int] = {}
     worst: dict[int, tuple[float, int, int]] = {}  # unreachable: (size, sample, hand) at worst
     lost: set[tuple[int | None, Hand]] = set()  # (segment, hand) whose targets are unreachable
 
-    def report(code: ErrorCode, k: int | None, hand: Hand | None, t: float, msg: str) -> None:
-        if code is not ErrorCode.UNREACHABLE and hand is not None and (k, hand) in lost:
+    def report(
+        code: ErrorCode, k: int | None, hand: Hand | None, t: float, msg: str, always=False
+    ) -> None:
+        if (
+            code is not ErrorCode.UNREACHABLE
+            and not always
+            and hand is not None
+            and (k, hand) in lost
+        ):
             return  # the best-effort posture of an unreachable target says nothing more
         key = (k, hand, code)
         if key in index:
@@ -651,6 +666,8 @@ def check_feasibility(
         hit = clearance.check(q, None)
         if hit is not None:
             _collision(report, clearance.coll, hit, None, plan, 0)
+    if scene is not None:
+        scene.sample(0, q, None, report)
     times = plan.t
     targets = plan.targets
     n = len(times)
@@ -691,6 +708,8 @@ def check_feasibility(
             hit = clearance.check(q, dq)
             if hit is not None:
                 _collision(report, clearance.coll, hit, int(plan.segment[s, 0]), plan, s)
+        if scene is not None:
+            scene.sample(s, q, dq, report)
     for i, (_, s_worst, h) in worst.items():
         p = problems[i]
         if p.time is None or abs(float(plan.t[s_worst]) - p.time) < 1e-9:
@@ -713,6 +732,12 @@ def check_feasibility(
         problems[i] = Problem(
             p.code, f"{p.message}; {note}", p.segment, p.segment_name, p.hand, p.time
         )
+    if scene is not None:
+        if collisions:
+            scene.object_collisions()
+            scene.report_collisions(report)
+        scene.reach(solver, lambda v: _to_pin(arm, v), lambda v: _from_pin(arm, v), report)
+        scene.torques(lambda v: _from_pin(arm, v), report)
     return FeasibilityReport(profile.name, tuple(problems), len(times), _time.perf_counter() - t0)
 
 
