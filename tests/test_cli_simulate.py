@@ -105,3 +105,60 @@ def test_a_profile_of_one_s_own_gets_its_video_and_replay(tmp_path: Path) -> Non
     assert rrd.stat().st_size > 0
     if rendering_unavailable() is None:
         assert gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+
+
+_DROP_TASK = """
+version: 1
+name: let-go-beside-the-shelf
+start:
+  left:  {position: [0.42, 0.20, 0.05], rpy: [0, 0, 0]}
+  right: {position: [0.42, -0.20, 0.05], rpy: [0, 0, 0]}
+scene:
+  boxes:
+    - {name: shelf, position: [0.42, 0.0, -0.03], size: [0.08, 0.3, 0.02]}
+objects:
+  # standing on the shelf: its local z (the grip axis) along world -y, local y up
+  - {name: box, shape: box, size: [0.03, 0.06, 0.2], mass: 0.5, max_force: 40,
+     at: {position: [0.42, 0.0, 0.05], rpy: [1.5707963267948966, 0, 0]}}
+segments:
+  - name: carry past the edge
+    category: sym
+    grounding: leader-switch
+    duration: 1.0
+    hold: {left: box, right: box}
+    left:
+      waypoints:
+        - {t: 0.5, position: [0.42, 0.20, 0.10], rpy: [0, 0, 0]}
+        - {t: 1.0, position: [0.58, 0.20, 0.08], rpy: [0, 0, 0]}
+    right:
+      waypoints:
+        - {t: 0.5, position: [0.42, -0.20, 0.10], rpy: [0, 0, 0]}
+        - {t: 1.0, position: [0.58, -0.20, 0.08], rpy: [0, 0, 0]}
+  - name: let go
+    category: uncoord_bi
+    duration: 1.0
+    left:
+      waypoints:
+        - {t: 1.0, position: [0.58, 0.26, 0.14], rpy: [0, 0, 0]}
+    right:
+      waypoints:
+        - {t: 1.0, position: [0.58, -0.26, 0.14], rpy: [0, 0, 0]}
+"""
+
+
+def test_a_dropped_object_exits_1_with_its_drop_and_the_objects_plot(tmp_path: Path) -> None:
+    path = tmp_path / "drop.yaml"
+    path.write_text(_DROP_TASK)
+    out = tmp_path / "run"
+    proc = _run("simulate", str(path), "--no-feasibility", "--out", str(out), "--json")
+    assert proc.returncode == 1, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert summary["outcome"] == "dropped" and summary["completed"] is False
+    assert summary["drop"]["object"] == "box" and summary["drop"]["t"] > 1.0
+    assert summary["objects"]["box"]["ended"] == "dropped"
+    assert summary["cause"].startswith("dropped: the box fell")
+    assert (out / "objects.png").stat().st_size > 10_000
+    human = _run("simulate", str(path), "--no-feasibility")
+    assert human.returncode == 1
+    assert human.stdout.startswith("let-go-beside-the-shelf on talos: DROPPED after")
+    assert "box: internal force max" in human.stdout and ", dropped (" in human.stdout
