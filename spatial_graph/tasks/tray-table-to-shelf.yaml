@@ -10,9 +10,9 @@ start:
   left:  {position: [0.36, 0.20, 0.10], rpy: [0, 0, 0]}
   right: {position: [0.36, -0.20, 0.10], rpy: [0, 0, 0]}
 scene:
-  table: {position: [0.40, 0.0, -0.07], size: [0.14, 0.4, 0.02]}      # top at z = -0.05
+  table: {position: [0.40, 0.0, -0.07], size: [0.14, 0.15, 0.02]}     # top at z = -0.05
   boxes:
-    - {name: shelf, position: [0.58, 0.0, 0.09], size: [0.10, 0.3, 0.02]}  # top at z = 0.11
+    - {name: shelf, position: [0.58, 0.0, 0.09], size: [0.10, 0.15, 0.02]} # top at z = 0.11
 objects:
   - name: tray
     shape: box
