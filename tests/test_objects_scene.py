@@ -180,12 +180,8 @@ def test_round_trip_keeps_at_squeeze_grasp_and_boxes() -> None:
     assert again == task
 
 
-#: The bundled tasks written with resting objects and scene boxes.
-RESTING = {"tray-table-to-shelf"}
-
-
 def test_object_free_documents_have_no_new_keys() -> None:
-    for name in set(bundled_task_names()) - RESTING:
+    for name in bundled_task_names():
         doc = dump_task(load_bundled(name))
         for obj in doc.get("objects", ()):  # type: ignore[union-attr]
             assert set(obj) == {"name", "shape", "size", "mass", "max_force"}, name
@@ -247,14 +243,6 @@ def test_round_trip_property(doc: dict) -> None:
     assert task is not None
     again = analyse(json.loads(json.dumps(dump_task(task)))).task
     assert again is not None and _close(again, task)
-
-
-@pytest.mark.parametrize("name", sorted(RESTING))
-def test_bundled_resting_tasks_are_valid_and_arrive_at_their_grasps(name: str) -> None:
-    task = load_bundled(name)
-    assert spatial_problems(task) == ()
-    assert any(o.at is not None for o in task.objects) and task.scene is not None
-    assert task.scene.boxes
 
 
 # --- the checks: boxes --------------------------------------------------------------------
