@@ -249,11 +249,25 @@ class GraspOffsets:
         return self.left if hand is Hand.LEFT else self.right
 
     def mirrored(self) -> GraspOffsets:
-        """The offsets of the mirrored task: the hands swapped, each offset mirrored."""
-        return GraspOffsets(
-            None if self.right is None else self.right.mirrored(),
-            None if self.left is None else self.left.mirrored(),
-        )
+        """The offsets of the mirrored task: the hands swapped, each offset mirrored and
+        turned half a turn about x, as the mirrored object's frame is
+        (:meth:`HeldObject.mirrored`), so that each grasp lands where the mirror image of
+        the other hand's grasp is."""
+        return GraspOffsets(_half_turn_x(self.right), _half_turn_x(self.left))
+
+
+def _half_turn_x(offset: Pose | None, after: bool = False) -> Pose | None:
+    """``Rx(pi) mirror(offset)`` (or ``mirror(offset) Rx(pi)`` with ``after``), None for None.
+
+    A mirror (y -> -y) keeps an object's local z axis pointing the same way in x-z, so the
+    axis that ran from the left grasp to the right one would run from right to left in the
+    mirrored task, where the hands have swapped; the half turn about x turns it back (a
+    box, cylinder or sphere is the same solid after it)."""
+    if offset is None:
+        return None
+    turn = np.diag([1.0, -1.0, -1.0, 1.0])
+    m = offset.mirrored().matrix()
+    return Pose.from_matrix(m @ turn if after else turn @ m)
 
 
 @dataclass(frozen=True)
@@ -289,12 +303,10 @@ class HeldObject:
         return float(self.size[0] if self.shape is ObjectShape.SPHERE else self.size[-1])
 
     def mirrored(self) -> HeldObject:
-        """The object of the mirrored task: resting pose and grasp offsets mirrored."""
-        return replace(
-            self,
-            at=None if self.at is None else self.at.mirrored(),
-            grasp=self.grasp.mirrored(),
-        )
+        """The object of the mirrored task: its resting pose mirrored and turned half a turn
+        about its x axis, its grasp offsets swapped and mirrored (:meth:`GraspOffsets.mirrored`),
+        so that the left grasp of the mirrored task is the mirror image of the right one."""
+        return replace(self, at=_half_turn_x(self.at, after=True), grasp=self.grasp.mirrored())
 
 
 @dataclass(frozen=True)

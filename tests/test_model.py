@@ -80,3 +80,37 @@ def test_model_values_are_frozen() -> None:
     task = _task()
     with pytest.raises(dataclasses.FrozenInstanceError):
         task.name = "other"  # type: ignore[misc]
+
+
+def test_a_mirrored_object_is_grasped_where_the_mirror_image_of_the_other_hand_grasps() -> None:
+    from spatial_graph.model import GraspOffsets, HeldObject, ObjectShape
+    from spatial_graph.objects import grasp_point
+    from spatial_graph.vocabulary import Hand
+
+    given = Pose.from_rpy((0.02, 0.0, -0.01), (0.1, 0.2, 0.3))
+    tray = HeldObject(
+        "tray",
+        ObjectShape.BOX,
+        (0.15, 0.25, 0.01),
+        1.0,
+        40.0,
+        at=Pose.from_rpy((0.4, 0.05, 0.0), (np.pi / 2, 0.0, 0.3)),
+        grasp=GraspOffsets(left=given),
+    )
+    mirrored = tray.mirrored()
+    assert (
+        mirrored.at is not None
+        and mirrored.mirrored() == tray
+        or np.allclose(
+            mirrored.mirrored().at.matrix(),
+            tray.at.matrix(),  # type: ignore[union-attr]
+        )
+    )
+    for hand, other in ((Hand.LEFT, Hand.RIGHT), (Hand.RIGHT, Hand.LEFT)):
+        ours = grasp_point(tray, hand, True, tray.at)  # type: ignore[arg-type]
+        theirs = grasp_point(mirrored, other, True, mirrored.at)  # type: ignore[arg-type]
+        assert np.allclose(ours.mirrored().position, theirs.position, atol=1e-12)
+    # the offset the file gives keeps its orientation too
+    ours = grasp_point(tray, Hand.LEFT, True, tray.at).mirrored().matrix()  # type: ignore[arg-type]
+    theirs = grasp_point(mirrored, Hand.RIGHT, True, mirrored.at).matrix()  # type: ignore[arg-type]
+    assert np.allclose(ours, theirs, atol=1e-12)
