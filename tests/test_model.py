@@ -98,14 +98,9 @@ def test_a_mirrored_object_is_grasped_where_the_mirror_image_of_the_other_hand_g
         grasp=GraspOffsets(left=given),
     )
     mirrored = tray.mirrored()
-    assert (
-        mirrored.at is not None
-        and mirrored.mirrored() == tray
-        or np.allclose(
-            mirrored.mirrored().at.matrix(),
-            tray.at.matrix(),  # type: ignore[union-attr]
-        )
-    )
+    twice = mirrored.mirrored()
+    assert twice.at is not None and np.allclose(twice.at.matrix(), tray.at.matrix())  # type: ignore[union-attr]
+    assert twice.grasp.left is not None and np.allclose(twice.grasp.left.matrix(), given.matrix())
     for hand, other in ((Hand.LEFT, Hand.RIGHT), (Hand.RIGHT, Hand.LEFT)):
         ours = grasp_point(tray, hand, True, tray.at)  # type: ignore[arg-type]
         theirs = grasp_point(mirrored, other, True, mirrored.at)  # type: ignore[arg-type]
