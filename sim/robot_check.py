@@ -12,14 +12,21 @@ Each check is one :class:`CheckResult` (a line of the command's output):
    per Nm of gravity torque);
 6. ``nominal posture``: the two arms do not touch each other there;
 7. ``hold still``: under the impedance controller the nominal posture holds for 1 s with
-   no MuJoCo warning and both TCPs within 1 mm of where they started.
+   no MuJoCo warning and both TCPs within 1 mm of where they started;
+8. ``two-hand grasp``: both hands hold a box of 1 kg between them for 2 s (a generated
+   task: the hands at the nominal posture's TCPs, one ``sym`` segment holding the box, which
+   starts in the hands: no ``at``), the run completes without a slip or a drop and the
+   internal force stays below :data:`GRASP_TEST_BOUND_N`. A robot can hold still and still
+   crush what it holds (stiff or badly tuned hands fight each other through the object);
+   this is the check that says so. Its peak and mean internal force are in the line and
+   in :attr:`CheckResult.values`.
 
 A check that cannot run because an earlier one failed is reported as skipped (failed).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -27,16 +34,36 @@ import numpy as np
 from controller.profile import RobotProfile, load_profile
 from spatial_graph.errors import BimanualError
 
-__all__ = ["CheckResult", "check_robot"]
+__all__ = [
+    "GRASP_TEST_BOUND_N",
+    "GRASP_TEST_MASS_KG",
+    "GRASP_TEST_SECONDS",
+    "CheckResult",
+    "check_robot",
+    "grasp_test_task",
+]
+
+GRASP_TEST_MASS_KG = 1.0
+"""Mass [kg] of the box the two-hand grasp test holds."""
+GRASP_TEST_SECONDS = 2.0
+"""How long [s] the two-hand grasp test holds the box."""
+GRASP_TEST_BOUND_N = 15.0
+"""Largest internal force [N] the two-hand grasp test allows on its box. The bundled robots
+peak at 4.9 N (TALOS), 1.6 N (G1) and 0.8 N (PR2); 15 N is three times the largest of them
+and half the smallest ``max_force`` of the bundled objects (30 N): a robot above it would
+make a bundled object slip under the first push."""
 
 
 @dataclass(frozen=True)
 class CheckResult:
-    """One check: its ``name``, whether it passed, and a sentence with the numbers."""
+    """One check: its ``name``, whether it passed, a sentence with the numbers, and the
+    numbers a program may want (``values``: name to number, e.g. the grasp test's
+    ``internal_force_max_N``)."""
 
     name: str
     ok: bool
     detail: str
+    values: dict[str, float] = field(default_factory=dict, compare=False)
 
 
 def _rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
@@ -47,7 +74,15 @@ def _rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
 def check_robot(name_or_path: str) -> list[CheckResult]:
     """Run the checks of the module docstring on a profile (a path or a bundled name)."""
     out: list[CheckResult] = []
-    names = ("pinocchio", "mujoco", "kinematics", "gravity", "nominal posture", "hold still")
+    names = (
+        "pinocchio",
+        "mujoco",
+        "kinematics",
+        "gravity",
+        "nominal posture",
+        "hold still",
+        "two-hand grasp",
+    )
 
     def skip_rest(after: int) -> list[CheckResult]:
         return out + [
@@ -98,6 +133,7 @@ def check_robot(name_or_path: str) -> list[CheckResult]:
     out.append(_gravity(arm, robot))
     out.append(_nominal_contacts(robot))
     out.append(_hold_still(profile))
+    out.append(_grasp_test(profile))
     del HANDS
     return out
 
@@ -199,3 +235,84 @@ def _hold_still(profile: RobotProfile) -> CheckResult:
         f"1 s at the nominal posture, TCP drift {1e3 * drift:.3f} mm"
         + ("" if ok else "; " + "; ".join(why)),
     )
+
+
+def grasp_test_task(profile: RobotProfile):  # type: ignore[no-untyped-def]
+    """The task of the two-hand grasp test on ``profile`` (module docs): both hands stay at
+    the nominal posture's TCP poses for :data:`GRASP_TEST_SECONDS` in one ``sym`` segment
+    holding a box of :data:`GRASP_TEST_MASS_KG` whose grip axis spans the two TCPs."""
+    from controller.robot_model import load_arm_model
+    from spatial_graph.model import (
+        HandSpec,
+        HeldObject,
+        Hold,
+        ObjectShape,
+        Pose,
+        Segment,
+        Task,
+        Waypoint,
+    )
+    from spatial_graph.vocabulary import Category, Grounding, SpatialType
+
+    arm = load_arm_model(profile)
+    left, right = arm.tcp_poses(arm.nominal_q)
+    gap = float(np.linalg.norm(left[:3, 3] - right[:3, 3]))
+    box = HeldObject(
+        "box",
+        ObjectShape.BOX,
+        (0.04, 0.04, gap / 2.0),
+        GRASP_TEST_MASS_KG,
+        4.0 * GRASP_TEST_BOUND_N,
+    )
+    start = (Pose.from_matrix(left), Pose.from_matrix(right))
+
+    def spec(pose: Pose) -> HandSpec:
+        rel = SpatialType.RELATIVE
+        return HandSpec(rel, rel, (Waypoint(GRASP_TEST_SECONDS, pose),))
+
+    segment = Segment(
+        "hold the box",
+        Category.SYM,
+        GRASP_TEST_SECONDS,
+        spec(start[0]),
+        spec(start[1]),
+        grounding=Grounding.SHARED,
+        hold=Hold("box", "box"),
+    )
+    return Task(f"grasp-test-{profile.name}", start[0], start[1], (segment,), objects=(box,))
+
+
+def _grasp_test(profile: RobotProfile) -> CheckResult:
+    from petrinet_bim.validation import validate_task
+    from sim.runner import simulate
+
+    name = "two-hand grasp"
+    try:
+        result = simulate(validate_task(grasp_test_task(profile)), robot=profile)
+    except (BimanualError, mujoco.FatalError) as exc:
+        return CheckResult(name, False, str(exc))
+    trace = next(o for o in result.objects if o.obj.name == "box")
+    summary = trace.summary()
+    peak = float(summary["internal_force_max_N"])  # type: ignore[arg-type]
+    mean = float(summary["internal_force_mean_N"])  # type: ignore[arg-type]
+    values = {
+        "internal_force_max_N": peak,
+        "internal_force_mean_N": mean,
+        "bound_N": GRASP_TEST_BOUND_N,
+    }
+    why = []
+    if result.outcome != "completed":
+        why.append(f"the run ended {result.outcome}")
+    if trace.slipped or trace.dropped:
+        why.append("the box " + ("dropped" if trace.dropped else "slipped"))
+    if not peak < GRASP_TEST_BOUND_N:
+        why.append(
+            f"the hands crush what they hold ({peak:.1f} N against the {GRASP_TEST_BOUND_N:g} N "
+            "bound): lower the gains or check the wrists' masses and torque limits"
+        )
+    detail = (
+        f"{GRASP_TEST_MASS_KG:g} kg box held in both hands for {GRASP_TEST_SECONDS:g} s, "
+        f"internal force peak {peak:.2f} N, mean {mean:.2f} N (bound {GRASP_TEST_BOUND_N:g} N)"
+    )
+    ok = not why
+    return CheckResult(name, ok, detail + ("" if ok else "; " + "; ".join(why)), values)

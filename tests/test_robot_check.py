@@ -1,15 +1,26 @@
-"""``bimanual robot check``: passes on a bundled profile, one clear line per failure."""
+"""``bimanual robot check``: passes on a bundled profile, one clear line per failure, and a
+two-hand grasp test that fails a robot whose hands crush what they hold."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from controller.profile import bundled_profile_names, load_profile
-from sim.robot_check import check_robot
+from controller.robot_model import load_arm_model
+from sim.robot_check import (
+    GRASP_TEST_BOUND_N,
+    GRASP_TEST_MASS_KG,
+    GRASP_TEST_SECONDS,
+    check_robot,
+    grasp_test_task,
+)
+from spatial_graph.vocabulary import Category
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -31,8 +42,50 @@ def test_talos_passes_every_check() -> None:
         "gravity",
         "nominal posture",
         "hold still",
+        "two-hand grasp",
     ]
     assert all(r.ok for r in results), [(r.name, r.detail) for r in results if not r.ok]
+    grasp = results[-1]
+    assert 0.0 < grasp.values["internal_force_max_N"] < GRASP_TEST_BOUND_N
+    assert 0.0 < grasp.values["internal_force_mean_N"] <= grasp.values["internal_force_max_N"]
+    assert "internal force peak" in grasp.detail and "bound 15 N" in grasp.detail
+
+
+def test_the_grasp_test_holds_a_1_kg_box_between_the_nominal_tcps() -> None:
+    profile = load_profile("g1")
+    task = grasp_test_task(profile)
+    (segment,) = task.segments
+    (box,) = task.objects
+    assert segment.category is Category.SYM and segment.hold.both == "box"
+    assert segment.duration == GRASP_TEST_SECONDS == 2.0
+    assert box.mass == GRASP_TEST_MASS_KG == 1.0 and box.at is None
+    arm = load_arm_model(profile)
+    left, right = arm.tcp_poses(arm.nominal_q)
+    assert np.allclose(task.start_left.matrix(), left) and np.allclose(
+        task.start_right.matrix(), right
+    )
+    # the box's grip axis spans the TCPs: its ends are the default grasp points
+    assert abs(2 * box.grip_half_length - np.linalg.norm(left[:3, 3] - right[:3, 3])) < 1e-12
+
+
+@pytest.mark.slow  # a whole robot check of a custom profile
+def test_stiff_wrists_that_crush_the_box_fail_the_grasp_test(tmp_path: Path) -> None:
+    """Hands can fight each other through what they hold: wrist rotation gains 25 times
+    TALOS's crush the box at the grasp (tens of newtons)."""
+    text = Path(load_profile("talos").source_dir, "talos.yaml").read_text()
+    text = text.replace(
+        "rot_stiffness: 200.0, rot_damping: 5.0", "rot_stiffness: 5000.0, rot_damping: 25.0"
+    )
+    text = text.replace("name: talos", "name: stiff-wrists", 1)
+    path = tmp_path / "stiff-wrists.yaml"
+    path.write_text(text)
+    run = _cli("check", str(path), "--json")
+    assert run.returncode == 1 and "Traceback" not in run.stderr
+    rows = {r["check"]: r for r in json.loads(run.stdout)}
+    grasp = rows["two-hand grasp"]
+    assert not grasp["ok"] and grasp["internal_force_max_N"] > GRASP_TEST_BOUND_N
+    assert grasp["bound_N"] == GRASP_TEST_BOUND_N
+    assert "the hands crush what they hold" in grasp["detail"]
 
 
 def test_a_joint_that_does_not_exist_fails_with_a_clear_line(tmp_path: Path) -> None:

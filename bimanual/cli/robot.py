@@ -4,8 +4,10 @@
 ``check`` is what a user runs on a new robot (:func:`bimanual.check_robot`): the model
 compiles in MuJoCo and in Pinocchio, forward kinematics and gravity agree between them, the
 nominal posture is collision-free and holds still for 1 s under the impedance controller
-with no MuJoCo warning. One line per check; exit 0 when all pass, 1 when one fails, 2 when
-the profile cannot be read.
+with no MuJoCo warning, and both hands hold a 1 kg box for 2 s with an internal force below
+the bound (:data:`sim.robot_check.GRASP_TEST_BOUND_N`; the JSON row adds
+``internal_force_max_N``, ``internal_force_mean_N`` and ``bound_N``). One line per check;
+exit 0 when all pass, 1 when one fails, 2 when the profile cannot be read.
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "robot",
         help="list the bundled robot profiles or check a profile of your own",
         description="Robot profiles: `robot list` shows the bundled ones, `robot check "
-        "PROFILE.yaml` checks a profile of your own (model, kinematics, gravity, posture).",
+        "PROFILE.yaml` checks a profile of your own (model, kinematics, gravity, posture, "
+        "a two-hand grasp).",
     )
     sub = parser.add_subparsers(dest="robot_command", required=True)
     lst = sub.add_parser("list", help="list the bundled profiles")
@@ -58,7 +61,10 @@ def run(args: argparse.Namespace) -> int:
 
     check = check_robot(args.profile)
     if args.json:
-        print_json(check.to_json())
+        rows = check.to_json()
+        for row, result in zip(rows, check.results, strict=True):
+            row.update(getattr(result, "values", None) or {})  # the grasp test's numbers
+        print_json(rows)
     else:
         for r in check.to_json():
             print(f"{'pass' if r['ok'] else 'FAIL'}  {r['check']}: {r['detail']}")
