@@ -4,8 +4,11 @@ In order, each only once the previous ones found nothing: the schema, numeric, u
 spatial rules (Tables II and III, held objects), the temporal soundness of the composed
 Petri net, and, when a robot is named (the ``robot`` argument, else the task file's
 ``robot:`` key), the kinematic feasibility along the nominal plan (codes ``unreachable``,
-``too-fast``, ``collision``). The result is a :class:`Validation` whose
-:meth:`~Validation.to_json` is one element of ``bimanual validate --json``.
+``too-fast``, ``collision``; with a scene or objects also the arms and held objects against
+the scene's boxes, ``object`` for a resting object out of reach and ``force`` for held
+weight and squeeze beyond the torque limits: :mod:`controller.feasibility_scene`). The
+result is a :class:`Validation` whose :meth:`~Validation.to_json` is one element of
+``bimanual validate --json``.
 
 Examples
 --------
@@ -43,7 +46,8 @@ __all__ = ["TaskInfeasible", "Validation", "validate"]
 
 class TaskInfeasible(TaskInvalid):
     """A logically valid task that the robot cannot do; ``problems`` are the feasibility
-    problems (codes ``unreachable``, ``too-fast``, ``collision``, each with its time)."""
+    problems (codes ``unreachable``, ``too-fast``, ``collision``, and for a task with a scene
+    or objects ``object`` and ``force``, each with its time)."""
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,10 @@ For every file: the schema, numeric and spatial rules (:mod:`spatial_graph.loade
 composed Petri net (:func:`petrinet_bim.validation.temporal_problems`), and when that passes
 and a robot is named (``--robot``, or the file's ``robot:`` key) the kinematic feasibility
 check along the nominal plan (:func:`bimanual.validate` does all of it: codes
-``unreachable``, ``too-fast``, ``collision``, each with the time ``t``). Without a robot the
-verdict line says that kinematics were not checked.
+``unreachable``, ``too-fast``, ``collision`` (the arms, and the held objects against the
+scene's boxes), ``object`` (a resting object out of reach of the hand that takes it) and
+``force`` (held weight and squeeze beyond the torque limits), each with the time ``t``).
+Without a robot the verdict line says that kinematics were not checked.
 
 Output: one line per problem on stderr naming file, segment (1-based index and name), hand
 (and for feasibility problems the time) and code, followed by a sentence; without
