@@ -233,8 +233,25 @@ NOT_HERE = {"temporal", "unreachable", "too-fast", "collision"} | {
 }
 
 
+#: An object squeezed as hard as its grasp withstands (``force`` without a robot; with one,
+#: the feasibility check adds the torque limits, tests/test_feasibility_scene.py).
+SQUEEZED_HEADER = HEADER.replace(
+    "segments:\n",
+    "objects:\n  - {name: pin, shape: cylinder, size: [0.025, 0.2], mass: 0.8, max_force: 40, "
+    "squeeze_N: 40}\nsegments:\n",
+)
+SQUEEZED = (
+    f"  - {{category: uni_l, duration: 2.0, hold: {{left: pin}}, left: {{waypoints: [{WL}]}}}}"
+)
+
+
+def test_a_squeeze_at_max_force_is_a_force_problem() -> None:
+    assert found(SQUEEZED, SQUEEZED_HEADER) == [("force", None, None)]
+
+
 def test_every_task_file_code_has_a_minimal_case() -> None:
     covered = {code for _, expected in CASES.values() for code, _, _ in expected}
+    covered |= {code for code, _, _ in found(SQUEEZED, SQUEEZED_HEADER)}
     assert covered == {c.value for c in ErrorCode} - NOT_HERE
 
 
