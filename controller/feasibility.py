@@ -14,6 +14,11 @@ code, the first time each problem happens:
   disables and pairs that already touch at the nominal posture (or, within the upper body,
   at the zero posture: the same rule the MuJoCo scene uses).
 
+A task with a scene or objects also gets :mod:`controller.feasibility_scene` along the same
+plan: arms and held objects against the scene's boxes (``collision``), resting objects
+within reach (``object``), held weight and squeeze against the torque limits (``force``);
+a task with neither takes the arms-only path alone.
+
 The start poses are checked too (segment ``None``). Samples are taken at least every 20 ms
 and at every waypoint and segment boundary.
 
