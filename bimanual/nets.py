@@ -92,6 +92,7 @@ def load_net(path: str | Path) -> LoadedNet:
     imported PNML net. Raises :class:`~spatial_graph.errors.TaskInvalid` for an invalid
     task file and :class:`NetRefused` for anything unreadable or refused."""
     from petrinet_bim.pnml import PnmlError, read_pnml_document
+    from spatial_graph.files import InputRefused
 
     p = Path(path)
     suffix = p.suffix.lower()
@@ -104,6 +105,8 @@ def load_net(path: str | Path) -> LoadedNet:
                 str(exc) if reason in ("refused", "unsupported") else f"unreadable PNML: {exc}"
             )
             raise NetRefused(f"{path}: {message}", reason, exc.element) from None
+        except InputRefused as exc:
+            raise NetRefused(exc.message) from None
         except OSError as exc:
             raise NetRefused(f"cannot read {path}: {exc.strerror or exc}") from None
         return LoadedNet(doc.net, doc.dialect, tuple(doc.warnings))
@@ -177,12 +180,39 @@ class NetVerdict:
     @property
     def holds(self) -> bool:
         """Every applicable check passed and every property holds (``False`` also for an
-        invalid task, and when a property could not be decided)."""
+        invalid task, and when a check that applies or a property could not be decided)."""
         return (
             self.report is not None
             and not self.report.failed
+            and not self.report.undecided
             and all(p.ok for p in self.properties)
         )
+
+    @property
+    def undecided(self) -> tuple[str, ...]:
+        """The checks that apply but were not decided, then the ids of the properties
+        not answered (in report order)."""
+        checks = () if self.report is None else tuple(c.name for c in self.report.undecided)
+        return checks + tuple(p.id for p in self.properties if not p.answered)
+
+    @property
+    def decided_nothing(self) -> bool:
+        """The net was verified but no check got a verdict and no property an answer (an
+        exploration capped before it proved anything): ``bimanual net`` exits 2."""
+        return (
+            self.report is not None
+            and not self.report.decided_any
+            and not any(p.answered for p in self.properties)
+        )
+
+    @property
+    def exit_code(self) -> int:
+        """What ``bimanual net`` exits with: 0 when :attr:`holds`; 2 when
+        :attr:`decided_nothing`; otherwise 1 (a check or property fails or is not decided,
+        or the task file is invalid)."""
+        if self.holds:
+            return 0
+        return 2 if self.decided_nothing else 1
 
     def check_drawing(self, path: str | Path, segment: int | None = None) -> None:
         """Raise :class:`~petrinet_bim.draw.DrawError` when :meth:`draw` would refuse
@@ -270,6 +300,7 @@ def _empty_json(file: str | None, reason: str) -> dict[str, object]:
         "reason": reason,
         "reduced_states": None,
         "checks": {c: None for c in CHECKS},
+        "undecided": [],
         "workflow_net": None,
         "details": {},
         "counterexamples": {},

@@ -5,6 +5,10 @@ Both consumers must see the same robot, so the text they compile comes from one 
 * URDF ``continuous`` arm joints (PR2's forearm and wrist rolls) become ``revolute`` with a
   range of +-2 pi [rad]: Pinocchio would otherwise give them two configuration variables
   (cos, sin), which breaks the one-angle-per-joint convention of every arm vector.
+* The file is read within :data:`MAX_MODEL_BYTES` and only when it is a regular file
+  (:func:`spatial_graph.files.read_bounded`): a profile naming ``/dev/zero`` or a FIFO as
+  its model, or a model of gigabytes, is a one-line :class:`RobotError`, never an
+  exhausted memory.
 * The joint tree (parent link, child link, type per joint) is read from the XML, so the
   wrist link of an arm (the child of its last joint) and the links adjacent to each other
   are known without a simulator.
@@ -27,8 +31,13 @@ from functools import lru_cache
 
 from controller.profile import RobotProfile
 from spatial_graph.errors import RobotError
+from spatial_graph.files import InputRefused, read_bounded_text
 
-__all__ = ["RobotDescription", "read_description"]
+__all__ = ["MAX_MODEL_BYTES", "RobotDescription", "read_description", "read_srdf_text"]
+
+#: Largest robot model (URDF or MJCF text, meshes not included: they are read by the
+#: simulator) or SRDF file read [bytes]: the bundled models are under 140 KB.
+MAX_MODEL_BYTES = 64 * 1024 * 1024
 
 _CONTINUOUS_RANGE = 2.0 * math.pi
 
@@ -52,11 +61,25 @@ class RobotDescription:
 
 
 def _read_text(profile: RobotProfile) -> str:
-    path = profile.model_path
+    """The model text, read within :data:`MAX_MODEL_BYTES`; a :class:`RobotError` naming
+    the profile, the file and the limit otherwise."""
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"robot {profile.name!r}: cannot read the model {path} ({exc})") from None
+        return read_bounded_text(profile.model_path, MAX_MODEL_BYTES, "robot model")
+    except InputRefused as exc:
+        raise RobotError(f"robot {profile.name!r}: {exc.message}") from None
+
+
+def read_srdf_text(profile: RobotProfile) -> str | None:
+    """The text of the profile's SRDF (``None`` without one), read as the model is:
+    within :data:`MAX_MODEL_BYTES`, a regular file only, else a one-line
+    :class:`RobotError`."""
+    path = profile.srdf_path
+    if path is None:
+        return None
+    try:
+        return read_bounded_text(path, MAX_MODEL_BYTES, "robot SRDF")
+    except InputRefused as exc:
+        raise RobotError(f"robot {profile.name!r}: {exc.message}") from None
 
 
 def _parse(profile: RobotProfile, text: str) -> ET.Element:

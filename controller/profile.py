@@ -56,6 +56,7 @@ from pydantic import (
 from controller.defaults import DEFAULT_ROBOT
 from controller.gains import GAIN_UNITS, GainsError, ImpedanceGains, check_gain
 from spatial_graph.errors import RobotError
+from spatial_graph.files import InputRefused, read_bounded_text
 from spatial_graph.vocabulary import Hand
 
 __all__ = [
@@ -63,6 +64,7 @@ __all__ = [
     "ExperimentSettings",
     "GainSettings",
     "LimitOverrides",
+    "MAX_PROFILE_BYTES",
     "ModelSource",
     "RobotProfile",
     "TcpSpec",
@@ -74,6 +76,9 @@ __all__ = [
 ]
 
 _BUNDLED_DIR = Path(__file__).resolve().parent / "robots"
+#: Largest robot profile read [bytes] (the bundled ones are under 4 KB); the file must be a
+#: regular file, and the limit is enforced while reading.
+MAX_PROFILE_BYTES = 1024 * 1024
 
 _Vec3 = Annotated[tuple[float, float, float], Field(description="x, y, z")]
 
@@ -385,9 +390,9 @@ def _format_validation(exc: ValidationError) -> str:
 @lru_cache(maxsize=32)
 def _load_file(path: Path) -> RobotProfile:
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"{path}: cannot read the profile ({exc})") from None
+        text = read_bounded_text(path, MAX_PROFILE_BYTES, "robot profile")
+    except InputRefused as exc:
+        raise RobotError(exc.message) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -409,7 +414,7 @@ def load_profile(name_or_path: str | Path) -> RobotProfile:
     text = str(name_or_path)
     if text.endswith((".yaml", ".yml")) or "/" in text or Path(text).is_file():
         path = Path(text).expanduser().resolve()
-        if not path.is_file():
+        if not path.exists():
             raise RobotError(f"robot profile {text} not found")
         return _load_file(path)
     return _load_file(bundled_profile_path(text))

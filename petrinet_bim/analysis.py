@@ -94,6 +94,7 @@ __all__ = [
     "check_category_properties",
     "check_sound",
     "SOUND_PARTS",
+    "UNDECIDED",
     "check_all",
     "category_formulas",
     "hand_places",
@@ -113,6 +114,8 @@ CHECKS: tuple[str, ...] = (
     "category_properties",
     "sound",
 )
+#: How the detail of a check that applies but was not decided begins.
+UNDECIDED = "not decided"
 #: The three parts of workflow-net soundness.
 SOUND_PARTS: tuple[str, ...] = ("completes", "proper_completion", "no_dead_transitions")
 
@@ -128,6 +131,14 @@ class CheckResult:
     detail: str = ""
     marking: Marking | None = None
     sequence: tuple[str, ...] = ()
+
+    @property
+    def undecided(self) -> bool:
+        """The check applies but was not decided (an exploration stopped at its cap or
+        on an unbounded net): ``holds`` is ``None`` and the detail says ``not decided``.
+        A ``None`` for a check that does not apply (no final marking, no hand places) is
+        not undecided."""
+        return self.holds is None and self.detail.startswith(UNDECIDED)
 
     def counterexample(self) -> dict[str, object] | None:
         """``{"marking": {place: tokens}, "firing_sequence": [...]}`` of a failure."""

@@ -34,7 +34,10 @@ Import treats the file as untrusted. It is parsed here, never by ``snakes.pnml.l
 - a first pass with a bare expat parser refuses any ``DOCTYPE`` or ``ENTITY`` declaration
   (so no entity expansion, no billion-laughs bomb, no external entity), elements nested
   deeper than :data:`MAX_DEPTH` and more than :data:`MAX_ELEMENTS` elements; files larger
-  than :data:`MAX_BYTES` are refused before parsing;
+  than :data:`MAX_BYTES` are refused while they are read (at most that many bytes plus
+  one are read, whatever the file system reports), and so is anything that is not a
+  regular file (``/dev/zero``, a FIFO, a socket, also through a symbolic link);
+- a token count or arc weight of more than :data:`MAX_DIGITS` digits is refused;
 - ``object`` and ``declare`` elements (SNAKES' executable content) anywhere are refused;
 - guards are rebuilt from the structured atoms (enumerations checked, numbers parsed with
   ``float`` and required finite); the guard text is informational and never evaluated.
@@ -67,13 +70,12 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 from xml.parsers import expat
 
 from petrinet_bim.guards import TRUE, Atom, Comparison, Guard, Quantity
 from petrinet_bim.net import Marking, NetError, PetriNet, Place, Role, Transition, normalise
 from spatial_graph.errors import BimanualError, ConfigurationError, ErrorCode
-from spatial_graph.files import write_atomic
+from spatial_graph.files import InputRefused, OutputError, format_size, read_bounded, write_atomic
 from spatial_graph.vocabulary import Category, Hand
 
 __all__ = [
@@ -95,12 +97,15 @@ __all__ = [
     "MAX_BYTES",
     "MAX_DEPTH",
     "MAX_ELEMENTS",
+    "MAX_DIGITS",
 ]
 
 PNML_NS = "http://www.pnml.org/version-2009/grammar/pnml"
 PTNET = "http://www.pnml.org/version-2009/grammar/ptnet"
 PNMLCORE = "http://www.pnml.org/version-2009/grammar/pnmlcoremodel"
 PIPE_TYPE = "P/T net"
+#: The dialect of SNAKES' own ``snakes.pnml.dumps`` (a net element without a ``type``).
+SNAKES = "SNAKES"
 #: Net types read as place/transition nets, with the dialect each stands for.
 DIALECTS: dict[str, str] = {
     PTNET: "ISO ptnet",
@@ -275,8 +280,26 @@ def to_pnml(net: PetriNet) -> str:
 
 
 def write_pnml(net: PetriNet, path: str | os.PathLike[str]) -> None:
-    """Write ``net`` as PNML to ``path`` atomically."""
-    write_atomic(path, to_pnml(net))
+    """Write ``net`` as PNML to ``path`` atomically.
+
+    The toolkit reads back what it writes: a net whose PNML would be larger than
+    :data:`MAX_BYTES` or hold more than :data:`MAX_ELEMENTS` elements (the limits the
+    reader enforces on every file) raises :class:`~spatial_graph.files.OutputError` and
+    nothing is written."""
+    text = to_pnml(net).encode()
+    if len(text) > MAX_BYTES:
+        raise OutputError(
+            f"{path}: the PNML of net {net.name!r} would be {len(text) / 1e6:.1f} MB, over "
+            f"the {format_size(MAX_BYTES)} a PNML file may have, so no reader of ours "
+            "could read it back; nothing written (verify the task file itself)"
+        )
+    elements = text.count(b"<") - text.count(b"</") - text.count(b"<?")
+    if elements > MAX_ELEMENTS:
+        raise OutputError(
+            f"{path}: the PNML of net {net.name!r} would hold {elements} elements, over the "
+            f"{MAX_ELEMENTS} a PNML file may have; nothing written"
+        )
+    write_atomic(path, text)
 
 
 # ----------------------------------------------------------------------------- import
@@ -285,7 +308,7 @@ def write_pnml(net: PetriNet, path: str | os.PathLike[str]) -> None:
 def _screen(data: bytes) -> None:
     """The safety pass: no DOCTYPE/ENTITY, bounded depth and size, no executable content."""
     if len(data) > MAX_BYTES:
-        raise PnmlRefused(f"file larger than {MAX_BYTES} bytes")
+        raise PnmlRefused(f"larger than {format_size(MAX_BYTES)}")
     parser = expat.ParserCreate()
     depth = 0
     count = 0
@@ -373,13 +396,32 @@ def _child_text(el: ET.Element, name: str) -> str | None:
     return _label(el, name, "", strict=False)
 
 
+#: Most digits of a token count or arc weight (10**18 tokens is more than any net holds; a
+#: longer number is refused rather than handed to ``int``, whose own limit is 4300 digits).
+MAX_DIGITS = 18
+
+
 def _digits(value: str) -> bool:
     return value.isascii() and value.isdigit()
+
+
+def _check_digits(text: str, what: str, owner: str, code: ErrorCode) -> None:
+    """Refuse a count of more than :data:`MAX_DIGITS` digits, naming it by its length."""
+    for part in text.split(","):
+        digits = part.strip().lstrip("0")
+        if len(digits) > MAX_DIGITS and _digits(digits):
+            raise PnmlError(
+                f"{owner}: {what} of {len(digits)} digits is too large "
+                f"(at most {MAX_DIGITS} digits)",
+                code=code,
+                element=owner,
+            )
 
 
 def _count(text: str, what: str, owner: str, code: ErrorCode, minimum: int) -> int:
     """A token count or arc weight: ``N`` (ISO, PIPE) or PIPE's ``Class,N[,Class,N...]``
     with tokens of one class only."""
+    _check_digits(text, what, owner, code)
     parts = [s.strip() for s in text.split(",")]
     if len(parts) > 1:
         if len(parts) % 2 or not all(_digits(n) for n in parts[1::2]):
@@ -401,6 +443,7 @@ def _count(text: str, what: str, owner: str, code: ErrorCode, minimum: int) -> i
 
 
 def _int(value: str | None, what: str, minimum: int) -> int:
+    _check_digits(value or "", what, what, ErrorCode.PNML_STRUCTURE)
     try:
         n = int(value or "")
     except ValueError:
@@ -477,12 +520,58 @@ def _nodes(page: ET.Element, out: dict[str, list[ET.Element]]) -> None:
             _nodes(c, out)
 
 
+def _is_snakes(n: ET.Element) -> bool:
+    """SNAKES' ``snakes.pnml.dumps`` writes a net without a ``type``, each place with a
+    ``<type domain=...>`` and its marking as a ``<multiset>``."""
+    for page in (n, *_children(n, "page")):
+        for place in _children(page, "place"):
+            if any(t.get("domain") for t in _children(place, "type")):
+                return True
+            for m in _children(place, "initialMarking"):
+                if _children(m, "multiset"):
+                    return True
+    return False
+
+
+def _snakes_marking(el: ET.Element, what: str) -> int:
+    """Tokens of a SNAKES place: black tokens (``<token/>``) only, on a place of the
+    ``universal`` type; a typed place or a coloured token (any other value) is refused."""
+    for t in _children(el, "type"):
+        if t.get("domain") != "universal" or len(t):
+            raise PnmlUnsupported(
+                f"SNAKES place type {t.get('domain')!r} (a coloured place)", element=what
+            )
+    total = 0
+    for m in _children(el, "initialMarking"):
+        for ms in _children(m, "multiset"):
+            for item in _children(ms, "item"):
+                values = _children(item, "value")
+                if len(values) != 1 or [_local(c.tag) for c in values[0]] != ["token"]:
+                    raise PnmlUnsupported(
+                        "SNAKES token that is not a black token (a coloured net)", element=what
+                    )
+                mult = _children(item, "multiplicity")
+                text = (mult[0].text or "").strip() if len(mult) == 1 else ""
+                total += _count(text, "multiplicity", what, ErrorCode.PNML_MARKING, 0)
+        if not _children(m, "multiset") and (_children(m, "text") or _children(m, "value")):
+            total += _count(
+                _label(el, "initialMarking", what) or "0",
+                "initial marking",
+                what,
+                ErrorCode.PNML_MARKING,
+                0,
+            )
+    return total
+
+
 def _net_dialect(root: ET.Element, n: ET.Element) -> str:
     """The dialect of net element ``n`` from its ``type``; coloured, timed and unknown
     types raise."""
     ntype = (n.get("type") or "").strip()
     where = f"net {n.get('id', '')!r}"
     dialect = DIALECTS.get(ntype) or DIALECTS.get(ntype.rstrip("/"))
+    if dialect is None and not ntype and _is_snakes(n):
+        dialect = SNAKES
     if dialect is None:
         low = ntype.lower()
         if any(word in low for word in _COLOURED_TYPES):
@@ -742,7 +831,8 @@ def read_document(document: str | bytes) -> PnmlDocument:
         ours = ours or _our_tool(el) is not None
         name = pname[el.get("id", "")]
         places.append(Place(name, hand, seg, role))
-        k = _place_marking(el, f"place {el.get('id')!r}")
+        where = f"place {el.get('id')!r}"
+        k = _snakes_marking(el, where) if dialect == SNAKES else _place_marking(el, where)
         if k:
             initial.append((name, k))
     pre: dict[str, dict[str, int]] = {t: {} for t in tname.values()}
@@ -775,8 +865,11 @@ def read_document(document: str | bytes) -> PnmlDocument:
         timed = _child_text(el, "timed")
         if timed is not None:  # PIPE: exponential (timed) or immediate transition
             prio = _child_text(el, "priority")
-            timing[name] = (timed.lower() == "true", int(prio) if prio and _digits(prio) else 1)
-        if el.get("guard") is not None:
+            timing[name] = (
+                timed.lower() == "true",
+                int(prio) if prio and _digits(prio) and len(prio) <= MAX_DIGITS else 1,
+            )
+        if el.get("guard") is not None or (dialect == SNAKES and _children(el, "guard")):
             guarded.append(name)
         tool = _our_tool(el)
         meta = _children(tool, "transition") if tool is not None else []
@@ -827,18 +920,25 @@ def from_pnml(document: str | bytes) -> PetriNet:
     return read_document(document).net
 
 
+def _read_file(path: str | os.PathLike[str]) -> bytes:
+    """The bytes of a PNML file: a regular file (a device, FIFO or socket is refused before
+    a byte is read) of at most :data:`MAX_BYTES`, counted while reading."""
+    try:
+        return read_bounded(path, MAX_BYTES, "PNML file")
+    except InputRefused as exc:
+        if exc.reason in ("too-large", "not-regular"):
+            raise PnmlRefused(exc.message.removeprefix(f"PNML file {path}: ")) from None
+        raise
+
+
 def read_pnml_document(path: str | os.PathLike[str]) -> PnmlDocument:
-    """:func:`read_document` of the file at ``path`` (refused before reading when too
-    large)."""
-    p = Path(path)
-    if p.stat().st_size > MAX_BYTES:
-        raise PnmlRefused(f"file larger than {MAX_BYTES} bytes")
-    return read_document(p.read_bytes())
+    """:func:`read_document` of the file at ``path``; :class:`PnmlRefused` when it is not a
+    regular file or holds more than :data:`MAX_BYTES` (found while reading), an
+    ``OSError`` when it cannot be opened."""
+    return read_document(_read_file(path))
 
 
 def read_pnml(path: str | os.PathLike[str]) -> PetriNet:
-    """:func:`from_pnml` of the file at ``path`` (refused before reading when too large)."""
-    p = Path(path)
-    if p.stat().st_size > MAX_BYTES:
-        raise PnmlRefused(f"file larger than {MAX_BYTES} bytes")
-    return from_pnml(p.read_bytes())
+    """:func:`from_pnml` of the file at ``path`` (read as :func:`read_pnml_document`
+    reads it)."""
+    return from_pnml(_read_file(path))

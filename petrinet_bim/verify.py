@@ -92,6 +92,17 @@ class NetReport:
         """The checks that fail."""
         return [c for c in self.checks if c.holds is False]
 
+    @property
+    def undecided(self) -> list[CheckResult]:
+        """The checks that apply but were not decided (see
+        :attr:`~petrinet_bim.analysis.CheckResult.undecided`)."""
+        return [c for c in self.checks if c.undecided]
+
+    @property
+    def decided_any(self) -> bool:
+        """Some check got a verdict (true or false)."""
+        return any(c.holds is not None for c in self.checks)
+
     def to_json(self) -> dict[str, object]:
         """The object ``bimanual net --json`` prints, less ``file``."""
         return {
@@ -104,6 +115,7 @@ class NetReport:
             "reason": self.reason,
             "reduced_states": self.reduced_states,
             "checks": {c.name: c.holds for c in self.checks},
+            "undecided": [c.name for c in self.undecided],
             "workflow_net": None if self.workflow is None else self.workflow.holds,
             "details": {
                 c.name: c.detail

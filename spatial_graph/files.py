@@ -1,9 +1,16 @@
-"""Writing output files atomically: bytes, text, JSON, CSV tables and figures.
+"""Writing output files atomically (bytes, text, JSON, CSV tables and figures) and reading
+input files within a size limit.
 
 Every writer goes through :func:`write_atomic`: the data goes to a temporary file in the
 target's folder, is flushed to disk, and is then renamed onto the target. A reader never
 sees a half-written file, and a write that fails (a full disk, an interrupt, an error
 while the data is produced) leaves the target as it was and no temporary file behind.
+
+Every reader of an untrusted file (a robot model or profile, a PNML net, a property file)
+goes through :func:`read_bounded`: it refuses anything that is not a regular file (a
+device such as ``/dev/zero``, a FIFO, a socket, a directory; a symbolic link is judged by
+its target) before reading a byte, and enforces its limit while reading (it reads at most
+``limit + 1`` bytes, whatever the file system reports), so no input can exhaust memory.
 
 This module sits in the bottom layer so that every layer writes through it; it imports
 neither matplotlib nor any other plotting package (:func:`write_figure` takes a figure
@@ -22,6 +29,16 @@ Traceback (most recent call last):
 spatial_graph.files.OutputError: ...r.json: rmse is nan: JSON has no NaN or infinity; ...
 >>> sorted(p.name for p in out.iterdir())  # no temporary files left behind
 ['t.csv']
+>>> read_bounded(out / "t.csv", 64, "table").splitlines()
+[b't,x', b'0,1.5', b'0.001,2']
+>>> read_bounded("/dev/zero", 64, "robot model")
+Traceback (most recent call last):
+...
+spatial_graph.files.InputRefused: robot model /dev/zero: not a regular file (a character device)
+>>> read_bounded(out / "t.csv", 8, "table")  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+spatial_graph.files.InputRefused: table .../t.csv: larger than 8 bytes
 """
 
 from __future__ import annotations
@@ -30,6 +47,7 @@ import io
 import json
 import math
 import os
+import stat
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -43,7 +61,11 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
+    "InputRefused",
     "OutputError",
+    "format_size",
+    "read_bounded",
+    "read_bounded_text",
     "json_text",
     "output_folder",
     "write_atomic",
@@ -61,6 +83,114 @@ class OutputError(BimanualError, ValueError):
 
     def __init__(self, message: str) -> None:
         BimanualError.__init__(self, ErrorCode.OUTPUT, message)
+
+
+class InputRefused(BimanualError, OSError):
+    """An input file refused before or while it is read (code ``schema``, as an unreadable
+    task file): it is not a regular file, it is larger than its limit, it cannot be opened,
+    or it is not UTF-8 text. The message names the file and the limit; ``reason`` is
+    ``"not-regular"``, ``"too-large"``, ``"unreadable"`` or ``"not-text"``. Also an
+    ``OSError``, so a caller that handles unreadable files handles these too."""
+
+    def __init__(self, message: str, reason: str, limit: int | None = None) -> None:
+        BimanualError.__init__(self, ErrorCode.SCHEMA, message)
+        self.reason = reason
+        self.limit = limit
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def format_size(n: int) -> str:
+    """``n`` bytes as people write a limit: ``32 MiB``, ``4 KiB``, ``100 bytes``.
+
+    >>> format_size(32 * 1024 * 1024), format_size(1536), format_size(100)
+    ('32 MiB', '1536 bytes', '100 bytes')
+    """
+    for unit, size in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= size and n % size == 0:
+            return f"{n // size} {unit}"
+    return f"{n} bytes"
+
+
+_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def _kind(mode: int) -> str:
+    return next((name for test, name in _KINDS if test(mode)), "not a plain file")
+
+
+def read_bounded(path: str | os.PathLike[str], limit_bytes: int, what: str = "") -> bytes:
+    """The bytes of the regular file at ``path``, refused when it holds more than
+    ``limit_bytes``.
+
+    ``what`` names the kind of file in the messages (``"robot model"``, ``"PNML net"``).
+    The target of ``path`` (after symbolic links) is checked before it is opened, and the
+    open file again (so a file swapped in between is caught): a device, FIFO, socket or
+    directory raises :class:`InputRefused` without reading, and so does a file that holds
+    more than ``limit_bytes`` bytes, found while reading (at most ``limit_bytes + 1``
+    bytes are read, whatever the file's reported size: ``/proc`` files report 0 and grow).
+    """
+    p = Path(path)
+    name = f"{what} {p}" if what else str(p)
+    try:
+        mode = os.stat(p).st_mode
+    except OSError as exc:
+        raise InputRefused(
+            f"{name}: cannot read it ({exc.strerror or type(exc).__name__})", "unreadable"
+        ) from None
+    if not stat.S_ISREG(mode):
+        raise InputRefused(f"{name}: not a regular file ({_kind(mode)})", "not-regular")
+    try:
+        # O_NONBLOCK: a FIFO swapped in after the stat opens at once instead of blocking
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise InputRefused(
+            f"{name}: cannot read it ({exc.strerror or type(exc).__name__})", "unreadable"
+        ) from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise InputRefused(
+                f"{name}: not a regular file ({_kind(os.fstat(fd).st_mode)})", "not-regular"
+            )
+        chunks: list[bytes] = []
+        left = limit_bytes + 1
+        while left > 0:
+            chunk = os.read(fd, min(left, 1 << 20))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            left -= len(chunk)
+    except OSError as exc:
+        if isinstance(exc, InputRefused):
+            raise
+        raise InputRefused(
+            f"{name}: cannot read it ({exc.strerror or type(exc).__name__})", "unreadable"
+        ) from None
+    finally:
+        os.close(fd)
+    if left <= 0:
+        raise InputRefused(
+            f"{name}: larger than {format_size(limit_bytes)}", "too-large", limit_bytes
+        )
+    return b"".join(chunks)
+
+
+def read_bounded_text(path: str | os.PathLike[str], limit_bytes: int, what: str = "") -> str:
+    """:func:`read_bounded` decoded as UTF-8 (a byte-order mark is dropped); text that is
+    not UTF-8 raises :class:`InputRefused` naming the byte."""
+    data = read_bounded(path, limit_bytes, what)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        name = f"{what} {path}" if what else str(path)
+        raise InputRefused(f"{name}: not UTF-8 text (byte {exc.start})", "not-text") from None
 
 
 def output_folder(path: str | os.PathLike[str]) -> Path:

@@ -168,8 +168,9 @@ def test_big_net_always_gets_a_json_report(tmp_path: Path):
     f = tmp_path / "w.pnml"
     f.write_text(_pm4py_style(14))
     r = _run(str(f), "--json", "--max-states", "1000")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # deadlock_free and safe decided, soundness not: never 0
     out = json.loads(r.stdout)
+    assert "sound" in out["undecided"] and "deadlock_free" not in out["undecided"]
     assert out["states"] is None and out["states_lower_bound"] == 1000
     assert "state cap" in out["reason"] and out["method"] == "reduced"
     assert out["checks"]["deadlock_free"] is True and out["methods"]["deadlock_free"] == "reduced"

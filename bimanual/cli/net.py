@@ -22,11 +22,17 @@ Contest's answer lines instead of the report.
 (``valid`` false with its ``errors``), an unreadable or refused file, or a property that
 does not parse (``error``).
 
-Exit code 0 when every applicable check passes and every property holds, 1 when one fails
-or is not decided, or the task file is invalid (its problems also go to stderr, one line
-each), 2 when the file is unreadable or refused (``DOCTYPE``/``ENTITY`` declarations,
-executable ``object``/``declare`` content, a net class we do not verify), a property does
-not parse, or on a usage error. Every output file is written atomically.
+Exit code 0 when every applicable check passes and every property holds; 1 when a check
+or a property fails or is not decided (a check that applies, stopped by ``--max-states``
+or an unbounded net: never 0), or the task file is invalid (its problems also go to
+stderr, one line each); 2 when nothing at all is decided (no check got a verdict and no
+property an answer: the cap stopped the exploration before it proved anything), when the
+file is unreadable or refused (not a regular file, over the 32 MiB limit, ``DOCTYPE``/
+``ENTITY`` declarations, executable ``object``/``declare`` content, a net class we do
+not verify), a property does not parse, an output cannot be written (``--pnml`` of a net
+whose PNML would exceed what the reader accepts), or on a usage error (``--max-states
+0``, ``--mcc`` with ``--json``). With ``--json`` every one of these prints its one object.
+Every output file is written atomically.
 """
 
 from __future__ import annotations
@@ -84,8 +90,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     parser.add_argument(
         "--max-states",
-        type=positive_int,
-        default=DEFAULT_MAX_STATES,
+        # read in run(), so that a bad value is a usage error that --json still reports
+        # as one object
+        default=str(DEFAULT_MAX_STATES),
         metavar="N",
         help=f"explore at most N markings explicitly (default {DEFAULT_MAX_STATES}); past it "
         "the reduced method decides deadlocks and safeness",
@@ -111,7 +118,9 @@ def _print_text(verdict: NetVerdict) -> None:
     )
     print(f"  method: {report.method}, {report.seconds * 1000:.1f} ms{reduced}")
     for c in report.checks:
-        verdict_word = {True: "pass", False: "FAIL", None: "n/a"}[c.holds]
+        verdict_word = (
+            "UNDECIDED" if c.undecided else {True: "pass", False: "FAIL", None: "n/a"}[c.holds]
+        )
         how = report.methods.get(c.name)
         line = f"  {c.name:<20} {verdict_word}"
         if how is not None and how != report.method:
@@ -119,6 +128,10 @@ def _print_text(verdict: NetVerdict) -> None:
         if c.holds is not True and c.detail:
             line += f"  ({c.detail})" if c.holds is None else f"  {c.detail}"
         print(line)
+    open_ = [c.name for c in report.undecided]
+    if open_:
+        what = "nothing decided" if verdict.decided_nothing else "not decided"
+        print(f"  {what}: {', '.join(open_)} (a larger --max-states may decide them)")
     if report.workflow is not None:
         w = report.workflow
         word = {True: "yes", False: "no", None: "n/a"}[w.holds]
@@ -138,23 +151,37 @@ def _print_text(verdict: NetVerdict) -> None:
                 print(f"    {describe_result(r, loaded.net, tuple(names))}")
 
 
+def _usage(args: argparse.Namespace, message: str) -> int:
+    """A usage error: one line on stderr, the one JSON object with ``--json``; exit 2."""
+    from bimanual.nets import NetRefused
+
+    print(f"bimanual net: error: {message}", file=sys.stderr)
+    if args.json:
+        print_json(NetRefused(message, "usage").to_json(args.file), one_line=True)
+    return 2
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run ``bimanual net``; returns the exit code."""
+    """Run ``bimanual net``; returns the exit code (:attr:`NetVerdict.exit_code
+    <bimanual.nets.NetVerdict.exit_code>` for a verified net)."""
     from bimanual.nets import NetRefused, load_net, read_properties, verify
     from petrinet_bim.properties.syntax import PropertyError
 
     if args.mcc and args.json:
-        print("bimanual net: error: give --mcc or --json, not both", file=sys.stderr)
-        return 2
+        return _usage(args, "give --mcc or --json, not both")
+    try:
+        max_states = positive_int(str(args.max_states))
+    except argparse.ArgumentTypeError as exc:
+        return _usage(args, f"argument --max-states: {exc}")
     try:
         wanted: list[object] = list(args.check)
         if args.properties is not None:
             loaded = load_net(args.file)
             wanted += read_properties(args.properties, loaded.net)
-            verdict = verify(loaded, wanted, max_states=args.max_states)
+            verdict = verify(loaded, wanted, max_states=max_states)
             verdict = _with_file(verdict, args.file)
         else:
-            verdict = verify(args.file, wanted, max_states=args.max_states)
+            verdict = verify(args.file, wanted, max_states=max_states)
     except PropertyError as exc:
         print(f"bimanual net: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
         if args.json:
@@ -179,11 +206,15 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         _write_files(args, verdict)
-    except OSError as exc:
-        print(f"bimanual net: cannot write output: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # a drawing that cannot be made (its message says why)
-        print(f"bimanual net: {exc}", file=sys.stderr)
+    except (OSError, ValueError) as exc:
+        # OSError: the file system; ValueError: a drawing that cannot be made or a PNML
+        # file that could not be read back (their messages say why)
+        message = f"cannot write output: {exc}" if isinstance(exc, OSError) else str(exc)
+        print(f"bimanual net: {message}", file=sys.stderr)
+        if args.json:
+            out = verdict.to_json()
+            out["error"] = {"code": "output", "element": None, "message": message}
+            print_json(out, one_line=True)
         return 2
     assert verdict.report is not None  # a valid verdict has its report
     for w in verdict.report.warnings:
@@ -197,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
             print(line)
     else:
         _print_text(verdict)
-    return 0 if verdict.holds else 1
+    return verdict.exit_code
 
 
 def _with_file(verdict: NetVerdict, file: str) -> NetVerdict:

@@ -103,6 +103,7 @@ from petrinet_bim.properties.syntax import (
     TrueF,
     Until,
 )
+from spatial_graph.files import InputRefused, read_bounded
 
 __all__ = [
     "MCC_NS",
@@ -232,9 +233,23 @@ def _parse_xml(chunks: Iterable[bytes], where: str) -> _El:
 
 
 def _file_chunks(path: Path) -> Iterable[bytes]:
-    with path.open("rb") as f:
-        while data := f.read(_CHUNK):
-            yield data
+    """The file in chunks, read by :func:`~spatial_graph.files.read_bounded`: a regular
+    file only (a device or FIFO is refused before a byte is read), within
+    :data:`MAX_BYTES` counted while reading."""
+    data = _read_limited(path)
+    for start in range(0, len(data), _CHUNK):
+        yield data[start : start + _CHUNK]
+
+
+def _read_limited(path: Path) -> bytes:
+    """The bytes of a property file; :class:`PropertyError` when it is not a regular file
+    or is larger than :data:`MAX_BYTES` (counted while reading)."""
+    try:
+        return read_bounded(path, MAX_BYTES, "property file")
+    except InputRefused as exc:
+        if exc.reason == "too-large":
+            raise PropertyError(f"{path}: refused: larger than {MAX_BYTES} bytes") from None
+        raise PropertyError(exc.message) from None
 
 
 # ----------------------------------------------------------------------------- formulas
@@ -561,11 +576,7 @@ def read_text_properties(
 
     p = Path(path)
     try:
-        with p.open("rb") as fh:  # the limit is enforced while reading, not taken on trust
-            data = fh.read(MAX_BYTES + 1)
-        if len(data) > MAX_BYTES:
-            raise PropertyError(f"{p}: refused: larger than {MAX_BYTES} bytes")
-        text = data.decode("utf-8")
+        text = _read_limited(p).decode("utf-8")
     except OSError as exc:
         raise PropertyError(f"{p}: cannot read: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
