@@ -108,8 +108,12 @@ class RobotCheck:
         return all(r.ok for r in self.results)
 
     def to_json(self) -> list[dict[str, object]]:
-        """What ``bimanual robot check --json`` prints."""
-        return [{"check": r.name, "ok": r.ok, "detail": r.detail} for r in self.results]
+        """What ``bimanual robot check --json`` prints: per check its name, verdict and
+        detail, and the numbers it measured (the grasp test's internal forces)."""
+        return [
+            {"check": r.name, "ok": r.ok, "detail": r.detail, **(r.values or {})}
+            for r in self.results
+        ]
 
 
 def check_robot(profile: str | Path) -> RobotCheck:

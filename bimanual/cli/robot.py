@@ -61,10 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
     check = check_robot(args.profile)
     if args.json:
-        rows = check.to_json()
-        for row, result in zip(rows, check.results, strict=True):
-            row.update(getattr(result, "values", None) or {})  # the grasp test's numbers
-        print_json(rows)
+        print_json(check.to_json())
     else:
         for r in check.to_json():
             print(f"{'pass' if r['ok'] else 'FAIL'}  {r['check']}: {r['detail']}")
