@@ -59,6 +59,7 @@ from spatial_graph.objects import (
     GRASP_TOLERANCE_M,
     GRASP_TOLERANCE_RAD,
     grasp_point,
+    two_handed,
 )
 
 __all__ = [
@@ -134,7 +135,8 @@ class GraspEvent:
     segment: int
     """The 0-based segment where the grasp is made (the run's first) or ended (its last)."""
     two_handed: bool
-    """Whether both hands hold the object in that segment."""
+    """Whether some segment holds the object in both hands (its grasps take the two-handed
+    default offsets, :func:`spatial_graph.objects.two_handed`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,8 +261,7 @@ def holding_plan(task: Task, t: np.ndarray, targets: np.ndarray, spans) -> Holdi
                     hands[e[3]] = np.linalg.inv(targets[s, e[3]]) @ pose
                 sup = supports(obj, pose)
                 for e in grasps:
-                    seg = task.segments[e[5]]
-                    both = seg.hold.both == task.objects[obj].name
+                    both = two_handed(task.segments, task.objects[obj].name)
                     events.append(GraspEvent(obj, e[3], s, "grasp", sup, e[5], both))
             releases = [e for e in mine if e[4] == "release"]
             if releases:
@@ -270,8 +271,7 @@ def holding_plan(task: Task, t: np.ndarray, targets: np.ndarray, spans) -> Holdi
                 carried[obj, s] = True
                 sup = supports(obj, pose)
                 for e in releases:
-                    seg = task.segments[e[5]]
-                    both = seg.hold.both == task.objects[obj].name
+                    both = two_handed(task.segments, task.objects[obj].name)
                     events.append(GraspEvent(obj, e[3], s, "release", sup, e[5], both))
                     hands.pop(e[3], None)
                 if not hands:

@@ -14,7 +14,8 @@ that moment (the grasp *as made*), and off again.
   only by **arrival**: the hand's TCP must be within
   :data:`~spatial_graph.objects.GRASP_TOLERANCE_M` of its grasp point on the object where
   the object is now (:func:`spatial_graph.objects.grasp_point`; the offset is two-handed
-  when some segment of the task holds the object in both hands, :func:`two_handed`), and,
+  when some segment of the task holds the object in both hands,
+  :func:`spatial_graph.objects.two_handed`), and,
   for a grasp offset the file gives, within
   :data:`~spatial_graph.objects.GRASP_TOLERANCE_RAD` of its orientation. A hand that is
   not there gets no grasp: :meth:`ObjectTracker.hold` answers a
@@ -90,7 +91,7 @@ from controller.robot_model import HANDS
 from sim.columns import OBJECT_FIELDS
 from sim.scene import ObjectScene
 from spatial_graph.model import HeldObject, ObjectShape, Pose, SceneBox, Task, quat_to_matrix
-from spatial_graph.objects import GRASP_TOLERANCE_M, GRASP_TOLERANCE_RAD, grasp_point
+from spatial_graph.objects import GRASP_TOLERANCE_M, GRASP_TOLERANCE_RAD, grasp_point, two_handed
 
 __all__ = [
     "DROP_HEIGHT_M",
@@ -106,7 +107,6 @@ __all__ = [
     "demonstrated_end",
     "grasp_runs",
     "support_below",
-    "two_handed",
     "vertical_half_extent",
 ]
 
@@ -126,12 +126,6 @@ OBJECT_EVENT_KINDS = ("object-grasped", "object-released", "object-slipped", "ob
 TRACE_FIELDS: tuple[str, ...] = OBJECT_FIELDS
 """The fields of an object's trace rows (:data:`sim.columns.OBJECT_FIELDS`)."""
 _BLOCK = 8192
-
-
-def two_handed(task: Task, name: str) -> bool:
-    """True when some segment of ``task`` holds object ``name`` in both hands (its grasps
-    then take the two-handed default offsets, :func:`spatial_graph.objects.grasp_offset`)."""
-    return any(seg.hold.both == name for seg in task.segments)
 
 
 def demonstrated_end(task: Task, hand_index: int, last: int) -> np.ndarray:
@@ -330,7 +324,7 @@ class ObjectTracker:
         self._rows = np.zeros((len(names), _BLOCK, len(TRACE_FIELDS)))
         self.n = 0
         self._any_active = False
-        self._two_handed = {name: two_handed(task, name) for name in names}
+        self._two_handed = {name: two_handed(task.segments, name) for name in names}
         self._grasped = dict.fromkeys(names, False)
         self._put: dict[str, _Put | None] = dict.fromkeys(names, None)
         self._last_f_int = dict.fromkeys(names, 0.0)

@@ -34,7 +34,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -58,6 +58,7 @@ __all__ = [
     "GRASP_TOLERANCE_RAD",
     "grasp_offset",
     "grasp_point",
+    "two_handed",
     "MAX_RELATIVE_SHIFT_M",
     "MAX_RELATIVE_TURN_RAD",
     "INDEPENDENT_CATEGORIES",
@@ -101,6 +102,21 @@ GRASP_TOLERANCE_M = 0.02
 #: Largest angle [rad] between a hand's orientation and its grasp's, checked only for a
 #: grasp offset the file gives (a default grasp fixes no orientation).
 GRASP_TOLERANCE_RAD = 0.35
+
+
+def two_handed(segments: Iterable[Segment | None], name: str) -> bool:
+    """True when some segment of ``segments`` (a task's, in order; ``None`` for one that
+    could not be built) holds object ``name`` in both hands: every grasp of it then takes
+    the two-handed default offsets of :func:`grasp_offset`, a first one-handed grasp
+    included (the other hand joins later at the other end). The simulation, the
+    feasibility check and the arrival rule all use this definition.
+
+    >>> from spatial_graph.bundled import load_bundled
+    >>> task = load_bundled("roll-dough-objects")
+    >>> two_handed(task.segments, "rolling-pin"), two_handed(task.segments, "bowl")
+    (True, False)
+    """
+    return any(seg is not None and seg.hold.both == name for seg in segments)
 
 
 def grasp_offset(obj: HeldObject, hand: Hand, two_handed: bool) -> Pose:
@@ -528,7 +544,7 @@ def _arrival_problems(
         hands = [h for h in _HANDS if seg.hold.of(h) == obj.name]
         if not hands:
             continue
-        two_handed = seg.hold.both == obj.name
+        both = two_handed(segments, obj.name)
         advice = (
             "start the hand at the grasp point"
             if k == 1
@@ -538,7 +554,7 @@ def _arrival_problems(
             entry = entries[k - 1][hand]
             if entry is None or not _finite(entry):
                 continue
-            target = grasp_point(obj, hand, two_handed, obj.at)  # type: ignore[arg-type]
+            target = grasp_point(obj, hand, both, obj.at)  # type: ignore[arg-type]
             distance = float(np.linalg.norm(np.subtract(entry.position, target.position)))
             turn = _angle(entry, target) if obj.grasp.of(hand) is not None else 0.0
             if distance > GRASP_TOLERANCE_M:

@@ -22,14 +22,13 @@ from sim.objects import (
     ENDED,
     PLACE_TOLERANCE_M,
     support_below,
-    two_handed,
     vertical_half_extent,
 )
 from sim.runner import SimConfig, SimResult, TaskLoop, simulate
 from sim.scene import load_scene
 from spatial_graph.loader import load_task
 from spatial_graph.model import HeldObject, ObjectShape, Pose, Scene, SceneBox, Table
-from spatial_graph.objects import GRASP_TOLERANCE_M
+from spatial_graph.objects import GRASP_TOLERANCE_M, two_handed
 
 pytestmark = pytest.mark.slow  # simulated runs with objects in the scene
 
@@ -223,7 +222,7 @@ def test_a_box_pressed_into_the_table_stalls_naming_the_table(tmp_path: Path) ->
 
 
 def test_two_handed_and_the_outputs_plot_the_objects(placed: SimResult, tmp_path: Path) -> None:
-    assert two_handed(_task(tmp_path, "th").task, "box")
+    assert two_handed(_task(tmp_path, "th").task.segments, "box")
     paths = write_outputs(placed, tmp_path / "out")
     assert tmp_path / "out" / "objects.png" in paths
     assert (tmp_path / "out" / "objects.png").stat().st_size > 10_000
