@@ -189,7 +189,7 @@ def _fmt(value: float | None, digits: int = 1) -> str:
 def summary_markdown(study: str, rows: Sequence[dict[str, Any]]) -> str:
     """The ``summary.md`` text: outcomes, mean maximum error and mean completion time per
     category and push magnitude."""
-    outcomes = ("completed", "stalled", "diverged", "failed")
+    outcomes = ("completed", "stalled", "diverged", "dropped", "failed")
     lines = [
         f"# Study {study}",
         "",
