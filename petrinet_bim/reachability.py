@@ -40,10 +40,11 @@ from __future__ import annotations
 import gc
 import math
 import random
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 import networkx as nx
+import numpy as np
 
 from petrinet_bim.limits import DEFAULT_MAX_STATES  # the default cap on explored states
 from petrinet_bim.net import Marking, NetError, PetriNet
@@ -61,6 +62,8 @@ __all__ = [
     "replay",
     "DEFAULT_MAX_STATES",
     "places_safe_by_semiflows",
+    "bit_mask",
+    "bit_indices",
 ]
 
 
@@ -95,7 +98,10 @@ class StateSpace:
     ``unbounded_at``; when ``truncated`` is true it stopped at the state cap (see
     :func:`explore`'s ``partial``). In both cases the lists hold the part explored so far:
     every marking in them is reachable and every edge is a real firing, but only states
-    ``0 .. expanded - 1`` have all their edges (the others have none listed). The lists
+    ``0 .. expanded - 1`` have all their edges (the others have none listed). ``cap``,
+    when set, is the number of states at which a truncated exploration stopped, lower
+    than the ``max_states`` asked for when the markings are too wide to hold that many
+    (:data:`COUNTS_CELLS`). The lists
     are owned by this object: do not mutate them.
     """
 
@@ -111,6 +117,7 @@ class StateSpace:
     unbounded_at: int | None = None
     truncated: bool = False
     expanded_states: int | None = None
+    cap: int | None = None
 
     def __len__(self) -> int:
         return len(self.markings)
@@ -135,12 +142,7 @@ class StateSpace:
         m = self.markings[state]
         places = self.net.places
         if self.encoding == "bits":
-            out = []
-            while m:
-                low = m & -m
-                out.append((places[low.bit_length() - 1].name, 1))
-                m ^= low
-            return tuple(sorted(out))
+            return tuple(sorted((places[i].name, 1) for i in bit_indices(m)))
         return tuple(sorted((places[i].name, n) for i, n in enumerate(m) if n))
 
     def sequence(self, state: int) -> tuple[str, ...]:
@@ -164,13 +166,51 @@ class StateSpace:
         if self.encoding == "bits":
             if any(n > 1 for n in vec):
                 return None
-            key = sum(1 << i for i, n in enumerate(vec) if n)
+            key = bit_mask(i for i, n in enumerate(vec) if n)
         else:
             key = vec
         try:
             return self.markings.index(key)
         except ValueError:
             return None
+
+
+def bit_mask(indices: Iterable[int]) -> int:
+    """The ``int`` with bits ``indices`` set, built in time linear in the mask's size (a
+    ``sum`` of ``1 << i`` costs the size of the mask per term: quadratic for a marking of
+    a million places).
+
+    >>> bit_mask([0, 3, 9]) == 0b1000001001
+    True
+    """
+    idx = list(indices)
+    if len(idx) <= 64:
+        out = 0
+        for i in idx:
+            out |= 1 << i
+        return out
+    buf = bytearray(max(idx) // 8 + 1)
+    for i in idx:
+        buf[i >> 3] |= 1 << (i & 7)
+    return int.from_bytes(buf, "little")
+
+
+def bit_indices(mask: int) -> list[int]:
+    """The indices of the bits set in ``mask`` (``mask >= 0``), ascending, in time linear
+    in its size.
+
+    >>> bit_indices(0b1000001001)
+    [0, 3, 9]
+    """
+    if mask.bit_length() <= 256:
+        out = []
+        while mask:
+            low = mask & -mask
+            out.append(low.bit_length() - 1)
+            mask ^= low
+        return out
+    raw = np.frombuffer(mask.to_bytes((mask.bit_length() + 7) // 8, "little"), dtype=np.uint8)
+    return np.flatnonzero(np.unpackbits(raw, bitorder="little")).tolist()
 
 
 def _cut(
@@ -211,27 +251,83 @@ def _unit_safe(net: PetriNet) -> bool:
     return all(w == 1 for t in net.transitions for _, w in (*t.pre, *t.post))
 
 
-def _safe_places(net: PetriNet, pre_m: list[int], post_m: list[int], m0: int) -> int:
+def _safe_places(net: PetriNet, m0: int) -> int:
     """Bit mask of places proved 1-safe by a one-token S-invariant: a set ``S`` of places
     (the places of one hand, grouped by :attr:`Place.hand`) that every transition takes
     as many tokens from as it puts into, with one token initially. Such places can never
-    get a second token, so firings into them need no safety test."""
-    groups: dict[object, int] = {}
+    get a second token, so firings into them need no safety test. (Sparse: time linear in
+    the places and arcs.)"""
+    group_of: dict[int, object] = {}
+    groups: dict[object, list[int]] = {}
     for i, p in enumerate(net.places):
         if p.hand is not None:
-            groups[p.hand] = groups.get(p.hand, 0) | (1 << i)
-    safe = 0
-    for s in groups.values():
-        if (m0 & s).bit_count() == 1 and all(
-            (pm & s).bit_count() == (po & s).bit_count()
-            for pm, po in zip(pre_m, post_m, strict=True)
-        ):
-            safe |= s
-    return safe
+            group_of[i] = p.hand
+            groups.setdefault(p.hand, []).append(i)
+    if not groups:
+        return 0
+    idx = net.place_index
+    balanced = dict.fromkeys(groups, True)
+    for t in net.transitions:
+        count: dict[object, int] = {}
+        for p, _ in t.pre:
+            g = group_of.get(idx(p))
+            if g is not None:
+                count[g] = count.get(g, 0) + 1
+        for p, _ in t.post:
+            g = group_of.get(idx(p))
+            if g is not None:
+                count[g] = count.get(g, 0) - 1
+        for g, c in count.items():
+            if c:
+                balanced[g] = False
+    marked = set(bit_indices(m0))
+    safe: list[int] = []
+    for g, members in groups.items():
+        if balanced[g] and sum(i in marked for i in members) == 1:
+            safe.extend(members)
+    return bit_mask(safe)
 
 
-#: Most intermediate rows :func:`_semiflow_safe` keeps before it gives up.
+#: Most intermediate rows :func:`_semiflows` keeps before it gives up.
 SEMIFLOW_ROWS = 400
+#: Most elementary steps (row entries combined, support tests) :func:`_semiflows` spends
+#: before it gives up: its cost is bounded whatever the net's size or shape.
+SEMIFLOW_WORK = 2_000_000
+
+
+def _prune(
+    rows: list[tuple[dict[int, int], dict[int, int]]], first_new: int, budget: list[int]
+) -> list[tuple[dict[int, int], dict[int, int]]] | None:
+    """``rows`` less those whose support strictly contains another row's, or equals the
+    support of an earlier row; the rows before ``first_new`` are minimal among
+    themselves already, so only pairs with a new row are tested. ``None`` when
+    ``budget[0]`` (decremented per test) runs out."""
+    supports = [frozenset(y) for _, y in rows]
+    by_place: dict[int, list[int]] = {}
+    for k, sup in enumerate(supports):
+        for q in sup:
+            by_place.setdefault(q, []).append(k)
+    dropped = [False] * len(rows)
+    for k in range(first_new, len(rows)):
+        sup = supports[k]
+        seen: set[int] = set()
+        for q in sup:  # a row contained in sup holds some place of sup
+            for o in by_place[q]:
+                if o == k or o in seen:
+                    continue
+                seen.add(o)
+                budget[0] -= len(supports[o])
+                other = supports[o]
+                if other < sup or (other == sup and o < k):
+                    dropped[k] = True
+                    break
+                if sup < other or (other == sup and k < o):
+                    dropped[o] = True
+            if dropped[k]:
+                break
+            if budget[0] < 0:
+                return None
+    return [r for r, d in zip(rows, dropped, strict=True) if not d]
 
 
 def _semiflows(net: PetriNet) -> list[dict[int, int]] | None:
@@ -240,44 +336,58 @@ def _semiflows(net: PetriNet) -> list[dict[int, int]] | None:
     elimination gives up.
 
     They come from the Farkas (Fourier-Motzkin) elimination on the incidence matrix, with
-    rows of non-minimal support dropped; it gives up when more than
-    :data:`SEMIFLOW_ROWS` rows build up, which keeps the cost small for foreign nets of any
-    shape.
+    rows of non-minimal support dropped. The matrix is sparse (a row holds the transitions
+    its places touch), so the cost follows the arcs, not places x transitions; it gives up
+    when more than :data:`SEMIFLOW_ROWS` rows build up or after :data:`SEMIFLOW_WORK`
+    elementary steps, which keeps the cost small for foreign nets of any shape and size.
     """
     idx = net.place_index
     n_t = len(net.transitions)
-    rows: list[tuple[list[int], dict[int, int]]] = []
-    for i in range(len(net.places)):
-        rows.append(([0] * n_t, {i: 1}))
+    rows: list[tuple[dict[int, int], dict[int, int]]] = [
+        ({}, {i: 1}) for i in range(len(net.places))
+    ]
     for j, t in enumerate(net.transitions):
-        for p, w in t.pre:
-            rows[idx(p)][0][j] -= w
-        for p, w in t.post:
-            rows[idx(p)][0][j] += w
+        for q, w in t.pre:
+            c = rows[idx(q)][0]
+            c[j] = c.get(j, 0) - w
+        for q, w in t.post:
+            c = rows[idx(q)][0]
+            c[j] = c.get(j, 0) + w
+    for c, _ in rows:
+        for j in [j for j, v in c.items() if v == 0]:
+            del c[j]
+    budget = [SEMIFLOW_WORK]
     for j in range(n_t):
-        pos = [r for r in rows if r[0][j] > 0]
-        neg = [r for r in rows if r[0][j] < 0]
-        new = [r for r in rows if r[0][j] == 0]
+        pos = [r for r in rows if r[0].get(j, 0) > 0]
+        neg = [r for r in rows if r[0].get(j, 0) < 0]
+        budget[0] -= len(rows)
+        if not pos and not neg:
+            if len(rows) > SEMIFLOW_ROWS:
+                return None
+            continue
+        new = [r for r in rows if j not in r[0]]
+        first_new = len(new)
+        if len(pos) * len(neg) > budget[0]:
+            return None
         for ca, ya in pos:
             for cb, yb in neg:
                 ka, kb = -cb[j], ca[j]
-                c = [ka * x + kb * y for x, y in zip(ca, cb, strict=True)]
-                y = {p: ka * ya.get(p, 0) + kb * yb.get(p, 0) for p in ya.keys() | yb.keys()}
-                g = math.gcd(*c, *y.values())
+                c = {}
+                for x in ca.keys() | cb.keys():
+                    v = ka * ca.get(x, 0) + kb * cb.get(x, 0)
+                    if v:
+                        c[x] = v
+                y = {q: ka * ya.get(q, 0) + kb * yb.get(q, 0) for q in ya.keys() | yb.keys()}
+                budget[0] -= len(c) + len(y)
+                g = math.gcd(*c.values(), *y.values())
                 if g > 1:
-                    c = [x // g for x in c]
-                    y = {p: v // g for p, v in y.items()}
+                    c = {x: v // g for x, v in c.items()}
+                    y = {q: v // g for q, v in y.items()}
                 new.append((c, y))
-        supports = [frozenset(y) for _, y in new]
-        keep = []
-        for k, (row, sup) in enumerate(zip(new, supports, strict=True)):
-            if not any(
-                other < sup or (other == sup and q < k)
-                for q, other in enumerate(supports)
-                if q != k
-            ):
-                keep.append(row)
-        if len(keep) > SEMIFLOW_ROWS:
+        if budget[0] < 0:
+            return None
+        keep = _prune(new, first_new, budget)
+        if keep is None or len(keep) > SEMIFLOW_ROWS:
             return None
         rows = keep
     return [y for _, y in rows]
@@ -291,12 +401,12 @@ def _semiflow_safe(net: PetriNet, m0: int) -> int:
     flows = _semiflows(net)
     if flows is None:
         return 0
-    safe = 0
+    marked = set(bit_indices(m0))
+    safe: set[int] = set()
     for y in flows:
-        if sum(v for p, v in y.items() if m0 >> p & 1) == 1:
-            for p in y:
-                safe |= 1 << p
-    return safe
+        if sum(v for q, v in y.items() if q in marked) == 1:
+            safe.update(y)
+    return bit_mask(safe)
 
 
 def places_safe_by_semiflows(net: PetriNet) -> frozenset[str]:
@@ -311,9 +421,9 @@ def places_safe_by_semiflows(net: PetriNet) -> frozenset[str]:
     """
     if any(n > 1 for _, n in net.initial):
         return frozenset()
-    m0 = sum(1 << net.place_index(p) for p, _ in net.initial)
+    m0 = bit_mask(net.place_index(p) for p, _ in net.initial)
     mask = _semiflow_safe(net, m0)
-    return frozenset(p.name for i, p in enumerate(net.places) if mask >> i & 1)
+    return frozenset(net.places[i].name for i in bit_indices(mask))
 
 
 def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:
@@ -330,12 +440,14 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     """
     idx = net.place_index
     np_ = len(net.places)
-    pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
-    post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
-    m0 = sum(1 << idx(p) for p, _ in net.initial)
-    safe = _safe_places(net, pre_m, post_m, m0)
+    m0 = bit_mask(idx(p) for p, _ in net.initial)
+    safe = _safe_places(net, m0)
     if not any(p.hand is not None for p in net.places):
         safe |= _semiflow_safe(net, m0)
+    if np_ * len(net.transitions) > DENSE_BITS:
+        return _explore_bits_sparse(net, max_states, partial, m0, safe)
+    pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
+    post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
     unsafe = ~safe
     rnd = random.Random(0x5EED)
     words = [rnd.getrandbits(61) << np_ for _ in range(np_)]
@@ -479,6 +591,116 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
 
+#: Above this many places x transitions, :func:`_explore_bits` builds its per-transition
+#: masks lazily (:func:`_explore_bits_sparse`): a mask is an ``int`` as wide as the highest
+#: place it names, so building one per transition up front costs places x transitions
+#: bits (2.5 GB for a chain of 200,000 places).
+DENSE_BITS = 1 << 26
+
+
+def _explore_bits_sparse(
+    net: PetriNet, max_states: int, partial: bool, m0: int, safe: int
+) -> StateSpace | None:
+    """:func:`_explore_bits` for big nets: the same BFS (the same state numbering, edges
+    and verdicts), with each transition's masks built the first time it is tested, so
+    time and memory follow the part of the net the capped exploration touches, not
+    places x transitions. The dictionary key is the marking with a 61-bit Zobrist hash
+    above it, as there."""
+    idx = net.place_index
+    np_ = len(net.places)
+    pre_i = [tuple(idx(p) for p, _ in t.pre) for t in net.transitions]
+    post_i = [tuple(idx(p) for p, _ in t.post) for t in net.transitions]
+    rnd = random.Random(0x5EED)
+    words = [rnd.getrandbits(61) for _ in range(np_)]  # small: shifted when used
+    by_first: dict[int, list[int]] = {}
+    always: list[int] = []
+    for ti, pr in enumerate(pre_i):
+        if pr:
+            by_first.setdefault(min(pr), []).append(ti)
+        else:
+            always.append(ti)
+    live = bit_mask(by_first)
+    built: dict[int, tuple[int, int, int]] = {}
+
+    def entry(ti: int) -> tuple[int, int, int]:
+        """(other inputs, places to test for a second token, key toggle) of ``ti``."""
+        e = built.get(ti)
+        if e is None:
+            pm, po = bit_mask(pre_i[ti]), bit_mask(post_i[ti])
+            h = 0
+            for q in set(pre_i[ti]) ^ set(post_i[ti]):
+                h ^= words[q]
+            e = (pm & (pm - 1), po & ~pm & ~safe, (pm ^ po) | (h << np_))
+            built[ti] = e
+        return e
+
+    h0 = 0
+    for q in bit_indices(m0):
+        h0 ^= words[q]
+    k0 = m0 | (h0 << np_)
+    keys = [k0]
+    index = {k0: 0}
+    offsets = [0]
+    et: list[int] = []
+    ed: list[int] = []
+    parent = [-1]
+    ptrans = [-1]
+    low_mask = (1 << np_) - 1
+    n = 1
+    i = 0
+    while i < len(keys):
+        m = keys[i]
+        firsts = bit_indices(m & live) if m & live else []
+        for group in (always, *(by_first[q] for q in firsts)):
+            for t in group:
+                need, q, d = entry(t)
+                if m & need != need:
+                    continue
+                if m & q:
+                    return None
+                m2 = m ^ d
+                j = index.setdefault(m2, n)
+                if j == n:
+                    if n >= max_states:
+                        markings = [k & low_mask for k in keys]
+                        if partial:
+                            return _cut(
+                                net,
+                                "bits",
+                                markings,
+                                offsets,
+                                et,
+                                ed,
+                                parent,
+                                ptrans,
+                                i,
+                                truncated=True,
+                            )
+                        space = StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
+                        raise StateSpaceTooLarge(
+                            f"more than {max_states} reachable markings",
+                            space.marking(i),
+                            space.sequence(i),
+                        )
+                    keys.append(m2)
+                    parent.append(i)
+                    ptrans.append(t)
+                    n += 1
+                et.append(t)
+                ed.append(j)
+        offsets.append(len(ed))
+        i += 1
+    markings = [k & low_mask for k in keys]
+    return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
+
+
+#: Most token counts the count-vector explorer holds (states x places; 400 MB of
+#: references): past it the exploration is capped below ``max_states`` (the space's
+#: :attr:`StateSpace.cap` says where), so a net of 200,000 places with a few tokens more
+#: than one still stops within memory. Four times as many counts may be copied.
+COUNTS_CELLS = 50_000_000
+
+
 def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace:
     """Count-vector BFS with the Karp-Miller covering test against BFS-tree ancestors.
 
@@ -494,12 +716,15 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
     pre = [tuple((idx(p), w) for p, w in t.pre) for t in net.transitions]
     delta = []
     for t in net.transitions:
-        d = [0] * n
+        d: dict[int, int] = {}
         for p, w in t.pre:
-            d[idx(p)] -= w
+            d[idx(p)] = d.get(idx(p), 0) - w
         for p, w in t.post:
-            d[idx(p)] += w
-        delta.append(tuple((i, v) for i, v in enumerate(d) if v))
+            d[idx(p)] = d.get(idx(p), 0) + w
+        delta.append(tuple(sorted((i, v) for i, v in d.items() if v)))
+    # a marking is a tuple of n counts: bound the cells held and the cells copied
+    cap = min(max_states, max(1, COUNTS_CELLS // max(1, n)))
+    copies_left = COUNTS_CELLS * 4 // max(1, n)
     by_first: list[list[int]] = [[] for _ in range(n)]
     always: list[int] = []
     for ti, pr in enumerate(pre):
@@ -526,6 +751,30 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                 cands.extend(by_first[p])
         for t in cands:
             if all(m[p] >= w for p, w in pre[t]):
+                copies_left -= 1
+                if copies_left < 0 and pumped is None:
+                    if partial:
+                        return _cut(
+                            net,
+                            "counts",
+                            markings,
+                            offsets,
+                            et,
+                            ed,
+                            parent,
+                            ptrans,
+                            i,
+                            truncated=True,
+                            cap=len(markings),
+                        )
+                    raise StateSpaceTooLarge(
+                        f"more than {COUNTS_CELLS * 4} token counts copied "
+                        f"(markings of {n} places)",
+                        net.marking_of(m),
+                        StateSpace(
+                            net, "counts", markings, offsets, et, ed, parent, ptrans
+                        ).sequence(i),
+                    )
                 v = list(m)
                 for p, d in delta[t]:
                     v[p] += d
@@ -546,7 +795,7 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                         ):
                             pumped = j  # finish expanding state i, then stop
                         a = parent[a]
-                    if j >= max_states and partial and pumped is None:
+                    if j >= cap and partial and pumped is None:
                         return _cut(
                             net,
                             "counts",
@@ -558,11 +807,13 @@ def _explore_counts(net: PetriNet, max_states: int, partial: bool) -> StateSpace
                             ptrans,
                             i,
                             truncated=True,
+                            cap=cap,
                         )
-                    if j >= max_states and pumped is None:
+                    if j >= cap and pumped is None:
                         space = StateSpace(net, "counts", markings, offsets, et, ed, parent, ptrans)
                         raise StateSpaceTooLarge(
-                            f"more than {max_states} reachable markings",
+                            f"more than {cap} reachable markings"
+                            + ("" if cap == max_states else f" of {n} places (memory cap)"),
                             space.marking(j),
                             space.sequence(j),
                         )

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from petrinet_bim.net import Marking, PetriNet
+from petrinet_bim.net import Marking, PetriNet, normalise
 from petrinet_bim.reachability import DEFAULT_MAX_STATES, places_safe_by_semiflows
 
 __all__ = ["ReducedVerdict", "reduced_deadlock", "reduced_safe"]
@@ -70,8 +70,16 @@ class ReducedVerdict:
     sequence: tuple[str, ...] = ()
 
 
+#: A marking in the searches: ``{place index: tokens}`` with the marked places only, so
+#: a state costs its tokens, not the net's places (a chain of 200,000 places has markings
+#: of one entry). Its key in the search tables is ``frozenset(m.items())``.
+_Sparse = dict[int, int]
+_Key = frozenset[tuple[int, int]]
+
+
 class _Net:
-    """Index structures of a net for the stubborn-set closure."""
+    """Index structures of a net for the stubborn-set closure (sparse: time and memory
+    linear in the places and arcs)."""
 
     def __init__(self, net: PetriNet) -> None:
         idx = net.place_index
@@ -82,38 +90,45 @@ class _Net:
         consumers: list[list[int]] = [[] for _ in range(n)]
         producers: list[list[int]] = [[] for _ in range(n)]
         for ti, t in enumerate(net.transitions):
-            d = [0] * n
+            d: dict[int, int] = {}
             for p, w in t.pre:
-                d[idx(p)] -= w
+                d[idx(p)] = d.get(idx(p), 0) - w
                 consumers[idx(p)].append(ti)
             for p, w in t.post:
-                d[idx(p)] += w
-            self.delta.append(tuple((i, v) for i, v in enumerate(d) if v))
-            for i, v in enumerate(d):
-                if v > 0:
-                    producers[i].append(ti)
+                d[idx(p)] = d.get(idx(p), 0) + w
+            self.delta.append(tuple(sorted((i, v) for i, v in d.items() if v)))
+            for i in sorted(i for i, v in d.items() if v > 0):
+                producers[i].append(ti)
         self.consumers = [tuple(c) for c in consumers]
         self.producers = [tuple(p) for p in producers]
         self.always = tuple(ti for ti, pr in enumerate(self.pre) if not pr)
-        self.m0 = net.marking_vector(net.initial)
+        m0: _Sparse = {}
+        for p, c in net.initial:
+            if c:
+                m0[idx(p)] = m0.get(idx(p), 0) + c
+        self.m0 = m0
 
-    def enabled(self, m: tuple[int, ...], t: int) -> bool:
-        return all(m[p] >= w for p, w in self.pre[t])
+    def enabled(self, m: _Sparse, t: int) -> bool:
+        return all(m.get(p, 0) >= w for p, w in self.pre[t])
 
-    def fire(self, m: tuple[int, ...], t: int) -> tuple[int, ...]:
-        v = list(m)
+    def fire(self, m: _Sparse, t: int) -> _Sparse:
+        v = dict(m)
         for p, d in self.delta[t]:
-            v[p] += d
-        return tuple(v)
+            c = v.get(p, 0) + d
+            if c:
+                v[p] = c
+            else:
+                del v[p]
+        return v
 
-    def closure(self, m: tuple[int, ...], seeds: tuple[int, ...] | list[int]) -> list[int]:
+    def closure(self, m: _Sparse, seeds: tuple[int, ...] | list[int]) -> list[int]:
         """The enabled transitions of the stubborn set closed from ``seeds`` in ``m``."""
         S = set(seeds)
         stack = list(S)
         out = []
         while stack:
             t = stack.pop()
-            lacking = [p for p, w in self.pre[t] if m[p] < w]
+            lacking = [p for p, w in self.pre[t] if m.get(p, 0) < w]
             if lacking:
                 scapegoat = min(lacking, key=lambda p: len(self.producers[p]))
                 more = self.producers[scapegoat]
@@ -126,19 +141,22 @@ class _Net:
                     stack.append(u)
         return sorted(out)
 
-    def all_enabled(self, m: tuple[int, ...]) -> list[int]:
+    def all_enabled(self, m: _Sparse) -> list[int]:
         cands = set(self.always)
-        for p, c in enumerate(m):
-            if c:
-                cands.update(self.consumers[p])
+        for p in m:
+            cands.update(self.consumers[p])
         return sorted(t for t in cands if self.enabled(m, t))
 
-    def marking(self, m: tuple[int, ...]) -> Marking:
+    def marking(self, m: _Sparse) -> Marking:
         places = self.net.places
-        return tuple(sorted((places[i].name, c) for i, c in enumerate(m) if c))
+        return tuple(sorted((places[i].name, c) for i, c in m.items() if c))
 
 
-def _sequence(net: PetriNet, parent: dict, m: tuple[int, ...]) -> tuple[str, ...]:
+def _key(m: _Sparse) -> _Key:
+    return frozenset(m.items())
+
+
+def _sequence(net: PetriNet, parent: dict, m: _Key) -> tuple[str, ...]:
     seq = []
     while True:
         prev, t = parent[m]
@@ -158,14 +176,17 @@ def reduced_deadlock(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> 
     other than the net's final marking, ``True`` when the search ends without one,
     ``None`` past ``max_states`` markings."""
     x = _Net(net)
-    final = net.marking_vector(net.final) if net.final is not None else None
-    parent: dict[tuple[int, ...], tuple[tuple[int, ...] | None, int]] = {x.m0: (None, -1)}
+    final = None
+    if net.final is not None:
+        final = _key({net.place_index(p): c for p, c in normalise(net.final)})
+    parent: dict[_Key, tuple[_Key | None, int]] = {_key(x.m0): (None, -1)}
     queue = [x.m0]
     for m in queue:  # the queue grows while it is iterated: breadth first
         en = x.all_enabled(m)
         if not en:
-            if m != final:
-                marking, seq = x.marking(m), _sequence(net, parent, m)
+            k = _key(m)
+            if k != final:
+                marking, seq = x.marking(m), _sequence(net, parent, k)
                 detail = f"dead marking {_fmt(marking)} after [{', '.join(seq)}]"
                 return ReducedVerdict("deadlock_free", False, len(parent), detail, marking, seq)
             continue
@@ -177,9 +198,11 @@ def reduced_deadlock(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> 
                 if len(best) == 1:
                     break
         assert best  # the seed is enabled and in its own closure
+        km = _key(m)
         for t in best:
             m2 = x.fire(m, t)
-            if m2 not in parent:
+            k2 = _key(m2)
+            if k2 not in parent:
                 if len(parent) >= max_states:
                     return ReducedVerdict(
                         "deadlock_free",
@@ -187,7 +210,7 @@ def reduced_deadlock(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> 
                         len(parent),
                         f"not decided: the reduced search stopped at the cap of {max_states}",
                     )
-                parent[m2] = (m, t)
+                parent[k2] = (km, t)
                 queue.append(m2)
     return ReducedVerdict("deadlock_free", True, len(parent), "no dead marking (reduced search)")
 
@@ -198,7 +221,7 @@ def reduced_safe(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> Redu
     found with two tokens on a place, ``True`` when no search finds one, ``None`` when
     the searches together pass ``max_states`` markings."""
     x = _Net(net)
-    if any(c > 1 for c in x.m0):
+    if any(c > 1 for c in x.m0.values()):
         m0 = x.marking(x.m0)
         return ReducedVerdict(
             "safe", False, 1, f"two or more tokens on a place in {_fmt(m0)} after []", m0, ()
@@ -208,14 +231,16 @@ def reduced_safe(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> Redu
     for place, ups in zip(net.places, x.producers, strict=True):
         if not ups or place.name in proved:
             continue  # p never gains a token, or a one-token semiflow bounds it by one
-        parent: dict[tuple[int, ...], tuple[tuple[int, ...] | None, int]] = {x.m0: (None, -1)}
+        parent: dict[_Key, tuple[_Key | None, int]] = {_key(x.m0): (None, -1)}
         queue = [x.m0]
         for m in queue:
+            km = _key(m)
             for t in x.closure(m, ups):
                 m2 = x.fire(m, t)
-                if m2 in parent:
+                k2 = _key(m2)
+                if k2 in parent:
                     continue
-                parent[m2] = (m, t)
+                parent[k2] = (km, t)
                 if total + len(parent) > max_states:
                     return ReducedVerdict(
                         "safe",
@@ -223,8 +248,8 @@ def reduced_safe(net: PetriNet, *, max_states: int = DEFAULT_MAX_STATES) -> Redu
                         total + len(parent),
                         f"not decided: the reduced searches stopped at the cap of {max_states}",
                     )
-                if any(c > 1 for c in m2):
-                    marking, seq = x.marking(m2), _sequence(net, parent, m2)
+                if any(c > 1 for c in m2.values()):
+                    marking, seq = x.marking(m2), _sequence(net, parent, k2)
                     detail = (
                         f"two or more tokens on a place in {_fmt(marking)} after [{', '.join(seq)}]"
                     )

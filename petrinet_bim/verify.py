@@ -177,7 +177,12 @@ def verify_net(
             warnings=warnings,
             workflow=workflow,
         )
-    if space.truncated:
+    if space.truncated and space.cap is not None and space.cap < max_states:
+        reason = (
+            f"memory cap: markings of {len(net.places)} places, explored up to "
+            f"{space.cap} of the {max_states} asked for"
+        )
+    elif space.truncated:
         reason = f"state cap: more than {max_states} reachable markings"
     else:
         reason = "unbounded: a marking strictly covers an earlier one on its firing sequence"
