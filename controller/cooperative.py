@@ -40,15 +40,22 @@ f_R^imp) / 2``, i.e. the pushed hand resists its own push and the object keeps i
 The law is compliant on the relative motion (a force loop, no stiffness against the weld)
 and leaves the absolute impedance alone (``u`` cancels in the net force).
 
-Gains (:class:`InternalForceGains`) and why: the force loop closes through the grasp's
-compliance (MuJoCo's weld, ``sim.scene.GRASP_SOLREF`` = 10 ms, critically damped: a
-second-order lag of about 100 rad/s) and one control period of delay (1 ms measurement, 1
-ms actuation). ``k_p = 2`` crosses over at about 1.7 times the weld's bandwidth with some 50
-degrees of phase margin; ``k_i = 60 /s`` settles a push's share in about 50 ms, well within
-the slip detector's tolerance for a push's first milliseconds only through the
-proportional term. ``u_max`` bounds the law's force (a hand that pushes against nothing,
-after a slip, is switched off anyway: :class:`~controller.task_controller.TaskController`
-runs the law only while both grasps measure a load).
+Gains (:class:`InternalForceGains`) and why. Through a stiff grasp the internal force
+answers the law's force almost at once: in MuJoCo the weld (``sim.scene.GRASP_SOLREF``,
+10 ms, critically damped) is a constraint solved each step, and the measured ``f_int`` of
+the next period moves by ``g u`` with ``g`` about 0.8-1 (the rest goes into the hands'
+springs). With one period of delay the loop is then a discrete one, ``f(n+1) = g u(n) +
+d(n)``, and its poles solve ``z^2 + (a + b - 1) z - b = 0`` with ``a = g k_i dt``, ``b = g
+k_p``: stable for ``a + 2 b < 2``. A proportional gain above ``1 / g`` oscillates at the
+Nyquist frequency (``k_p = 2`` did, slipping the pin in 12 ms), so the law is mainly
+integral: ``k_i = 300 /s``, ``k_p = 0.1`` give ``a = 0.27``, ``b = 0.09`` at ``g = 0.9``,
+poles 0.76 and -0.12, a time constant of about 4 ms, and a gain margin of 4 in ``g``. A
+push's share of the load therefore leaves the object within some 10 ms, before the slip
+detector's 5 ms above ``max_force`` can add up for pushes of 100 N. ``u_max = 150 N`` bounds
+what the law asks of an arm (more than any bundled push; the torque limits clip the rest).
+The law runs only while both grasps measure a load
+(:class:`~controller.task_controller.TaskController`), so a slipped hand is not driven
+against nothing.
 
 Examples
 --------

@@ -40,6 +40,14 @@ Rules, per hand and its current segment (decided once per task, see :class:`Role
   like ``ACTIVE``: its phase is frozen by the caller (``advances=False``), so a global hand
   holds ``xi_h,d`` of the frozen phase and a follower keeps following.
 
+* **Held pairs.** While both hands hold one object in a coupled segment, the task controller
+  passes the relative pose the grasp made (``relative`` of :meth:`MotionGenerator.targets_into`):
+  it replaces the demonstrated ``xi_rel``, and the follower follows the leader's *target*
+  ``xi_R = xi_L xi_rel`` (mirrored for a left follower) instead of its measured pose: the
+  object holds the relative pose, and the follower's stiffness joins the leader's on the
+  pair's absolute motion. ``shared`` keeps its midpoint and composes the right target
+  from the left one. Without ``relative`` nothing of the above changes.
+
 ``xi_rel`` is evaluated at the follower's phase and segment where a hand follows
 (``inv(xi_L,d(phi_f)) xi_R,d(phi_f)``), elsewhere from the two desired poses
 ``inv(xi_L,d(phi_L)) xi_R,d(phi_R)``.
@@ -593,5 +601,14 @@ class MotionGenerator:
             half = 0.5 * (old_r - tg_r[:3, 3])
             tg_l[:3, 3] += half
             tg_r[:3, 3] += half
+        elif coupled:
+            # held: the object keeps the relative pose, so the follower follows the
+            # leader's target, not its measured pose, and adds its stiffness to the pair's
+            # absolute motion (a push on one hand moves the pair by F / 2K, not F / K)
+            if role_r is Role.FOLLOWER and not hold_r:
+                np.matmul(tg_l, rel, out=tg_r)
+            elif role_l is Role.FOLLOWER and not hold_l:
+                b._inverse_into_scratch(2)
+                np.matmul(tg_r, inv, out=tg_l)
         b.has_targets = True
         return role_l is Role.COMPLIANT, role_r is Role.COMPLIANT, leader

@@ -9,9 +9,18 @@ state (:class:`controller.plant.SensedState`):
    transition (pause, resume, finish, start, leader switch) from ``e_h`` and the phases;
 3. phases advance where the scheduler lets them (``phi += dt / duration``);
 4. motion generation (:mod:`controller.motion`): targets per category (Eqs. 1, 2) from the
-   phases and the measured poses;
+   phases and the measured poses; while both hands hold one object in a coupled segment,
+   with the relative pose the grasp made (measured in the period the hold began) instead
+   of the demonstrated one;
 5. target twists: the finite difference of consecutive targets, low-passed, fed forward
    through the damping of the next period's torques.
+
+While both hands hold one object in a coupled segment (``sym``, ``asym_*``, a following
+hand of ``loosely``: :func:`coupled_holds`), the torques of step 1 also carry the
+internal-force law (:mod:`controller.cooperative`): it keeps the object's squeeze
+(:attr:`spatial_graph.model.HeldObject.squeeze`) against what the grasps measure
+(:attr:`controller.plant.SensedState.grasp_wrench`), so that a push on one hand moves the
+pair instead of loading the object. Tasks without such a hold take exactly the plain path.
 
 Targets computed from this period's measurement are applied with the next period's
 measurement: the motion generator works on a state one control period old (1 ms), as on a

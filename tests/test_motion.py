@@ -462,3 +462,67 @@ def test_advance_phases_equals_advance() -> None:
             step, old.left_segment, old.left, old.right_segment, old.right, 0.001
         )
         assert got == (new.left, new.right)
+
+
+@given(pose_st, pose_st, two_poses, two_poses, phase_st, matrix_st, matrix_st, matrix_st)
+def test_a_held_pair_tracks_the_grasps_relative_pose(
+    sl: Pose,
+    sr: Pose,
+    wl: tuple[Pose, Pose],
+    wr: tuple[Pose, Pose],
+    phi: float,
+    xi_L_c: np.ndarray,
+    xi_R_c: np.ndarray,
+    relative: np.ndarray,
+) -> None:
+    """``relative`` (the grasp as made) replaces the demonstrated ``xi_rel``; the follower
+    follows the leader's target (the object keeps the relative pose); the leader is
+    unchanged, in both asymmetric categories and for either sym leader."""
+    for category, leader in (
+        (Category.ASYM_R_DOM, None),
+        (Category.ASYM_L_DOM, None),
+        (Category.SYM, Hand.LEFT),
+        (Category.SYM, Hand.RIGHT),
+    ):
+        gen = MotionGenerator(_task(sl, sr, _segment(category, wl, wr)))
+        plain = gen.targets(_step(leader=leader), phi, phi, xi_L_c, xi_R_c)
+        out = gen.targets(_step(leader=leader), phi, phi, xi_L_c, xi_R_c, relative=relative)
+        np.testing.assert_allclose(out.xi_rel, relative, atol=1e-12)
+        if plain.leader is Hand.LEFT:
+            np.testing.assert_array_equal(out.left, plain.left)
+            np.testing.assert_allclose(out.right, out.left @ relative, atol=1e-9)
+        else:
+            np.testing.assert_array_equal(out.right, plain.right)
+            np.testing.assert_allclose(out.left, out.right @ inverse(relative), atol=1e-9)
+
+
+@given(pose_st, pose_st, two_poses, two_poses, phase_st, matrix_st)
+def test_a_held_shared_pair_keeps_its_midpoint_with_the_grasps_relative_pose(
+    sl: Pose,
+    sr: Pose,
+    wl: tuple[Pose, Pose],
+    wr: tuple[Pose, Pose],
+    phi: float,
+    relative: np.ndarray,
+) -> None:
+    seg = _segment(Category.SYM, wl, wr, grounding=Grounding.SHARED)
+    gen = MotionGenerator(_task(sl, sr, seg))
+    xi_L_d, xi_R_d = gen.plan.desired(0, Hand.LEFT, phi), gen.plan.desired(0, Hand.RIGHT, phi)
+    plain = gen.targets(_step(), phi, phi, xi_L_d, xi_R_d)
+    out = gen.targets(_step(), phi, phi, xi_L_d, xi_R_d, relative=relative)
+    np.testing.assert_allclose(inverse(out.left) @ out.right, relative, atol=1e-9)
+    np.testing.assert_allclose(
+        out.left[:3, 3] + out.right[:3, 3], plain.left[:3, 3] + plain.right[:3, 3], atol=1e-9
+    )
+
+
+def test_global_hands_ignore_the_grasps_relative_pose() -> None:
+    a, b = Pose((0.4, 0.2, 0.1)), Pose((0.4, -0.2, 0.1))
+    gen = MotionGenerator(_task(a, b, _segment(Category.UNCOORD_BI, (a,), (b,))))
+    relative = Pose((0.0, -0.5, 0.0)).matrix()
+    m = (a.matrix(), b.matrix())
+    plain = gen.targets(_step(), 0.5, 0.5, *m)
+    out = gen.targets(_step(), 0.5, 0.5, *m, relative=relative)
+    np.testing.assert_array_equal(out.left, plain.left)
+    np.testing.assert_array_equal(out.right, plain.right)
+    np.testing.assert_array_equal(out.xi_rel, plain.xi_rel)
