@@ -47,12 +47,13 @@ Examples
 ...     Demonstration(t[::-1], left, right)
 ... except TaskError as err:
 ...     print(err.code.value, "|", err.message)
-numeric | demonstration times must increase strictly; row 2 has t=1.9 after t=2
+numeric | row 2 (t=1.9 s): demonstration times must increase strictly, and row 1 has t=2
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -63,7 +64,7 @@ import numpy as np
 import yaml
 
 from spatial_graph.errors import ErrorCode, TaskError
-from spatial_graph.files import write_atomic
+from spatial_graph.files import InputRefused, read_bounded_text, write_atomic
 from spatial_graph.loader import dump_task
 from spatial_graph.model import (
     HandSpec,
@@ -75,6 +76,7 @@ from spatial_graph.model import (
     quat_to_matrix,
     rpy_to_quat,
 )
+from spatial_graph.units import MAX_POSITION_M
 from spatial_graph.vocabulary import (
     DEFAULT_TYPES,
     Category,
@@ -86,7 +88,14 @@ from spatial_graph.vocabulary import (
 
 __all__ = [
     "CSV_COLUMNS",
+    "JUMP_ALLOWANCE_M",
+    "MAX_DEMONSTRATION_BYTES",
+    "MAX_DEMONSTRATION_S",
+    "MAX_HAND_SPEED_MPS",
+    "MAX_HAND_TURN_RADPS",
+    "MAX_SAMPLES",
     "OBJECT_COLUMNS",
+    "TURN_ALLOWANCE_RAD",
     "Demonstration",
     "SegmentCut",
     "read_demonstration",
@@ -120,6 +129,161 @@ def _schema(message: str, hand: Hand | None = None, segment: int | None = None) 
     return TaskError(ErrorCode.SCHEMA, message, segment=segment, hand=hand)
 
 
+#: Largest demonstration file read [bytes]: 128 MiB, room for :data:`MAX_SAMPLES` rows of
+#: about 220 bytes (13 numbers at full precision and two object names). Counted while
+#: reading, whatever the file system reports.
+MAX_DEMONSTRATION_BYTES = 128 * 1024 * 1024
+#: Most samples a demonstration may have: 600,000, ten minutes at 1 kHz (an hour at
+#: 166 Hz). Inference takes about 1 GB of memory and a minute at this size.
+MAX_SAMPLES = 600_000
+#: Longest demonstration [s]: an hour, the longest task a simulation runs
+#: (``sim.runner.MAX_SIMULATED_S``), so every task made from a demonstration can be run.
+MAX_DEMONSTRATION_S = 3600.0
+#: Fastest plausible hand [m/s]: a sample that moves faster than this from the one before
+#: (plus :data:`JUMP_ALLOWANCE_M` of tracker noise) is a tracking glitch, not a motion.
+MAX_HAND_SPEED_MPS = 10.0
+#: Tracker noise allowed on top of :data:`MAX_HAND_SPEED_MPS` between two samples [m].
+JUMP_ALLOWANCE_M = 0.005
+#: Fastest plausible turn of a hand [rad/s]: about five turns a second.
+MAX_HAND_TURN_RADPS = 30.0
+#: Tracker noise allowed on top of :data:`MAX_HAND_TURN_RADPS` between two samples [rad].
+TURN_ALLOWANCE_RAD = 0.05
+
+
+def _num(value: float) -> str:
+    """A number as a person reads it (3 significant digits)."""
+    return "0" if value == 0 else f"{value:.3g}"
+
+
+def _vector(values: Sequence[float]) -> str:
+    return "[" + ", ".join(_num(float(v)) for v in values) + "]"
+
+
+class _Rows:
+    """How to name sample ``i`` in a message: by the line of the file it came from (with
+    the file's name) or, for arrays, by its 1-based row."""
+
+    def __init__(self, t: np.ndarray, source: str | None, lines: Sequence[int] | None) -> None:
+        self.t, self.source, self.lines = t, source, lines
+
+    def prefix(self) -> str:
+        return f"demonstration {self.source}: " if self.source else ""
+
+    def name(self, i: int) -> str:
+        return f"line {self.lines[i]}" if self.lines is not None else f"row {i + 1}"
+
+    def at(self, i: int) -> str:
+        """``demonstration d.csv, line 42 (t=1.64 s)`` or ``row 41 (t=1.64 s)``."""
+        where = self.name(i)
+        if self.source:
+            where = f"demonstration {self.source}, {where}"
+        t = float(self.t[i]) if i < len(self.t) else math.nan
+        return f"{where} (t={t:g} s)" if math.isfinite(t) else where
+
+    @staticmethod
+    def more(count: int) -> str:
+        """`` (and 3 more lines like it)`` for ``count`` offending samples in all."""
+        return f" (and {count - 1} more like it)" if count > 1 else ""
+
+
+def _first(mask: np.ndarray) -> tuple[int, int] | None:
+    """The first index where ``mask`` holds and how many do, or ``None``."""
+    hits = np.flatnonzero(mask)
+    return (int(hits[0]), len(hits)) if len(hits) else None
+
+
+def _check_positions(hand: Hand, a: np.ndarray, rows: _Rows) -> None:
+    """A hand farther than :data:`~spatial_graph.units.MAX_POSITION_M` from the robot's
+    base (code ``units``): the robot's hands work within about a metre of it."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        scale = np.max(np.abs(a[:, :3]), axis=1)
+        # the norm without overflow: largest coordinate times the norm of the scaled vector
+        safe = np.where(scale > 0, scale, 1.0)
+        distance = scale * np.linalg.norm(a[:, :3] / safe[:, None], axis=1)
+    found = _first(distance > MAX_POSITION_M)
+    if found is None:
+        return
+    i, count = found
+    p = a[i, :3]
+    col = f"{hand.value}_{_POSE_FIELDS[int(np.argmax(np.abs(p)))]}"
+    d = float(distance[i])
+    far = f"{_num(d)} m" if math.isfinite(d) else "more than 1e308 m"
+    text = (
+        f"{rows.at(i)}: {col} is {_num(float(p[int(np.argmax(np.abs(p)))]))}: the "
+        f"{hand.value} hand at {_vector(p)} is {far} from the robot's base, farther than "
+        f"any arm reaches ({_num(MAX_POSITION_M)} m); positions are in metres in the "
+        "robot's base frame"
+    )
+    if 2 * count < len(a):  # a few samples: not a unit, a tracker that lost the hand
+        text += f"; {count} of {len(a)} samples are that far: a tracking glitch?"
+        count = 1
+    else:
+        for unit, factor in (("centimetres", 1e-2), ("millimetres", 1e-3)):
+            if unit == "centimetres" and d * factor > 1.5:
+                continue  # beyond an arm's reach in cm: mm is the better guess
+            if d * factor <= MAX_POSITION_M:
+                text += f", so this looks like {unit} ({_vector(p * factor)} m)"
+                break
+    raise TaskError(ErrorCode.UNITS, text + rows.more(count), hand=hand)
+
+
+def _check_angles(hand: Hand, a: np.ndarray, rows: _Rows) -> None:
+    """An angle beyond 2 pi (code ``units``): probably degrees."""
+    found = _first(np.any(np.abs(a[:, 3:]) > 2 * math.pi, axis=1))
+    if found is None:
+        return
+    i, count = found
+    j = int(np.argmax(np.abs(a[i, 3:])))
+    value = float(a[i, 3 + j])
+    raise TaskError(
+        ErrorCode.UNITS,
+        f"{rows.at(i)}: {hand.value}_{_POSE_FIELDS[3 + j]} is {_num(value)}, beyond 2 pi; "
+        f"angles are in radians (within [-pi, pi] is enough), so this looks like degrees "
+        f"({_num(math.radians(value))} rad){rows.more(count)}",
+        hand=hand,
+    )
+
+
+def _check_jumps(hand: Hand, a: np.ndarray, quats: np.ndarray, rows: _Rows) -> None:
+    """A move or turn between consecutive samples that no hand makes (code ``numeric``):
+    faster than :data:`MAX_HAND_SPEED_MPS` (or :data:`MAX_HAND_TURN_RADPS`) plus the
+    allowance for tracker noise, as a tracker that jumps to another marker leaves it."""
+    dt = np.diff(rows.t)
+    step = np.linalg.norm(np.diff(a[:, :3], axis=0), axis=1)
+    found = _first(step > MAX_HAND_SPEED_MPS * dt + JUMP_ALLOWANCE_M)
+    if found is not None:
+        k, count = found
+        delta = a[k + 1, :3] - a[k, :3]
+        j = int(np.argmax(np.abs(delta)))
+        col = f"{hand.value}_{_POSE_FIELDS[j]}"
+        raise TaskError(
+            ErrorCode.NUMERIC,
+            f"{rows.at(k + 1)}: the {hand.value} hand moves {_num(float(step[k]))} m since "
+            f"{rows.name(k)} ({_num(float(dt[k]))} s before), {_num(float(step[k] / dt[k]))} "
+            f"m/s; no hand moves faster than {_num(MAX_HAND_SPEED_MPS)} m/s, so this is a "
+            f"tracking glitch ({col} goes from {_num(float(a[k, j]))} to "
+            f"{_num(float(a[k + 1, j]))}){rows.more(count)}",
+            hand=hand,
+        )
+    dots = np.abs(np.einsum("ij,ij->i", quats[1:], quats[:-1]))
+    turn = 2.0 * np.arccos(np.clip(dots, 0.0, 1.0))
+    found = _first(turn > MAX_HAND_TURN_RADPS * dt + TURN_ALLOWANCE_RAD)
+    if found is not None:
+        k, count = found
+        delta = a[k + 1, 3:] - a[k, 3:]
+        j = 3 + int(np.argmax(np.abs(delta)))
+        col = f"{hand.value}_{_POSE_FIELDS[j]}"
+        raise TaskError(
+            ErrorCode.NUMERIC,
+            f"{rows.at(k + 1)}: the {hand.value} hand turns {_num(math.degrees(turn[k]))} deg "
+            f"since {rows.name(k)} ({_num(float(dt[k]))} s before), "
+            f"{_num(float(turn[k] / dt[k]))} rad/s; no hand turns faster than "
+            f"{_num(MAX_HAND_TURN_RADPS)} rad/s, so this is a tracking glitch ({col} goes "
+            f"from {_num(float(a[k, j]))} to {_num(float(a[k + 1, j]))}){rows.more(count)}",
+            hand=hand,
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class Demonstration:
     """Both hands' demonstrated global poses over time.
@@ -128,49 +292,84 @@ class Demonstration:
     pitch, yaw [rad] (XYZ extrinsic) of each hand's tool centre point in the world frame.
     ``objects`` optionally names what each hand holds at each sample: ``{Hand: (N,) tuple
     of names, None for nothing}``, ``None`` when the recording does not say (a hand left
-    out of the mapping holds nothing). The constructor copies and checks its inputs
-    (:class:`TaskError`: ``schema`` for shapes, ``numeric`` for non-finite values or times
-    that do not increase).
+    out of the mapping holds nothing). ``source`` names the file the samples come from and
+    ``lines`` the 1-based line of each sample in it, so that a message names the line
+    (``None``: a message names the 1-based row).
+
+    The constructor copies and checks its inputs, and raises :class:`TaskError`:
+
+    * ``schema``: shapes; fewer than 2 or more than :data:`MAX_SAMPLES` samples;
+    * ``numeric``: non-finite values; times that do not increase; a span longer than
+      :data:`MAX_DEMONSTRATION_S`; a move faster than :data:`MAX_HAND_SPEED_MPS` or a
+      turn faster than :data:`MAX_HAND_TURN_RADPS` between consecutive samples;
+    * ``units``: a hand farther than :data:`~spatial_graph.units.MAX_POSITION_M` from the
+      robot's base, or an angle beyond 2 pi (the plausibility checks task files get).
+
+    A message names the sample (line or row, and time), the column and the value.
     """
 
     t: np.ndarray
     left: np.ndarray
     right: np.ndarray
     objects: Mapping[Hand, Sequence[str | None]] | None = None
+    source: str | None = None
+    lines: Sequence[int] | None = field(default=None, repr=False)
     _quats: dict[Hand, np.ndarray] = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         t = np.array(self.t, dtype=float)
+        lines = None if self.lines is None else tuple(int(v) for v in self.lines)
+        rows = _Rows(t, self.source, lines)
         if t.ndim != 1 or len(t) < 2:
-            raise _schema(f"demonstration times must be a 1-D array of >= 2 samples, got {t.shape}")
+            got = "no samples" if t.size == 0 else f"shape {t.shape}"
+            raise _schema(
+                f"{rows.prefix()}demonstration times must be a 1-D array of >= 2 samples, got {got}"
+            )
+        if len(t) > MAX_SAMPLES:
+            raise _schema(
+                f"{rows.prefix()}{len(t)} samples, more than the {MAX_SAMPLES} a "
+                "demonstration may have; resample it to a lower rate"
+            )
+        if lines is not None and len(lines) != len(t):
+            raise _schema(f"lines must give one line per sample: {len(t)}, got {len(lines)}")
         arrays: dict[Hand, np.ndarray] = {}
         for hand in _HANDS:
             a = np.array(getattr(self, hand.value), dtype=float)
             if a.shape != (len(t), 6):
                 raise _schema(
-                    f"{hand.value} poses must have shape ({len(t)}, 6) "
+                    f"{rows.prefix()}{hand.value} poses must have shape ({len(t)}, 6) "
                     f"(x, y, z, roll, pitch, yaw per sample), got {a.shape}",
                     hand,
                 )
-            bad = np.argwhere(~np.isfinite(a))
-            if len(bad):
-                row, col = (int(v) for v in bad[0])
+            found = _first(~np.all(np.isfinite(a), axis=1))
+            if found is not None:
+                row, count = found
+                col = int(np.flatnonzero(~np.isfinite(a[row]))[0])
                 raise _numeric(
-                    f"{hand.value}_{_POSE_FIELDS[col]} is not finite at row {row + 1} "
-                    f"(t={t[row]:g}): {a[row, col]}",
+                    f"{rows.at(row)}: {hand.value}_{_POSE_FIELDS[col]} is not finite "
+                    f"({a[row, col]}){rows.more(count)}",
                     hand,
                 )
             arrays[hand] = a
-        if not np.all(np.isfinite(t)):
-            row = int(np.flatnonzero(~np.isfinite(t))[0])
-            raise _numeric(f"demonstration time is not finite at row {row + 1}: {t[row]}")
-        steps = np.diff(t)
-        if np.any(steps <= 0):
-            row = int(np.flatnonzero(steps <= 0)[0]) + 1
+        found = _first(~np.isfinite(t))
+        if found is not None:
+            row, _ = found
+            raise _numeric(f"{rows.at(row)}: the time t is not finite ({t[row]})")
+        with np.errstate(over="ignore", invalid="ignore"):
+            steps = np.diff(t)
+        if np.any(~(steps > 0)):
+            row = int(np.flatnonzero(~(steps > 0))[0]) + 1
             raise _numeric(
-                "demonstration times must increase strictly; "
-                f"row {row + 1} has t={t[row]:g} after t={t[row - 1]:g}"
+                f"{rows.at(row)}: demonstration times must increase strictly, and "
+                f"{rows.name(row - 1)} has t={t[row - 1]:g}"
             )
+        span = float(t[-1]) - float(t[0])
+        if not span <= MAX_DEMONSTRATION_S:
+            last = int(np.flatnonzero(t - t[0] > MAX_DEMONSTRATION_S)[0])
+            raise _numeric(_too_long(rows, last, float(t[0])))
+        for hand, a in arrays.items():
+            _check_positions(hand, a, rows)
+            _check_angles(hand, a, rows)
         if self.objects is not None:
             held: dict[Hand, tuple[str | None, ...]] = {}
             for hand in _HANDS:
@@ -193,10 +392,12 @@ class Demonstration:
             for i in range(1, len(q)):
                 if q[i] @ q[i - 1] < 0:
                     q[i] = -q[i]
+            _check_jumps(hand, a, q, rows)
             quats[hand] = q
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "left", arrays[Hand.LEFT])
         object.__setattr__(self, "right", arrays[Hand.RIGHT])
+        object.__setattr__(self, "lines", lines)
         object.__setattr__(self, "_quats", quats)
 
     @property
@@ -232,6 +433,15 @@ class Demonstration:
         return Pose.from_matrix(m)
 
 
+def _too_long(rows: _Rows, i: int, t0: float) -> str:
+    """The message for sample ``i``, the first past :data:`MAX_DEMONSTRATION_S`."""
+    return (
+        f"{rows.at(i)}: the demonstration lasts more than {MAX_DEMONSTRATION_S:g} s from its "
+        f"first sample (t={t0:g} s), the longest task a simulation runs; cut the "
+        "recording into parts (or check that t is in seconds)"
+    )
+
+
 def _slerp(q0: np.ndarray, q1: np.ndarray, u: float) -> np.ndarray:
     """Spherical linear interpolation of unit quaternions (same hemisphere)."""
     dot = float(np.clip(q0 @ q1, -1.0, 1.0))
@@ -242,26 +452,111 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, u: float) -> np.ndarray:
     return (math.sin((1.0 - u) * theta) * q0 + math.sin(u * theta) * q1) / math.sin(theta)
 
 
+def _read_text(p: Path) -> str:
+    """The text of the demonstration file ``p``: a regular file of at most
+    :data:`MAX_DEMONSTRATION_BYTES`, UTF-8 (a byte-order mark, as Excel writes, is
+    dropped); ``schema`` :class:`TaskError` otherwise, naming the file and the limit."""
+    try:
+        return read_bounded_text(p, MAX_DEMONSTRATION_BYTES, "demonstration")
+    except InputRefused as exc:
+        message = exc.message
+        if exc.reason == "too-large":
+            message += (
+                f", the most a demonstration file may hold (room for {MAX_SAMPLES} samples); "
+                "resample it to a lower rate or cut it into parts"
+            )
+        elif exc.reason == "unreadable":
+            message = f"cannot read demonstration {p}: {message.split(': ', 1)[-1]}"
+        raise _schema(message) from None
+
+
 def read_demonstration(path: str | Path) -> Demonstration:
     """The :class:`Demonstration` in the CSV file at ``path`` (columns :data:`CSV_COLUMNS`).
 
     The header must name exactly those columns (in any order), optionally with the
     :data:`OBJECT_COLUMNS` (object names, empty for nothing); every other field holds a
-    number. Raises :class:`TaskError` (``schema`` for a missing file, wrong columns or
-    text that is not a number, ``numeric`` for NaN/inf or times that do not increase).
+    number. The file must be a regular file (not a device, FIFO or socket) of at most
+    :data:`MAX_DEMONSTRATION_BYTES` in UTF-8 (a byte-order mark is accepted). Messages
+    name the file and the 1-based line. Raises :class:`TaskError`: ``schema`` for a file
+    that cannot be read or is refused, wrong columns, text that is not a number, no
+    samples or more than :data:`MAX_SAMPLES`; ``numeric`` and ``units`` for the checks of
+    :class:`Demonstration` (a demonstration longer than :data:`MAX_DEMONSTRATION_S` is
+    refused at its first sample past the limit, before the rest is read).
     """
     p = Path(path)
+    text = _read_text(p)
+    # at most one sample per line: the arrays are allocated once
+    capacity = min(text.count("\n") + text.count("\r") + 1, MAX_SAMPLES + 1)
+    reader = csv.reader(io.StringIO(text, newline=""))
+    header: list[str] | None = None
+    order: list[int] = []
+    object_index: dict[Hand, int] = {}
+    values = np.empty((capacity, len(CSV_COLUMNS)))
+    lines = np.empty(capacity, dtype=np.int64)
+    names: dict[Hand, list[str | None]] = {}
+    n = 0
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _schema(f"cannot read demonstration {p}: {exc}") from None
-    try:
-        rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+        for row in reader:
+            if not row or not any(c.strip() for c in row):
+                continue
+            if header is None:
+                header = [c.strip() for c in row]
+                order, object_index = _columns(p, header)
+                names = {hand: [] for hand in object_index}
+                continue
+            line = reader.line_num
+            if len(row) != len(header):
+                raise _schema(
+                    f"demonstration {p}, line {line}: has {len(row)} fields, expected {len(header)}"
+                )
+            if n == MAX_SAMPLES:
+                raise _schema(
+                    f"demonstration {p}, line {line}: more than {MAX_SAMPLES} samples, the "
+                    "most a demonstration may have; resample it to a lower rate"
+                )
+            for j, k in enumerate(order):
+                try:
+                    values[n, j] = float(row[k])
+                except ValueError:
+                    raise _schema(
+                        f"demonstration {p}, line {line}, column {CSV_COLUMNS[j]}: "
+                        f"{_short(row[k])} is not a number"
+                    ) from None
+            if n and values[n, 0] - values[0, 0] > MAX_DEMONSTRATION_S:
+                # refused here, before the rest of a long recording is read
+                at = _Rows(values[n : n + 1, 0], str(p), (line,))
+                raise _numeric(_too_long(at, 0, float(values[0, 0])))
+            for hand, k in object_index.items():
+                names[hand].append(row[k].strip() or None)
+            lines[n] = line
+            n += 1
     except csv.Error as exc:  # a field beyond the csv module's limit, a NUL byte...
-        raise _schema(f"demonstration {p} is not a readable CSV file: {exc}") from None
-    if not rows:
+        raise _schema(
+            f"demonstration {p}, line {reader.line_num}: not a readable CSV file: {exc}"
+        ) from None
+    if header is None:
         raise _schema(f"demonstration {p} is empty; expected a header {', '.join(CSV_COLUMNS)}")
-    header = [c.strip() for c in rows[0]]
+    if n == 0:
+        raise _schema(
+            f"demonstration {p}: no samples after the header; a demonstration needs at "
+            "least 2 rows of numbers"
+        )
+    del text
+    values = values[:n]
+    objects = {hand: tuple(v) for hand, v in names.items()} if names else None
+    return Demonstration(
+        values[:, 0], values[:, 1:7], values[:, 7:13], objects, str(p), tuple(lines[:n].tolist())
+    )
+
+
+def _short(text: str, limit: int = 40) -> str:
+    """``text`` quoted, cut to ``limit`` characters (a field may be megabytes long)."""
+    return repr(text if len(text) <= limit else text[:limit] + "...")
+
+
+def _columns(p: Path, header: list[str]) -> tuple[list[int], dict[Hand, int]]:
+    """Where each of :data:`CSV_COLUMNS` and the object columns are in ``header``; a
+    ``schema`` error naming what is missing, unknown or repeated."""
     missing = [c for c in CSV_COLUMNS if c not in header]
     unknown = [c for c in header if c not in CSV_COLUMNS and c not in OBJECT_COLUMNS]
     if missing or unknown or len(header) != len(set(header)):
@@ -269,7 +564,9 @@ def read_demonstration(path: str | Path) -> Demonstration:
         if missing:
             parts.append(f"missing {', '.join(missing)}")
         if unknown:
-            parts.append(f"unknown {', '.join(unknown)}")
+            parts.append(
+                f"unknown {', '.join(c if len(c) <= 30 else c[:30] + '...' for c in unknown[:5])}"
+            )
         if not parts:
             parts.append("duplicate column names")
         raise _schema(
@@ -280,27 +577,7 @@ def read_demonstration(path: str | Path) -> Demonstration:
     object_index = {
         hand: header.index(c) for hand, c in zip(_HANDS, OBJECT_COLUMNS, strict=True) if c in header
     }
-    values = np.empty((len(rows) - 1, len(CSV_COLUMNS)))
-    for i, row in enumerate(rows[1:]):
-        if len(row) != len(header):
-            raise _schema(
-                f"demonstration {p}: row {i + 1} has {len(row)} fields, expected {len(header)}"
-            )
-        for j, k in enumerate(order):
-            try:
-                values[i, j] = float(row[k])
-            except ValueError:
-                raise _schema(
-                    f"demonstration {p}: row {i + 1}, column {CSV_COLUMNS[j]}: "
-                    f"{row[k]!r} is not a number"
-                ) from None
-    objects = None
-    if object_index:
-        objects = {
-            hand: tuple(row[k].strip() or None for row in rows[1:])
-            for hand, k in object_index.items()
-        }
-    return Demonstration(values[:, 0], values[:, 1:7], values[:, 7:13], objects)
+    return order, object_index
 
 
 @dataclass(frozen=True)

@@ -157,11 +157,11 @@ def _word(rows: list[list[str]]) -> None:
 @pytest.mark.parametrize(
     ("edit", "expected"),
     [
-        (_nan, "[numeric] left_z is not finite at row 41"),
-        (_backwards, "[numeric] demonstration times must increase strictly; row 31"),
+        (_nan, "bad.csv, line 42 (t=1.6 s): left_z is not finite"),
+        (_backwards, "line 32 (t=1.16 s): demonstration times must increase strictly"),
         (_short, "[numeric] demonstration too short"),
         (_frozen_right, "[numeric] the right hand's pose is identical in all 251 rows"),
-        (_word, "row 5, column left_y: 'oops' is not a number"),
+        (_word, "bad.csv, line 6, column left_y: 'oops' is not a number"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(  # type: ignore[no-untyped-def]
