@@ -444,7 +444,7 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     safe = _safe_places(net, m0)
     if not any(p.hand is not None for p in net.places):
         safe |= _semiflow_safe(net, m0)
-    if np_ * len(net.transitions) > DENSE_BITS:
+    if np_ * (len(net.transitions) + np_) > DENSE_BITS:
         return _explore_bits_sparse(net, max_states, partial, m0, safe)
     pre_m = [sum(1 << idx(p) for p, _ in t.pre) for t in net.transitions]
     post_m = [sum(1 << idx(p) for p, _ in t.post) for t in net.transitions]
@@ -591,10 +591,10 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     return StateSpace(net, "bits", markings, offsets, et, ed, parent, ptrans)
 
 
-#: Above this many places x transitions, :func:`_explore_bits` builds its per-transition
-#: masks lazily (:func:`_explore_bits_sparse`): a mask is an ``int`` as wide as the highest
-#: place it names, so building one per transition up front costs places x transitions
-#: bits (2.5 GB for a chain of 200,000 places).
+#: Above this many places x (transitions + places), :func:`_explore_bits` builds its
+#: per-transition masks lazily (:func:`_explore_bits_sparse`): a mask is an ``int`` as
+#: wide as the highest place it names, so building one per transition (and one hash word
+#: per place) up front costs that many bits (2.5 GB for a chain of 200,000 places).
 DENSE_BITS = 1 << 26
 
 
