@@ -13,6 +13,12 @@ task's objects and holds kept:
   ``validation: rejected``;
 * ``B``: every segment ``sym`` (leader-switch grounding).
 
+All three run through the same controller. While both hands hold the pin in a coupled
+segment the controller protects it (:mod:`controller.cooperative`: the relative target from
+the grasp as made, the internal force regulated to the pin's squeeze): ours and ``B`` (the
+pin's segment is ``sym`` in both) get that law, ``A`` does not (its hands are not coupled:
+``uncoord_bi`` tracks each hand on its own). The comparison is about the categories.
+
 Per strategy and seed: the execution time, the peak and mean internal force on the pin
 (:mod:`sim.objects`: the part of the two grasps' forces that cancels between the hands,
 squeezing, stretching or shearing the pin), and whether it slipped or was dropped.
