@@ -12,12 +12,17 @@ and adds:
 * one **free body per object** (``object:NAME``): a box, cylinder (axis = local z) or
   sphere of the declared size and mass. Objects collide with the boxes and the floor, not
   with the robot (a grasp is modelled by its weld, and the object's volume would otherwise
-  intersect the fingers that hold it) and not with each other (a task's demonstration does
-  not plan around the objects it put down: the bundled roll-dough rolls its pin where the
-  bowl was put aside). An object with a resting pose (``at``) starts there, under gravity,
-  and rests on what is below it until a hand takes it. An object without one is parked
-  out of the way until its first grasp (behind the robot, weightless: ``gravcomp`` 1), so
-  it costs no contacts;
+  intersect the fingers that hold it). Two objects collide with each other only when
+  **both have a resting pose** (``at``): a task that places its objects in the scene
+  plans around them (a lid rests on its jar), while an object without ``at`` appears in
+  the hands and its task's demonstration does not plan around the objects it put down
+  (the bundled roll-dough rolls its pin where the bowl was put aside). The rule is in the
+  collision bits (:func:`object_collision_bits`); it adds no contact to a task with at
+  most one resting object, so such tasks keep their numbers. An object with a resting
+  pose starts there, under gravity, and rests on what is below it (a box, the floor or
+  another resting object) until a hand takes it. An object without one is parked out of
+  the way until its first grasp (behind the robot, weightless: ``gravcomp`` 1), so it
+  costs no contacts;
 * one **weld** (MuJoCo ``equality``, inactive) per (object, hand) pair the task's holds
   name, between the hand's TCP link and the object, with :data:`GRASP_SOLREF`. The
   relative pose of a weld is set when its grasp is made (:mod:`sim.objects`), so every run
@@ -58,6 +63,7 @@ __all__ = [
     "ObjectScene",
     "has_scene",
     "load_scene",
+    "object_collision_bits",
 ]
 
 GRASP_SOLREF = (0.01, 1.0)
@@ -73,10 +79,11 @@ BOX_PREFIX = "box:"
 #: Where objects wait before their first grasp [m]: 2 m behind the robot, 0.5 m apart.
 PARK_POSITION = (-2.0, 0.0, 0.0)
 _PARK_SPACING_M = 0.5
-# collision bits (two geoms touch when contype of one & conaffinity of the other): the
-# robot's geoms are contype 1 / conaffinity 1 (MuJoCo's default)
+# collision bits (two geoms touch when contype of one & conaffinity of the other is not 0):
+# the robot's geoms are contype 1 / conaffinity 1 (MuJoCo's default)
 _WORLD_CONTYPE, _WORLD_CONAFFINITY = 2, 5  # boxes and floor: touch the robot and objects
-_OBJECT_CONTYPE, _OBJECT_CONAFFINITY = 4, 0  # objects: the table and the floor only
+_OBJECT_CONTYPE, _OBJECT_CONAFFINITY = 4, 0  # objects: the boxes and the floor
+_RESTING_BIT = 8  # objects with a resting pose also touch each other through this bit
 _FLOOR_CLEARANCE_M = 0.01
 
 
@@ -130,6 +137,17 @@ def _floor_height(robot: SimRobot) -> float:
     return float(np.floor((low.min() - _FLOOR_CLEARANCE_M) * 100.0) / 100.0)
 
 
+def object_collision_bits(obj: HeldObject) -> tuple[int, int]:
+    """``(contype, conaffinity)`` of ``obj``'s geom: every object touches the boxes and the
+    floor (contype bit 4 against their conaffinity 5) and never the robot (no bit 1); an
+    object with a resting pose (``at``) also carries and accepts bit 8, so two resting
+    objects touch each other and a resting object does not touch one without ``at`` (module
+    docs: why)."""
+    if obj.at is None:
+        return _OBJECT_CONTYPE, _OBJECT_CONAFFINITY
+    return _OBJECT_CONTYPE | _RESTING_BIT, _OBJECT_CONAFFINITY | _RESTING_BIT
+
+
 def _add_object(spec: mujoco.MjSpec, obj: HeldObject, park: tuple[float, float, float]) -> None:
     if obj.at is None:  # parked, weightless, until its first grasp
         body = spec.worldbody.add_body(name=OBJECT_PREFIX + obj.name, pos=list(park), gravcomp=1.0)
@@ -144,13 +162,14 @@ def _add_object(spec: mujoco.MjSpec, obj: HeldObject, park: tuple[float, float, 
         ObjectShape.SPHERE: mujoco.mjtGeom.mjGEOM_SPHERE,
     }[obj.shape]
     size = [*obj.size, 0.0, 0.0][:3]
+    contype, conaffinity = object_collision_bits(obj)
     body.add_geom(
         name=OBJECT_PREFIX + obj.name,
         type=kind,
         size=size,
         mass=float(obj.mass),
-        contype=_OBJECT_CONTYPE,
-        conaffinity=_OBJECT_CONAFFINITY,
+        contype=contype,
+        conaffinity=conaffinity,
         rgba=[0.8, 0.6, 0.3, 1.0],
     )
 

@@ -69,9 +69,12 @@ def test_bundled_task_is_valid_and_in_the_talos_workspace(name: str) -> None:
     poses = [task.start_left, task.start_right] + [
         w.pose for s in task.segments for h in Hand for w in s.hand(h).waypoints
     ]
-    for p in poses:  # in front of the torso, either side, below the shoulders (base_link)
+    # in front of the torso, either side, below the shoulders (base_link); hands that take
+    # objects resting in the scene go where the objects are (jar-lid: both at the jar)
+    inner = 0.0 if any(o.at is not None for o in task.objects) else 0.1
+    for p in poses:
         x, y, z = p.position
-        assert 0.3 <= x <= 0.55 and 0.1 <= abs(y) <= 0.3 and -0.05 <= z <= 0.3
+        assert 0.3 <= x <= 0.55 and inner <= abs(y) <= 0.3 and -0.05 <= z <= 0.3
     for s in task.segments:
         assert 1.0 <= s.duration <= 12.0
 

@@ -9,10 +9,11 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from spatial_graph.bundled import bundled_task_names, load_bundled
+from spatial_graph.bundled import bundled_task_names, bundled_task_path, load_bundled
 from spatial_graph.errors import ErrorCode
 from spatial_graph.loader import analyse, dump_task, parse_task
 from spatial_graph.model import (
@@ -181,11 +182,18 @@ def test_round_trip_keeps_at_squeeze_grasp_and_boxes() -> None:
 
 
 def test_object_free_documents_have_no_new_keys() -> None:
+    """A dump carries the new keys (``at``, ``grasp``, ``squeeze_N``, ``boxes``) only where
+    the file wrote them: the bundled tasks written before them dump as before."""
+    base = {"name", "shape", "size", "mass", "max_force"}
     for name in bundled_task_names():
+        source = yaml.safe_load(bundled_task_path(name).read_text(encoding="utf-8"))
         doc = dump_task(load_bundled(name))
-        for obj in doc.get("objects", ()):  # type: ignore[union-attr]
-            assert set(obj) == {"name", "shape", "size", "mass", "max_force"}, name
-        assert "boxes" not in doc.get("scene", {}), name  # type: ignore[operator]
+        written = [set(o) for o in source.get("objects", ())]
+        for obj, keys in zip(doc.get("objects", ()), written, strict=True):  # type: ignore[arg-type]
+            assert set(obj) == base | (keys - base), name
+        if "boxes" not in source.get("scene", {}):
+            assert "boxes" not in doc.get("scene", {}), name  # type: ignore[operator]
+    assert any("at" in o for o in dump_task(load_bundled("jar-lid"))["objects"])  # type: ignore[union-attr]
 
 
 _finite = st.floats(-0.3, 0.3, allow_nan=False)
