@@ -12,6 +12,7 @@ when it is valid. No simulator is involved.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -37,36 +38,112 @@ def check_document(doc: dict[str, object]) -> tuple[Problem, ...]:
     return validate(task, feasibility=False).problems
 
 
+def _is_json(suffix: str) -> bool:
+    """Whether a task file with this suffix is JSON (as the loader reads it)."""
+    return suffix.lower() == ".json"
+
+
+def _too_large(size: int, waypoints: int, step: float, estimated: bool) -> Problem:
+    """The problem of a task file over :data:`~spatial_graph.loader.MAX_FILE_BYTES`, with
+    the waypoint step that would make it fit (the size grows with the waypoints)."""
+    from spatial_graph.files import format_size
+    from spatial_graph.loader import MAX_FILE_BYTES
+
+    fits = math.ceil(step * size / (0.9 * MAX_FILE_BYTES) * 100) / 100
+    amount = f"{size / 1024**2:.1f} MiB" if size >= 1024**2 else f"{size / 1024:.1f} KiB"
+    amount = f"at least {amount}" if estimated else amount
+    return Problem(
+        ErrorCode.SCHEMA,
+        f"the task file would be {amount} ({waypoints} waypoints at a step of {step:g} s), "
+        f"over the {format_size(MAX_FILE_BYTES)} a task file may have (bimanual validate "
+        f"refuses it); a waypoint step (--step) of {fits:g} s or more "
+        + ("is needed" if estimated else "fits"),
+    )
+
+
+def _header(name: str, file: str | None) -> tuple[str, ...]:
+    """The comment lines on top of a YAML task file: what it is and where it comes from."""
+    source = f" from {Path(file).name}" if file else ""
+    return (f"task {name!r} inferred by bimanual infer{source}",)
+
+
+def _file(
+    inference: Inference, name: str, step: float, suffix: str, header: tuple[str, ...]
+) -> tuple[dict[str, object] | None, str | None, tuple[str, ...], tuple[Problem, ...]]:
+    """The task document, the text of its file (``suffix``: JSON or YAML), the notes and
+    the problems ``bimanual validate`` would report on that file, read back from the text.
+
+    A task whose file would exceed :data:`~spatial_graph.loader.MAX_FILE_BYTES` is one
+    problem; when even its waypoints alone would (at least
+    :data:`~spatial_graph.infer.task_file.MIN_WAYPOINT_BYTES` each), it is not built at all.
+    """
+    from spatial_graph.infer.task_file import (
+        MIN_WAYPOINT_BYTES,
+        document_text,
+        inferred_document,
+        waypoint_count,
+    )
+    from spatial_graph.loader import MAX_FILE_BYTES, parse_text
+
+    count = waypoint_count(inference, step)
+    if count * MIN_WAYPOINT_BYTES > MAX_FILE_BYTES:
+        return None, None, (), (_too_large(count * MIN_WAYPOINT_BYTES, count, step, True),)
+    doc, notes = inferred_document(inference, name=name, step=step)
+    text = document_text(doc, suffix, (*header, *notes))
+    size = len(text.encode("utf-8"))
+    if size > MAX_FILE_BYTES:
+        return doc, None, tuple(notes), (_too_large(size, count, step, False),)
+    try:  # what validate reads: the file's text, not the document it was made from
+        back = parse_text(text, suffix)
+    except TaskInvalid as exc:
+        return doc, None, tuple(notes), exc.problems
+    return doc, text, tuple(notes), check_document(back)  # type: ignore[arg-type]
+
+
 @dataclass(frozen=True)
 class InferredTask:
     """What was inferred from one demonstration: ``file`` (the CSV path, ``None`` for a
     value), the ``inference``, the task ``document`` and ``notes`` on what it leaves out,
-    the task's ``name`` and the ``problems`` validation found (empty: valid)."""
+    the task's ``name``, the ``problems`` ``bimanual validate`` would report on its file
+    (empty: valid), and that file's ``text`` in the form ``suffix`` names (JSON for
+    ``.json``, else YAML). ``document`` is ``None`` when the file would be far over the
+    size limit (the task is not built); ``text`` is ``None`` when the task is invalid."""
 
     file: str | None
     name: str
     inference: Inference
-    document: dict[str, object]
+    document: dict[str, object] | None
     notes: tuple[str, ...]
     problems: tuple[Problem, ...]
+    text: str | None = None
+    suffix: str = ".yaml"
+    step: float = 0.5
 
     @property
     def valid(self) -> bool:
-        """The proposed task passes ``bimanual validate``'s spatial and temporal checks."""
+        """The task file passes ``bimanual validate`` (spatial and temporal checks, the
+        size limit of task files)."""
         return not self.problems
 
     def write(self, path: str | Path) -> Path:
         """Write the task file (YAML, or JSON for a ``.json`` path) atomically; raises
-        :class:`~spatial_graph.errors.TaskInvalid` (nothing written) when it is invalid."""
+        :class:`~spatial_graph.errors.TaskInvalid` (nothing written) when it is invalid,
+        or when its file in the form ``path`` asks for would be (checked again when that
+        form is not :attr:`suffix`)."""
         from spatial_graph.files import write_text
-        from spatial_graph.infer.task_file import document_text
 
         if not self.valid:
             raise TaskInvalid(self.problems)
         out = Path(path)
-        source = f" from {Path(self.file).name}" if self.file else ""
-        header = (f"task {self.name!r} inferred by bimanual infer{source}", *self.notes)
-        return write_text(out, document_text(self.document, out.suffix, header))
+        text = self.text
+        if _is_json(out.suffix) != _is_json(self.suffix):
+            _, text, _, problems = _file(
+                self.inference, self.name, self.step, out.suffix, _header(self.name, self.file)
+            )
+            if problems or text is None:
+                raise TaskInvalid(problems)
+        assert text is not None  # a valid result holds its text
+        return write_text(out, text)
 
     def to_json(self, out: str | Path | None = None) -> dict[str, object]:
         """What ``bimanual infer --json`` prints; ``out`` is the task file written, if any."""
@@ -87,15 +164,18 @@ def infer(
     prefer: str = "free",
     step: float = 0.5,
     name: str | None = None,
+    suffix: str = ".yaml",
 ) -> InferredTask:
     """Infer a task from ``demo`` (module docs). ``min_segment_s`` [s] is the shortest
     segment kept, ``prefer`` (``free`` or ``coupled``) what an ambiguous segment becomes,
-    ``step`` [s] the waypoint spacing of the written task and ``name`` its name (default:
-    the file's stem). Raises :class:`~spatial_graph.errors.TaskError` for a demonstration
-    that cannot be read or inferred from (the row or hand, and a code)."""
+    ``step`` [s] the waypoint spacing of the written task, ``name`` its name (default:
+    the file's stem) and ``suffix`` the form of its file (``.json``: JSON, else YAML),
+    which is checked as ``bimanual validate`` reads it. Raises
+    :class:`~spatial_graph.errors.TaskError` for a demonstration that cannot be read or
+    inferred from (the line or row and column, and a code; see
+    :class:`~spatial_graph.demonstration.Demonstration` for the limits)."""
     from spatial_graph.demonstration import Demonstration, read_demonstration
     from spatial_graph.infer import infer as infer_segments
-    from spatial_graph.infer.task_file import inferred_document
 
     if prefer not in ("free", "coupled"):
         raise TaskError(ErrorCode.CONFIG, f"prefer must be 'free' or 'coupled', got {prefer!r}")
@@ -103,5 +183,6 @@ def infer(
     recording = demo if isinstance(demo, Demonstration) else read_demonstration(demo)
     inference = infer_segments(recording, min_segment_s=min_segment_s, prefer=prefer)  # type: ignore[arg-type]
     task_name = name or (Path(file).stem if file else "inferred")
-    doc, notes = inferred_document(inference, name=task_name, step=step)
-    return InferredTask(file, task_name, inference, doc, tuple(notes), check_document(doc))
+    header = _header(task_name, file)
+    doc, text, notes, problems = _file(inference, task_name, step, suffix, header)
+    return InferredTask(file, task_name, inference, doc, notes, problems, text, suffix, step)

@@ -129,13 +129,13 @@ def _schema(message: str, hand: Hand | None = None, segment: int | None = None) 
     return TaskError(ErrorCode.SCHEMA, message, segment=segment, hand=hand)
 
 
-#: Largest demonstration file read [bytes]: 128 MiB, room for :data:`MAX_SAMPLES` rows of
-#: about 220 bytes (13 numbers at full precision and two object names). Counted while
+#: Largest demonstration file read [bytes]: 160 MiB, room for :data:`MAX_SAMPLES` rows of
+#: about 230 bytes (13 numbers at full precision and two object names). Counted while
 #: reading, whatever the file system reports.
-MAX_DEMONSTRATION_BYTES = 128 * 1024 * 1024
-#: Most samples a demonstration may have: 600,000, ten minutes at 1 kHz (an hour at
-#: 166 Hz). Inference takes about 1 GB of memory and a minute at this size.
-MAX_SAMPLES = 600_000
+MAX_DEMONSTRATION_BYTES = 160 * 1024 * 1024
+#: Most samples a demonstration may have: 720,000, twelve minutes at 1 kHz (an hour at
+#: 200 Hz). Inference at this size takes about MEMORY of memory.
+MAX_SAMPLES = 720_000
 #: Longest demonstration [s]: an hour, the longest task a simulation runs
 #: (``sim.runner.MAX_SIMULATED_S``), so every task made from a demonstration can be run.
 MAX_DEMONSTRATION_S = 3600.0
@@ -792,8 +792,8 @@ def write_task(task: Task, path: str | Path, digits: int = 6) -> Path:
 
     p = Path(path)
     doc = task_document(task, digits)
-    if p.suffix == ".json":
-        text = json.dumps(doc, indent=2) + "\n"
+    if p.suffix.lower() == ".json":  # as the loader reads it
+        text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
     else:
         header = f"# task {task.name!r}, written by spatial_graph.demonstration\n"
         text = header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100)

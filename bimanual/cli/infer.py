@@ -108,11 +108,13 @@ def _report(path: str, inference: Inference) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Infer, validate and (with ``--out``) write; the exit code of the module docstring."""
+    from pathlib import Path
+
     from bimanual.inference import infer
 
     result = infer(
         args.demo, min_segment_s=args.min_segment, prefer=args.prefer, step=args.step,
-        name=args.name,
+        name=args.name, suffix=Path(args.out).suffix if args.out is not None else ".yaml",
     )  # fmt: skip
     written = result.write(args.out) if args.out is not None and result.valid else None
     print_problems(result.problems, args.out or result.name)

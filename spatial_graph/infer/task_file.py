@@ -17,6 +17,7 @@ True
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import yaml
@@ -30,6 +31,8 @@ from spatial_graph.vocabulary import Hand
 __all__ = [
     "DEFAULT_OBJECT_MASS_KG",
     "DEFAULT_OBJECT_MAX_FORCE_N",
+    "MIN_WAYPOINT_BYTES",
+    "waypoint_count",
     "format_accepts_objects",
     "object_entries",
     "inferred_document",
@@ -41,6 +44,27 @@ DEFAULT_OBJECT_MASS_KG = 0.5
 #: Internal-force limit written for an object the demonstration only names [N].
 DEFAULT_OBJECT_MAX_FORCE_N = 40.0
 _SINGLE_HALF_EXTENT_M = 0.03  # [m] an object in one hand: a 6 cm cube
+#: Fewest bytes a waypoint takes in a written task file (``- t: 1.0``, a position and a
+#: quaternion, indented, in YAML; JSON takes more): how a task too large to write is
+#: recognised before it is built.
+MIN_WAYPOINT_BYTES = 70
+
+
+def waypoint_count(inference: Inference, step: float = 0.5) -> int:
+    """At least how many waypoints the task of ``inference`` has with waypoints every
+    ``step`` seconds (see :func:`~spatial_graph.demonstration.task_from_demonstration`),
+    without building it: each hand that acts in a segment gets one per ``step`` and one at
+    its end (at most one more than counted here)."""
+    from spatial_graph.vocabulary import SpatialType
+
+    if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
+        return 0  # the task's own check names the bad step
+    idle = (SpatialType.UNSPECIFIED, SpatialType.UNSPECIFIED)
+    count = 0
+    for seg in inference.segments:
+        per_hand = max(1, int((seg.end_s - seg.start_s) / step))  # never more than it gets
+        count += per_hand * sum(1 for types in (seg.left, seg.right) if tuple(types) != idle)
+    return count
 
 
 def format_accepts_objects() -> bool:
@@ -138,9 +162,11 @@ def inferred_document(
 def document_text(
     doc: dict[str, object], suffix: str = ".yaml", header: tuple[str, ...] = ()
 ) -> str:
-    """The text of a task file holding ``doc``: JSON for a ``.json`` suffix, else YAML with
-    ``header`` lines as comments on top."""
-    if suffix == ".json":
-        return json.dumps(doc, indent=2) + "\n"
-    lines = "".join(f"# {line}\n" for line in header)
+    """The text of a task file holding ``doc``: JSON for a ``.json`` suffix (any case, as
+    the loader reads it), else YAML with ``header`` lines as comments on top (a line break
+    inside one becomes a space, so no header line leaks out of its comment)."""
+    if suffix.lower() == ".json":  # as the loader reads it
+        return json.dumps(doc, indent=2, allow_nan=False) + "\n"
+    # a header line is one comment line, whatever a name it quotes holds
+    lines = "".join(f"# {' '.join(line.splitlines())}\n" for line in header)
     return lines + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100)
