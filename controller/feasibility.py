@@ -47,7 +47,7 @@ from functools import lru_cache
 import numpy as np
 import pinocchio as pin
 
-from controller.model_source import read_description
+from controller.model_source import read_description, read_srdf_text
 from controller.profile import RobotProfile, resolve_profile
 from controller.robot_model import (
     HANDS,
@@ -219,13 +219,15 @@ class CollisionModel:
 
 
 def _srdf_disabled(profile: RobotProfile) -> set[frozenset[str]]:
-    path = profile.srdf_path
-    if path is None:
+    text = read_srdf_text(profile)  # bounded, a regular file only
+    if text is None:
         return set()
     try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise RobotError(f"robot {profile.name!r}: cannot read the SRDF {path} ({exc})") from None
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise RobotError(
+            f"robot {profile.name!r}: cannot read the SRDF {profile.srdf_path} ({exc})"
+        ) from None
     return {
         frozenset((e.get("link1", ""), e.get("link2", ""))) for e in root.iter("disable_collisions")
     }

@@ -73,6 +73,8 @@ import copy
 import difflib
 import json
 import math
+import os
+import stat
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,6 +89,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
 from spatial_graph.errors import ErrorCode, Problem, TaskInvalid, TaskUnreadable
+from spatial_graph.files import InputRefused, read_bounded
 from spatial_graph.model import (
     GraspOffsets,
     HandSpec,
@@ -354,19 +357,22 @@ def read_document(path: str | Path) -> object:
     UTF-8 YAML or JSON.
     """
     p = Path(path)
+    too_large = TaskUnreadable(
+        f"refusing {p}: larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB, which no task file needs"
+    )
     try:
-        with p.open("rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
-    except IsADirectoryError:
-        raise TaskUnreadable(f"cannot read {p}: it is a directory") from None
+        mode = os.stat(p).st_mode
     except OSError as exc:
         reason = exc.strerror or type(exc).__name__
         raise TaskUnreadable(f"cannot read {p}: {reason}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise TaskUnreadable(
-            f"refusing {p}: larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB, "
-            "which no task file needs"
-        )
+    if stat.S_ISDIR(mode):
+        raise TaskUnreadable(f"cannot read {p}: it is a directory")
+    try:
+        # a regular file only (a FIFO would block, a device never ends), the limit
+        # counted while reading
+        raw = read_bounded(p, MAX_FILE_BYTES, "task file")
+    except InputRefused as exc:
+        raise (too_large if exc.reason == "too-large" else TaskUnreadable(str(exc))) from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

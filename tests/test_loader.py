@@ -526,3 +526,15 @@ def test_properties_are_read_in_order_and_written_back() -> None:
     with pytest.raises(TaskInvalid) as exc:
         parse_task(doc)
     assert exc.value.problems[0].code is ErrorCode.SCHEMA
+
+
+def test_a_fifo_or_a_device_is_refused_without_reading_it(tmp_path) -> None:
+    import os
+
+    from spatial_graph import loader
+
+    fifo = tmp_path / "task.yaml"
+    os.mkfifo(fifo)  # opening it for reading would block until a writer comes
+    for path, kind in ((fifo, "a FIFO"), ("/dev/zero", "a character device")):
+        with pytest.raises(TaskUnreadable, match=f"not a regular file \\({kind}\\)"):
+            loader.read_document(path)

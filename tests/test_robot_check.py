@@ -115,3 +115,17 @@ def test_list_names_every_bundled_profile() -> None:
 def test_usage_errors_exit_2(args: tuple[str, ...]) -> None:
     run = _cli(*args)
     assert run.returncode == 2 and "Traceback" not in run.stderr
+
+
+@pytest.mark.parametrize("target", ["missing", "device", "not yaml"])
+def test_a_profile_that_cannot_be_read_exits_2(tmp_path: Path, target: str) -> None:
+    path = tmp_path / "mine.yaml"
+    if target == "device":
+        path.symlink_to("/dev/zero")
+    elif target == "not yaml":
+        path.write_text("model: [unclosed\n")
+    run = _cli("check", str(path))
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    first = run.stdout.strip().splitlines()[0]
+    named = "/dev/zero" if target == "device" else str(path)  # a link: its target
+    assert first.startswith("FAIL  profile") and named in first

@@ -65,4 +65,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         for r in check.to_json():
             print(f"{'pass' if r['ok'] else 'FAIL'}  {r['check']}: {r['detail']}")
+    if check.results and check.results[0].name == "profile" and not check.results[0].ok:
+        return 2  # the profile itself cannot be read: as --robot is for the other commands
     return 0 if check.ok else 1
