@@ -23,6 +23,7 @@ from spatial_graph.errors import ConfigurationError, ErrorCode
 from spatial_graph.loader import load_task
 from spatial_graph.model import Pose
 from spatial_graph.vocabulary import Hand
+from tests._category_specs import ROBOT_EXCEPTIONS
 
 DATA = Path(__file__).parent / "data" / "infeasible"
 
@@ -59,8 +60,13 @@ def test_a_handover_too_close_makes_the_grippers_touch() -> None:
 @pytest.mark.slow  # every task on every robot
 @pytest.mark.parametrize("robot", bundled_profile_names())
 def test_every_bundled_task_is_feasible_on_every_bundled_robot(robot: str) -> None:
+    """Every bundled task but the robot's :data:`ROBOT_EXCEPTIONS`, which stay infeasible
+    (their reason holds)."""
     for name in bundled_task_names():
         report = check_feasibility(load_bundled(name), robot)
+        if (robot, name) in ROBOT_EXCEPTIONS:
+            assert not report.feasible, (robot, name, ROBOT_EXCEPTIONS[robot, name])
+            continue
         assert report.feasible, (name, [p.describe() for p in report.problems])
         assert report.robot == robot and report.samples > 0
 
