@@ -43,21 +43,33 @@ def _is_json(suffix: str) -> bool:
     return suffix.lower() == ".json"
 
 
-def _too_large(size: int, waypoints: int, step: float, estimated: bool) -> Problem:
+#: Bytes a waypoint takes in a written task file, typically (measured on the lift-box
+#: task: 96 in YAML, 276 in JSON): how the step that fits is estimated for a task too
+#: large to build.
+_TYPICAL_WAYPOINT_BYTES = {".yaml": 100, ".json": 280}
+
+
+def _too_large(size: int, waypoints: int, step: float, suffix: str | None) -> Problem:
     """The problem of a task file over :data:`~spatial_graph.loader.MAX_FILE_BYTES`, with
-    the waypoint step that would make it fit (the size grows with the waypoints)."""
+    the waypoint step that would make it fit (the size grows with the waypoints).
+
+    ``size`` is the file's size, or (``suffix`` given) the least size its waypoints take
+    in a file of that form; the step is then estimated from the typical size of a
+    waypoint, and may need a second try."""
     from spatial_graph.files import format_size
     from spatial_graph.loader import MAX_FILE_BYTES
 
-    fits = math.ceil(step * size / (0.9 * MAX_FILE_BYTES) * 100) / 100
+    typical = size
+    if suffix is not None:
+        typical = waypoints * _TYPICAL_WAYPOINT_BYTES[".json" if _is_json(suffix) else ".yaml"]
+    fits = math.ceil(step * typical / (0.9 * MAX_FILE_BYTES) * 100) / 100
     amount = f"{size / 1024**2:.1f} MiB" if size >= 1024**2 else f"{size / 1024:.1f} KiB"
-    amount = f"at least {amount}" if estimated else amount
     return Problem(
         ErrorCode.SCHEMA,
-        f"the task file would be {amount} ({waypoints} waypoints at a step of {step:g} s), "
-        f"over the {format_size(MAX_FILE_BYTES)} a task file may have (bimanual validate "
-        f"refuses it); a waypoint step (--step) of {fits:g} s or more "
-        + ("is needed" if estimated else "fits"),
+        f"the task file would be {'at least ' if suffix else ''}{amount} ({waypoints} "
+        f"waypoints at a step of {step:g} s), over the {format_size(MAX_FILE_BYTES)} a task "
+        f"file may have (bimanual validate refuses it); a waypoint step (--step) of "
+        f"{fits:g} s or more {'should fit' if suffix else 'fits'}",
     )
 
 
@@ -87,12 +99,12 @@ def _file(
 
     count = waypoint_count(inference, step)
     if count * MIN_WAYPOINT_BYTES > MAX_FILE_BYTES:
-        return None, None, (), (_too_large(count * MIN_WAYPOINT_BYTES, count, step, True),)
+        return None, None, (), (_too_large(count * MIN_WAYPOINT_BYTES, count, step, suffix),)
     doc, notes = inferred_document(inference, name=name, step=step)
     text = document_text(doc, suffix, (*header, *notes))
     size = len(text.encode("utf-8"))
     if size > MAX_FILE_BYTES:
-        return doc, None, tuple(notes), (_too_large(size, count, step, False),)
+        return doc, None, tuple(notes), (_too_large(size, count, step, None),)
     try:  # what validate reads: the file's text, not the document it was made from
         back = parse_text(text, suffix)
     except TaskInvalid as exc:

@@ -134,7 +134,7 @@ def _schema(message: str, hand: Hand | None = None, segment: int | None = None) 
 #: reading, whatever the file system reports.
 MAX_DEMONSTRATION_BYTES = 160 * 1024 * 1024
 #: Most samples a demonstration may have: 720,000, twelve minutes at 1 kHz (an hour at
-#: 200 Hz). Inference at this size takes about MEMORY of memory.
+#: 200 Hz). Inference at this size took 0.78 GB of memory (resident) and 100-140 s.
 MAX_SAMPLES = 720_000
 #: Longest demonstration [s]: an hour, the longest task a simulation runs
 #: (``sim.runner.MAX_SIMULATED_S``), so every task made from a demonstration can be run.

@@ -358,7 +358,7 @@ def test_a_task_file_over_the_size_limit_is_not_written(
     match = re.search(
         r"\[schema\] the task file would be (at least )?(\d+\.\d) KiB \(\d+ waypoints at a "
         rf"step of 0.05 s\), over the {limit} bytes a task file may have \(bimanual validate "
-        r"refuses it\); a waypoint step \(--step\) of ([\d.]+) s or more (fits|is needed)",
+        r"refuses it\); a waypoint step \(--step\) of ([\d.]+) s or more (should fit|fits)",
         line,
     )
     assert match, line
@@ -369,7 +369,7 @@ def test_a_task_file_over_the_size_limit_is_not_written(
         code, _, err = run_infer(capsys, str(demo), "--step", step, "--out", str(out))
         if code == 0 or not estimated:
             break
-        found = re.search(r"--step\) of ([\d.]+) s or more (fits|is needed)", err[0])
+        found = re.search(r"--step\) of ([\d.]+) s or more (should fit|fits)", err[0])
         assert found, err
         step = found.group(1)
     assert code == 0, err
@@ -389,8 +389,13 @@ def test_an_hour_at_a_fine_step_is_refused_before_the_task_is_built(
     (problem,) = data["problems"]  # type: ignore[index]
     assert problem["code"] == "schema"
     assert "the task file would be at least" in problem["message"]
-    fits = re.search(r"--step\) of ([\d.]+) s", problem["message"]).group(1)  # type: ignore[union-attr]
-    assert cli.main(["infer", str(path), "--step", fits, "--out", str(out)]) == 0
+    step = re.search(r"--step\) of ([\d.]+) s or more should fit", problem["message"]).group(1)  # type: ignore[union-attr]
+    for _ in range(3):  # the step is estimated: follow the advice until the file fits
+        code, _, err = run_infer(capsys, str(path), "--step", step, "--out", str(out))
+        if code == 0:
+            break
+        step = re.search(r"--step\) of ([\d.]+) s or more", err[0]).group(1)  # type: ignore[union-attr]
+    assert code == 0 and out.stat().st_size <= 4 * 1024**2
     capsys.readouterr()
     assert cli.main(["validate", str(out)]) == 0  # what infer writes, validate reads
 
@@ -457,3 +462,17 @@ def test_an_upper_case_json_suffix_writes_json(
     assert strict_json(out.read_text())["version"] == 1  # type: ignore[index]
     assert cli.main(["validate", str(out)]) == 0
     capsys.readouterr()
+
+
+def test_a_speed_that_is_not_a_number_has_no_moving_span() -> None:
+    """The decision step never indexes an empty selection (a NaN speed once gave an
+    ``IndexError`` traceback); demonstrations that could produce one are refused before."""
+    from spatial_graph.infer.decision import _moving_span
+    from spatial_graph.infer.evidence import EvidenceModel
+
+    t = np.linspace(0.0, 1.0, 5)
+    assert _moving_span(np.full(5, np.nan), t, EvidenceModel(), 0.2) is None
+    assert _moving_span(np.array([0.0, 0.1, 0.2, 0.1, 0.0]), t, EvidenceModel(), 0.2) == (
+        0.25,
+        0.75,
+    )

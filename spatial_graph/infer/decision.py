@@ -167,7 +167,7 @@ def _moving_span(
     the noise), or ``None`` for a hand whose peak stays below ``move_speed``. A threshold
     relative to each hand's own peak times a slow hand as well as a fast one."""
     peak = float(np.max(speed)) if len(speed) else 0.0
-    if peak < model.move_speed:
+    if not peak >= model.move_speed:  # a NaN peak too: no sample reaches a threshold of it
         return None
     idx = np.flatnonzero(speed >= max(fraction * peak, 0.5 * model.move_speed))
     return float(t[idx[0]]), float(t[idx[-1]])
