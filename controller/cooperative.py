@@ -146,11 +146,13 @@ def grasp_axis(tcp_position: np.ndarray) -> np.ndarray:
     return d / n if n > 1e-6 else np.zeros(3)
 
 
-def _clip_norm(v: np.ndarray, limit: float) -> None:
-    """Scale ``v`` in place to norm at most ``limit``."""
-    n = math.sqrt(float(v @ v))
+def _clipped(x: float, y: float, z: float, limit: float) -> tuple[float, float, float]:
+    """``(x, y, z)`` scaled to norm at most ``limit``."""
+    n = math.sqrt(x * x + y * y + z * z)
     if n > limit:
-        v *= limit / n
+        c = limit / n
+        return x * c, y * c, z * c
+    return x, y, z
 
 
 class InternalForceLaw:
@@ -192,25 +194,29 @@ class InternalForceLaw:
         """One period: the force ``u`` [N] (world axes) for the measured (2, 6) grasp
         wrenches, the (2, 3) TCP positions [m] and the squeeze setpoint [N]. Returns the
         law's own buffer."""
+        # on plain floats: a handful of numpy calls on 3-vectors cost more than the law
         g = self.gains
-        w = grasp_wrench
-        e = self.error
-        np.subtract(w[1, :3], w[0, :3], out=e)
-        e *= 0.5  # -f_int
-        e += squeeze * grasp_axis(tcp_position)
-        integral = self._integral
-        integral += (g.integral * self.dt) * e
-        _clip_norm(integral, g.limit_n)
-        u = self._u
-        np.multiply(e, g.proportional, out=u)
-        u += integral
-        _clip_norm(u, g.limit_n)
-        return u
+        (a0, a1, a2, _, _, _), (b0, b1, b2, _, _, _) = grasp_wrench.tolist()
+        (l0, l1, l2), (r0, r1, r2) = tcp_position.tolist()
+        d0, d1, d2 = r0 - l0, r1 - l1, r2 - l2
+        n = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        k = squeeze / n if n > 1e-6 else 0.0
+        e0 = k * d0 - 0.5 * (a0 - b0)
+        e1 = k * d1 - 0.5 * (a1 - b1)
+        e2 = k * d2 - 0.5 * (a2 - b2)
+        i0, i1, i2 = self._integral.tolist()
+        ki = g.integral * self.dt
+        i0, i1, i2 = _clipped(i0 + ki * e0, i1 + ki * e1, i2 + ki * e2, g.limit_n)
+        self._integral[:] = (i0, i1, i2)
+        kp = g.proportional
+        self.error[:] = (e0, e1, e2)
+        self._u[:] = _clipped(kp * e0 + i0, kp * e1 + i1, kp * e2 + i2, g.limit_n)
+        return self._u
 
     def torques(self, jacobian: np.ndarray) -> np.ndarray:
         """Joint torques [Nm] of ``+u`` at the left TCP and ``-u`` at the right one, for the
         (2, 6, n) TCP Jacobians. Returns the law's own buffer."""
         w = self._wrench
         w[0:3] = self._u
-        w[6:9] = -self._u
+        np.negative(self._u, out=w[6:9])
         return np.dot(w, jacobian.reshape(12, self._n), out=self._tau)

@@ -230,7 +230,7 @@ class TaskController:
         )
         self._hold: HeldObject | None = None
         self._relative = np.eye(4)
-        self._force_bias = np.zeros(0)
+        self._force_bias = np.zeros(self.impedance.n_dof)
         self.force_active = False
         """Whether the internal-force law acted on this period's torques."""
         self.errors: tuple[float, float] = (0.0, 0.0)
@@ -265,7 +265,8 @@ class TaskController:
         if self._hold is not None:
             tau_force = self._internal_force_torques(state)
             if tau_force is not None:
-                bias = self._force_bias = np.add(bias, tau_force)
+                # never in place: ``bias`` may be the plant's (or the simulator's) own
+                bias = np.add(bias, tau_force, out=self._force_bias)
         elif self.force_active:
             self.force_active = False
         out = self.impedance.compute(
