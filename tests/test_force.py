@@ -33,12 +33,14 @@ PUSH = np.array([30.0, 60.0, -80.0]) * (100.0 / np.linalg.norm([30.0, 60.0, -80.
 
 
 def _rigid_pair(
-    law: InternalForceLaw | None, push: np.ndarray, squeeze: float = 2.0
+    law: InternalForceLaw | None, push: np.ndarray, squeeze: float = 2.0, noise_n: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """Internal force and the law's ``u`` [N] per 1 ms period of two point-mass hands (3
     kg, impedance 2500 N/m, 170 Ns/m to fixed targets 0.4 m apart) holding a 0.8 kg object
     through stiff, critically damped welds (2e4 N/m), with ``push`` [N] on the left hand for
-    t in [0.2, 0.7) s; ``law`` closes the loop one period late, as on the robot."""
+    t in [0.2, 0.7) s; ``law`` closes the loop one period late, as on the robot, on wrenches
+    read with Gaussian noise of ``noise_n`` [N] per component."""
+    rng = np.random.default_rng(0)
     m_h, m_o, k, d, k_w = 3.0, 0.8, 2500.0, 170.0, 2e4
     c_w = 2.0 * np.sqrt(k_w * m_o)
     x = np.array([[0.0, 0.2, 0.0], [0.0, -0.2, 0.0]])
@@ -48,7 +50,8 @@ def _rigid_pair(
     out, us = [], []
     for n in range(800):
         if law is not None:
-            u = law.update(w, x, squeeze).copy()
+            sensed = w + rng.normal(0.0, noise_n, w.shape) if noise_n else w
+            u = law.update(sensed, x, squeeze).copy()
         f_push = push if 200 <= n < 700 else np.zeros(3)
         for _ in range(10):  # 0.1 ms substeps, semi-implicit Euler
             weld = k_w * (x - xo - rest) + c_w * (v - vo)
@@ -85,6 +88,17 @@ def test_the_law_keeps_the_squeeze_under_a_push_on_one_hand() -> None:
     assert error[-1] < 0.5  # 100 ms after it
     # the pushed hand resists its own push: u = f_sq - F / 2 takes its half off the object
     assert np.linalg.norm(u[650] + 0.5 * PUSH - squeeze) < 2.5
+
+
+def test_the_law_holds_the_squeeze_through_sensor_noise() -> None:
+    """0.5 N of noise on every wrench component (a wrist F/T sensor's order): the law
+    averages it out instead of passing it on."""
+    law = InternalForceLaw(InternalForceGains(), 6, 0.001)
+    f, u = _rigid_pair(law, PUSH, noise_n=0.5)
+    error = np.linalg.norm(f - np.array([0.0, -2.0, 0.0]), axis=1)
+    assert error[300:700].mean() < 0.4 and error[300:700].max() < 1.0
+    assert np.linalg.norm(f, axis=1).max() < 25.0
+    assert np.std(u[400:700], axis=0).max() < 0.5
 
 
 def test_the_law_saturates_and_resets() -> None:
