@@ -168,6 +168,11 @@ class TaskController:
 
     ``payload`` (optional, :class:`controller.payload.Payload`): the held objects whose
     weight the law compensates; while it holds nothing the law is exactly the plain one.
+
+    ``force_gains`` (optional, :class:`controller.cooperative.InternalForceGains`, default
+    its defaults): the internal-force law (:attr:`force_law`) that runs while both hands
+    hold one object in a coupled segment (:attr:`hold_object`, :attr:`force_active`); a
+    task with no such segment never runs it.
     """
 
     def __init__(
