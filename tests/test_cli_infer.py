@@ -159,8 +159,8 @@ def _word(rows: list[list[str]]) -> None:
     [
         (_nan, "bad.csv, line 42 (t=1.6 s): left_z is not finite"),
         (_backwards, "line 32 (t=1.16 s): demonstration times must increase strictly"),
-        (_short, "[numeric] demonstration too short"),
-        (_frozen_right, "[numeric] the right hand's pose is identical in all 251 rows"),
+        (_short, "bad.csv: too short to infer from: 7 rows"),
+        (_frozen_right, "bad.csv: the right hand's pose is identical in all 251 rows"),
         (_word, "bad.csv, line 6, column left_y: 'oops' is not a number"),
     ],
 )

@@ -126,28 +126,31 @@ def check_demonstration(demo: Demonstration, window_s: float, model: EvidenceMod
     motion at all (``no-action``)."""
     n = len(demo.t)
     span = demo.end_time - demo.start_time
+    named = f"demonstration {demo.source}: " if demo.source else ""
     if n < MIN_SAMPLES or span < 2 * window_s:
         raise TaskError(
             ErrorCode.NUMERIC,
-            f"demonstration too short to infer from: {n} rows over {span:g} s; "
+            f"{named or 'demonstration '}too short to infer from: {n} rows over {span:g} s; "
             f"needs at least {MIN_SAMPLES} rows and {2 * window_s:g} s (two feature windows)",
         )
     for hand, poses in ((Hand.LEFT, demo.left), (Hand.RIGHT, demo.right)):
         if np.all(poses == poses[0]):
             raise TaskError(
                 ErrorCode.NUMERIC,
-                f"the {hand.value} hand's pose is identical in all {n} rows: a recorded hand "
+                f"{named}the {hand.value} hand's pose is identical in all {n} rows: a "
+                "recorded hand "
                 "always jitters, so its tracker was probably lost",
                 hand=hand,
             )
 
 
-def _no_motion(features: Features, model: EvidenceModel) -> None:
+def _no_motion(features: Features, model: EvidenceModel, source: str | None) -> None:
     fastest = {h: float(np.max(features.speed[h])) for h in (Hand.LEFT, Hand.RIGHT)}
     if max(fastest.values()) < model.move_speed:
+        named = f"demonstration {source}: " if source else ""
         raise TaskError(
             ErrorCode.NO_ACTION,
-            "neither hand moves in the demonstration: the fastest speeds are "
+            f"{named}neither hand moves in the demonstration: the fastest speeds are "
             f"left {fastest[Hand.LEFT]:.4f} m/s and right {fastest[Hand.RIGHT]:.4f} m/s, "
             f"below the {model.move_speed:g} m/s that counts as moving",
         )
@@ -190,7 +193,7 @@ def infer(
         raise TaskError(ErrorCode.NUMERIC, f"feature window must be > 0 s: {window_s!r}")
     check_demonstration(demo, window_s, model)
     features = compute_features(demo, window_s)
-    _no_motion(features, model)
+    _no_motion(features, model, demo.source)
     states = state_posteriors(features, model)
     posteriors = collapse(states)
     log_states = np.log(np.maximum(states, 1e-12))
