@@ -9,9 +9,12 @@ it is valid).
 
 Output: a table of the segments on stdout and the verdict; with ``--json`` stdout holds only
 ``{"file", "segments": [...], "objects_given", "prefer", "valid", "problems": [...],
-"out", "notes"}``. Exit code 0 when the task is valid (and written), 1 when it is not, 2 on
-bad input (a demonstration that cannot be read or inferred from: one line naming the row or
-hand and a code) or a usage error.
+"out", "notes"}`` (strict JSON: never NaN or infinity). Exit code 0 when the task is valid
+(and written), 1 when it is not (a problem ``bimanual validate`` would report on the file it
+would write, a file over the 4 MiB of a task file included: nothing is written), 2 on bad
+input (a demonstration that cannot be read, is refused by its limits and plausibility checks
+(:class:`~spatial_graph.demonstration.Demonstration`) or cannot be inferred from: one line
+naming the file, line and column and a code) or a usage error.
 """
 
 from __future__ import annotations
