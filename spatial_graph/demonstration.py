@@ -151,8 +151,13 @@ TURN_ALLOWANCE_RAD = 0.05
 
 
 def _num(value: float) -> str:
-    """A number as a person reads it (3 significant digits)."""
-    return "0" if value == 0 else f"{value:.3g}"
+    """A number as a person reads it: 3 significant digits, from 100 to a million in whole
+    units (0.447, 467, 1000, 1e+10)."""
+    if value == 0:
+        return "0"
+    if 100 <= abs(value) < 1e6:
+        return f"{value:.0f}"
+    return f"{value:.3g}"
 
 
 def _vector(values: Sequence[float]) -> str:
