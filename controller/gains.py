@@ -23,6 +23,27 @@ posture, 100 N in -z on a wrist body for 2 s; ``tests/test_impedance.py`` checks
   each arm's one-dimensional null space (elbow swivel); 40 or 100 Nm/rad change none of the
   numbers above (the push has no null-space component: the wrist body is rigid with the TCP).
 
+**Plausible ranges** (:data:`GAIN_RANGES`): every gain must be positive and within what a
+real arm's task-space impedance can have. A gain of zero leaves a hand limp (a run then
+"completes" with the hands barely moving), and an absurd one (1e300 N/m) makes the first
+torque saturate and the run stall with a misleading cause, so both are refused where the
+gains are made, naming the key. The ranges span the impedance controllers of real arms
+(KUKA LBR iiwa and Franka Panda allow up to 5000 N/m and 300 Nm/rad; the position-stiff
+wrists of a humanoid more) with a factor of ten or more to spare on either side of the
+bundled profiles (TALOS 2500 N/m, G1 and PR2 1000 N/m; G1's 0.3 Nms/rad wrist damping is
+the bundled value nearest a bound, 30 times above it):
+
+=======================  ===========  ==============
+gain                     unit         range
+=======================  ===========  ==============
+translational_stiffness  N/m          10 to 100,000
+rotational_stiffness     Nm/rad       1 to 10,000
+translational_damping    Ns/m         1 to 10,000
+rotational_damping       Nms/rad      0.01 to 1,000
+nullspace_stiffness      Nm/rad       0.01 to 1,000
+nullspace_damping        Nms/rad      0.001 to 100
+=======================  ===========  ==============
+
 These are TALOS's numbers (the ``talos`` profile); another robot's profile sets its own
 ``gains``. Torque limits are not gains: they belong to the robot (its model, overridden by the
 profile's ``limits.torque``) and reach the controller from :mod:`controller.profile`.
@@ -36,6 +57,11 @@ Examples
 Traceback (most recent call last):
 ...
 controller.gains.GainsError: translational_stiffness [N/m] must be finite and >= 0, got -1.0
+>>> ImpedanceGains(translational_stiffness=1e300)  # doctest: +NORMALIZE_WHITESPACE
+Traceback (most recent call last):
+...
+controller.gains.GainsError: translational_stiffness [N/m] is 1e+300, outside the
+plausible range 10 to 100000 N/m of a real arm (controller.gains.GAIN_RANGES)
 """
 
 from __future__ import annotations
@@ -45,7 +71,14 @@ from dataclasses import dataclass
 
 from spatial_graph.errors import ConfigurationError
 
-__all__ = ["GAIN_UNITS", "GainsError", "ImpedanceGains", "check_gain"]
+__all__ = [
+    "GAIN_RANGES",
+    "GAIN_UNITS",
+    "GainsError",
+    "ImpedanceGains",
+    "check_gain",
+    "check_impedance_gain",
+]
 
 #: The unit of each field of :class:`ImpedanceGains`, in field order.
 GAIN_UNITS: dict[str, str] = {
@@ -55,6 +88,17 @@ GAIN_UNITS: dict[str, str] = {
     "rotational_damping": "Nms/rad",
     "nullspace_stiffness": "Nm/rad",
     "nullspace_damping": "Nms/rad",
+}
+
+#: The plausible range (lowest, highest) of each field of :class:`ImpedanceGains`, in its
+#: unit (module docs): a gain outside it is refused.
+GAIN_RANGES: dict[str, tuple[float, float]] = {
+    "translational_stiffness": (10.0, 1e5),
+    "rotational_stiffness": (1.0, 1e4),
+    "translational_damping": (1.0, 1e4),
+    "rotational_damping": (0.01, 1e3),
+    "nullspace_stiffness": (0.01, 1e3),
+    "nullspace_damping": (0.001, 100.0),
 }
 
 
@@ -73,12 +117,29 @@ def check_gain(name: str, unit: str, value: object) -> float:
     return float(value)
 
 
+def check_impedance_gain(name: str, value: object, key: str | None = None) -> float:
+    """``value`` as a float when it is a valid (:func:`check_gain`) and plausible
+    (:data:`GAIN_RANGES`) value of the :class:`ImpedanceGains` field ``name``, else
+    :class:`GainsError` naming ``key`` (a profile's key name; default ``name``), the unit
+    and the range."""
+    unit = GAIN_UNITS[name]
+    shown = key or name
+    checked = check_gain(shown, unit, value)
+    low, high = GAIN_RANGES[name]
+    if not low <= checked <= high:
+        raise GainsError(
+            f"{shown} [{unit}] is {checked:g}, outside the plausible range {low:g} to "
+            f"{high:g} {unit} of a real arm (controller.gains.GAIN_RANGES)"
+        )
+    return checked
+
+
 @dataclass(frozen=True)
 class ImpedanceGains:
     """Gains of ``tau = J^T (K e - D v) + bias + N^T (K_n (q_n - q) - D_n qdot)``, equal for both
     hands and isotropic in each block.
 
-    Fields (all finite, >= 0):
+    Fields (all finite and within :data:`GAIN_RANGES`):
 
     * ``translational_stiffness`` [N/m]
     * ``rotational_stiffness`` [Nm/rad]
@@ -96,5 +157,5 @@ class ImpedanceGains:
     nullspace_damping: float = 1.0
 
     def __post_init__(self) -> None:
-        for name, unit in GAIN_UNITS.items():
-            object.__setattr__(self, name, check_gain(name, unit, getattr(self, name)))
+        for name in GAIN_UNITS:
+            object.__setattr__(self, name, check_impedance_gain(name, getattr(self, name)))

@@ -54,7 +54,7 @@ from pydantic import (
 )
 
 from controller.defaults import DEFAULT_ROBOT
-from controller.gains import GAIN_UNITS, GainsError, ImpedanceGains, check_gain
+from controller.gains import GainsError, ImpedanceGains, check_impedance_gain
 from spatial_graph.errors import RobotError
 from spatial_graph.files import InputRefused, read_bounded_text
 from spatial_graph.vocabulary import Hand
@@ -181,8 +181,9 @@ _DEFAULT_GAINS = ImpedanceGains()
 
 class GainSettings(_Frozen):
     """The profile's ``gains``: :class:`~controller.gains.ImpedanceGains` under the profile's
-    key names (:data:`GAIN_KEYS`), with its defaults and its check (finite, >= 0), so a
-    profile with a bad gain is refused when it is loaded."""
+    key names (:data:`GAIN_KEYS`), with its defaults and its checks (finite, within the
+    plausible range of :data:`controller.gains.GAIN_RANGES`), so a profile with a bad or
+    absurd gain (zero, 1e300) is refused when it is loaded, with a line naming the key."""
 
     stiffness: float = _DEFAULT_GAINS.translational_stiffness
     damping: float = _DEFAULT_GAINS.translational_damping
@@ -196,7 +197,7 @@ class GainSettings(_Frozen):
     def _gain(cls, value: float, info: ValidationInfo) -> float:
         key = str(info.field_name)
         try:
-            return check_gain(key, GAIN_UNITS[GAIN_KEYS[key]], value)
+            return check_impedance_gain(GAIN_KEYS[key], value, key)
         except GainsError as exc:
             raise ValueError(exc.message) from None
 
@@ -383,7 +384,7 @@ def _format_validation(exc: ValidationError) -> str:
     parts = []
     for err in exc.errors():
         loc = ".".join(str(x) for x in err["loc"]) or "profile"
-        parts.append(f"{loc}: {err['msg']}")
+        parts.append(f"{loc}: {str(err['msg']).removeprefix('Value error, ')}")
     return "; ".join(parts)
 
 

@@ -28,6 +28,7 @@ touches a box counts as that hand's contact.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -70,7 +71,9 @@ class LoopNoise:
 
 
 PHYSICAL_BOUNDS = {"joint_speed_rad_s": 50.0, "tcp_distance_m": 5.0}
-"""A state beyond these is not physical for an arm: the joint speeds' norm above 50 rad/s,
+"""A state beyond these is not physical for an arm: the norm of the scene's speeds (every
+degree of freedom of MuJoCo's state: both arms' joints, and a free object's linear and
+angular speed) above 50 (rad/s for a joint),
 or the TCPs (their positions' norm, both hands together) more than 5 m from the task
 frame's origin."""
 
@@ -260,16 +263,41 @@ class MujocoPlant:
         qvel = self._qvel
         speed_sq = float(np.dot(qvel, qvel))
         if not speed_sq <= self._speed_bound_sq:
-            speed = float(np.abs(qvel).max())
-            return (
-                f"a joint moves at {speed:.0f} rad/s "
-                f"(bound {PHYSICAL_BOUNDS['joint_speed_rad_s']:.0f} rad/s)"
-            )
+            return self._speed_finding(speed_sq)
         tcp = self._tcp_flat
         if not float(np.dot(tcp, tcp)) <= self._reach_bound_sq:
             far = float(np.linalg.norm(self.state.tcp_position, axis=1).max())
             return f"a TCP is {far:.1f} m from the task frame's origin"
         return None
+
+    def _speed_finding(self, speed_sq: float) -> str:
+        """The sentence of a state whose joint speeds' norm is above the bound: what is
+        measured (the norm over every degree of freedom of the scene: both arms and any
+        free object, so a flung object counts) and the fastest one, named, with its
+        speed, so that a single joint under the bound does not read as the cause."""
+        qvel = np.asarray(self._qvel)
+        bound = PHYSICAL_BOUNDS["joint_speed_rad_s"]
+        if not np.all(np.isfinite(qvel)):
+            return (
+                f"the joint speeds are not finite (bound {bound:.0f} rad/s on their norm): "
+                "the physics left its valid range"
+            )
+        k = int(np.argmax(np.abs(qvel)))
+        joint = int(self.model.dof_jntid[k])
+        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, joint) or f"dof {k}"
+        unit = "rad/s"
+        if self.model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_FREE:
+            body = self.model.jnt_bodyid[joint]
+            name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, body) or name
+            name = f"the free body {name}"
+            if k - int(self.model.jnt_dofadr[joint]) < 3:
+                unit = "m/s"
+        return (
+            f"the speeds of the scene's {len(qvel)} degrees of freedom have a norm of "
+            f"{math.sqrt(speed_sq):.0f} (bound {bound:.0f} on that norm: rad/s for a joint, "
+            f"m/s for a free body's motion); the fastest is {name} at "
+            f"{abs(float(qvel[k])):.0f} {unit}"
+        )
 
     def contacts_of(self, hand_index: int) -> list[str]:
         """What touches ``hand``'s arm now (other than the arm itself), each in words: a

@@ -45,6 +45,7 @@ __all__ = [
     "MAX_THRESHOLD_M",
     "MAX_LENGTH_M",
     "MAX_MASS_KG",
+    "MIN_MASS_KG",
     "HALF_TURN_RAD",
     "SMALL_TURN_RAD",
     "position_finding",
@@ -63,6 +64,10 @@ MAX_THRESHOLD_M = 0.1
 MAX_LENGTH_M = 3.0
 #: Heaviest plausible object for two arms [kg].
 MAX_MASS_KG = 100.0
+#: Lightest plausible object for two hands to hold [kg]: 1 g (a sheet of paper is 5 g).
+#: Lighter bodies are below what MuJoCo's contact solver can move stably (it refuses to
+#: compile a scene around a body of 1e-12 kg), and a mass that small is a slip of the unit.
+MIN_MASS_KG = 1e-3
 #: A quaternion turning by more than this [rad] as written may be in (x, y, z, w) order.
 HALF_TURN_RAD = math.radians(150.0)
 #: ... if read as (x, y, z, w) it turns by less than this [rad].
@@ -145,8 +150,22 @@ def length_finding(what: str, value: float) -> str | None:
 
 
 def mass_finding(value: float) -> str | None:
-    """A sentence when a mass [kg] is above :data:`MAX_MASS_KG` (probably grams)."""
-    if not math.isfinite(value) or value <= MAX_MASS_KG:
+    """A sentence when a mass [kg] is above :data:`MAX_MASS_KG` (probably grams) or
+    positive and below :data:`MIN_MASS_KG` (an object the simulation cannot hold; a mass
+    <= 0 is a ``numeric`` problem of its own).
+
+    >>> print(mass_finding(1e-12))  # doctest: +NORMALIZE_WHITESPACE
+    mass 1e-12 kg is below 0.001 kg (1 g), the lightest object the simulation holds;
+    masses are in kilograms
+    """
+    if not math.isfinite(value) or value <= 0:
+        return None
+    if value < MIN_MASS_KG:
+        return (
+            f"mass {value:g} kg is below {_num(MIN_MASS_KG)} kg (1 g), the lightest object "
+            "the simulation holds; masses are in kilograms"
+        )
+    if value <= MAX_MASS_KG:
         return None
     return (
         f"mass {_num(value)} kg is above {_num(MAX_MASS_KG)} kg; masses are in kilograms, "

@@ -26,7 +26,12 @@ Exit codes: 0 the run completed and every spec holds, 1 the file is invalid or i
 the run stalled, diverged or dropped an object (a dropped object never exits 0), or a spec
 is violated (even in a completed run), 2
 unreadable file or usage error (a bad ``--perturb``, ``--seed`` or ``--spec``, a task
-longer than the simulation's maximum).
+longer than the simulation's maximum, an ``--out``, ``--video`` or ``--rerun`` path that
+cannot be written: checked before the run).
+
+``--out`` writes the run's files as one set (:func:`bimanual.outputs.write_outputs`): a
+run killed while writing leaves the folder with the earlier run's files or this one's,
+never a mix.
 """
 
 from __future__ import annotations
@@ -196,6 +201,10 @@ def run(args: argparse.Namespace) -> int:
         if reason is not None:  # refused before the run, not after it
             print(f"bimanual simulate: error: --rerun: {reason}", file=sys.stderr)
             return 2
+    refused = _unwritable_outputs(args)
+    if refused is not None:  # before the run: a path that cannot be written costs a second
+        print(f"bimanual simulate: error: {refused}", file=sys.stderr)
+        return 2
     logic = validate(args.file, feasibility=False)
     if logic.unreadable:
         print(f"bimanual: error: {logic.problems[0].describe()}", file=sys.stderr)
@@ -233,6 +242,30 @@ def run(args: argparse.Namespace) -> int:
         _print_summary(result)
     _write_files(args, result, task, profile, out)
     return 0 if result.completed and result.specs_satisfied else 1
+
+
+def _unwritable_outputs(args: argparse.Namespace) -> str | None:
+    """Why ``--out``, ``--video`` or ``--rerun`` cannot be written (one line naming the
+    option and the path), or ``None``: checked before the run
+    (:func:`bimanual.outputs.check_writable`). A ``--video`` or ``--rerun`` inside the
+    ``--out`` folder is checked against that folder, which the run creates."""
+    from bimanual.outputs import check_writable
+
+    out = Path(args.out).absolute() if args.out else None
+    try:
+        if out is not None:
+            check_writable(out, "--out", folder=True)
+        for flag, path in (("--video", args.video), ("--rerun", args.rerun)):
+            if not path:
+                continue
+            target = Path(path).absolute()
+            if out is not None and target.parent == out and not out.exists():
+                check_writable(out, flag, folder=True)
+            else:
+                check_writable(target, flag)
+    except OSError as exc:
+        return str(exc)
+    return None
 
 
 def _write_files(
