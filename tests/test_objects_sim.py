@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from bimanual.experiments.objects import strategy_task
 from bimanual.outputs import write_outputs
 from controller.payload import Payload
-from petrinet_bim.validation import validate_task
+from petrinet_bim.validation import validate_task, validate_task_ignoring_objects
 from sim.objects import TRACE_FIELDS, grasp_runs
 from sim.perturbation import Perturbation
 from sim.robot import load_robot
@@ -42,8 +42,7 @@ objects:
   - {{name: pin, shape: cylinder, size: [0.025, 0.30], mass: {mass}, max_force: {max_force}}}
 segments:
   - name: hold
-    category: sym
-    grounding: leader-switch
+    category: {category}
     duration: 1.0
     hold: {{left: pin, right: pin}}
     left:
@@ -64,10 +63,13 @@ segments:
 """
 
 
-def _task(tmp: Path, max_force: float, mass: float = PIN_MASS):  # type: ignore[no-untyped-def]
-    path = tmp / f"hold-{max_force:g}-{mass:g}.yaml"
-    path.write_text(_TASK.format(max_force=max_force, mass=mass))
-    return validate_task(load_task(path))
+def _task(tmp: Path, max_force: float, mass: float = PIN_MASS, category: str = "sym"):  # type: ignore[no-untyped-def]
+    """The pin task; ``category`` of its hold other than ``sym`` (hands that do not protect
+    what they hold, as baseline A) is validated with the object rules set aside."""
+    path = tmp / f"hold-{max_force:g}-{mass:g}-{category}.yaml"
+    path.write_text(_TASK.format(max_force=max_force, mass=mass, category=category))
+    task = load_task(path)
+    return validate_task(task) if category == "sym" else validate_task_ignoring_objects(task)
 
 
 @pytest.fixture(scope="module")
@@ -78,10 +80,12 @@ def held(tmp_path_factory: pytest.TempPathFactory) -> SimResult:
 
 @pytest.fixture(scope="module")
 def slipped(tmp_path_factory: pytest.TempPathFactory) -> SimResult:
-    """A 2 kg pin whose grasps withstand 15 N (less than its weight in one hand), and a
-    100 N push down on the left wrist."""
+    """A 2 kg pin whose grasps withstand 15 N (less than its weight in one hand), held by
+    two independent hands (``uncoord_bi``, as baseline A: in ``sym`` the force law keeps
+    it), and a 100 N push down on the left wrist."""
     push = (Perturbation(Hand.LEFT, 0.3, 0.8, (0.0, 0.0, -100.0)),)
-    return simulate(_task(tmp_path_factory.mktemp("slip"), 15.0, mass=2.0), push, seed=0)
+    task = _task(tmp_path_factory.mktemp("slip"), 15.0, mass=2.0, category="uncoord_bi")
+    return simulate(task, push, seed=0)
 
 
 def _events(result: SimResult, kind: str) -> list[tuple[float, str | None]]:
