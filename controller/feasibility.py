@@ -71,6 +71,7 @@ __all__ = [
     "check_feasibility",
     "collision_model",
     "nominal_plan",
+    "srdf_disabled_pairs",
     "timeline",
 ]
 
@@ -218,7 +219,10 @@ class CollisionModel:
     levers: np.ndarray = field(repr=False)
 
 
-def _srdf_disabled(profile: RobotProfile) -> set[frozenset[str]]:
+def srdf_disabled_pairs(profile: RobotProfile) -> set[frozenset[str]]:
+    """The link pairs the profile's SRDF disables (empty without an SRDF); a one-line
+    :class:`RobotError` for an SRDF that is missing, not a regular file, too large or not
+    XML (``robot check`` calls it so that such a profile fails there)."""
     text = read_srdf_text(profile)  # bounded, a regular file only
     if text is None:
         return set()
@@ -298,7 +302,7 @@ def collision_model(robot: RobotProfile | str | None = None) -> CollisionModel:
     objs = geom.geometryObjects
     link_of = [model.frames[o.parentFrame].name for o in objs]
     adjacent = {frozenset((desc.parent_link[j], desc.child_link[j])) for j in desc.child_link}
-    disabled = _srdf_disabled(profile)
+    disabled = srdf_disabled_pairs(profile)
     upper = _upper_links(profile)
     candidates = []
     for i in range(len(objs)):
@@ -578,6 +582,34 @@ step reuses the last pseudo-inverse (the Jacobian turns little in 80 ms of a smo
 a sample left more than 1 mm off is refined with fresh Jacobians before it counts)."""
 
 
+def _miss_size(errs: list[float], i: int) -> float:
+    """How far hand ``i`` misses, in multiples of the tolerances: the larger of its position
+    error over :data:`POSITION_TOLERANCE_M` and its rotation error over
+    :data:`ROTATION_TOLERANCE_RAD` (one measure for the first and the worst miss)."""
+    return max(errs[2 * i] / POSITION_TOLERANCE_M, errs[2 * i + 1] / ROTATION_TOLERANCE_RAD)
+
+
+def _distance(metres: float) -> str:
+    """A distance for a message: millimetres below 10 cm (a miss of 3 mm is not 0.00 m)."""
+    return f"{1e3 * metres:.0f} mm" if metres < 0.1 else f"{metres:.2f} m"
+
+
+def _miss(errs: list[float], i: int) -> str:
+    """What hand ``i`` misses, in words: the larger miss in multiples of its tolerance
+    first (the position, or the orientation with its angle), the other beside it when it
+    is out of tolerance too."""
+    pos, rot = errs[2 * i], errs[2 * i + 1]
+    turned = f"{math.degrees(rot):.1f} deg ({rot:.3f} rad)"
+    if pos > POSITION_TOLERANCE_M and pos / POSITION_TOLERANCE_M >= rot / ROTATION_TOLERANCE_RAD:
+        also = f", and turned {turned} from it" if rot > ROTATION_TOLERANCE_RAD else ""
+        return f"is {_distance(pos)} beyond reach{also}"
+    also = f", and {_distance(pos)} from it in position" if pos > POSITION_TOLERANCE_M else ""
+    return (
+        f"cannot be reached in orientation within the joint limits: the hand stays "
+        f"{turned} from it{also}"
+    )
+
+
 def _bad(errs: list[float], i: int) -> bool:
     return errs[2 * i] > POSITION_TOLERANCE_M or errs[2 * i + 1] > ROTATION_TOLERANCE_RAD
 
@@ -607,6 +639,7 @@ def check_feasibility(
     problems: list[Problem] = []
     index: dict[tuple[int | None, Hand | None, ErrorCode], int] = {}
     worst: dict[int, tuple[float, int, int]] = {}  # unreachable: (size, sample, hand) at worst
+    first: dict[int, float] = {}  # unreachable: the size of the miss the message names
     lost: set[tuple[int | None, Hand]] = set()  # (segment, hand) whose targets are unreachable
 
     def report(
@@ -636,20 +669,14 @@ def check_feasibility(
             k = None if s == 0 else int(plan.segment[s, i])
             p = goal[i, :3, 3]
             where = "start pose" if k is None else "TCP target"
-            if errs[2 * i] > POSITION_TOLERANCE_M:
-                what = f"{where} {_fmt(p)} is {errs[2 * i]:.2f} m beyond reach"
-                size = errs[2 * i]
-            else:
-                what = (
-                    f"{where} {_fmt(p)} cannot be reached in orientation within the joint "
-                    f"limits (off by {errs[2 * i + 1]:.3f} rad)"
-                )
-                size = errs[2 * i + 1] * 1e-3
+            size = _miss_size(errs, i)
             key = (k, hand, ErrorCode.UNREACHABLE)
             if key not in index:
+                what = f"{where} {_fmt(p)} {_miss(errs, i)}"
                 report(ErrorCode.UNREACHABLE, k, hand, t, f"{hand.value} {what}")
                 lost.add((k, hand))
                 worst[index[key]] = (size, s, i)
+                first[index[key]] = size
             elif size > worst[index[key]][0]:
                 worst[index[key]] = (size, s, i)
 
@@ -722,20 +749,20 @@ def check_feasibility(
         if p.time is None or abs(float(plan.t[s_worst]) - p.time) < 1e-9:
             continue
         # the farthest target of the segment, from the nominal posture as well as along
-        # the plan (a warm start stretched against a limit may end in a poor posture)
+        # the plan (a warm start stretched against a limit may end in a poor posture),
+        # solved on the whole pose as the first miss was, so the two figures compare
         goal = plan.targets[s_worst]
         errs = min(
             (
-                solver.refine(_to_pin(arm, start), goal, iterations=300, position_only=True)[1]
+                solver.refine(_to_pin(arm, start), goal, iterations=300)[1]
                 for start in (arm.nominal_q, _from_pin(arm, q))
             ),
-            key=lambda e: e[2 * h],
+            key=lambda e: _miss_size(e, h),
         )
+        if not _bad(errs, h) or _miss_size(errs, h) <= first[i]:
+            continue  # no worse than the miss the message already names
         far = goal[h, :3, 3]
-        note = (
-            f"at worst (t = {plan.t[s_worst]:.2f} s) the target {_fmt(far)} is "
-            f"{errs[2 * h]:.2f} m beyond reach"
-        )
+        note = f"at worst (t = {plan.t[s_worst]:.2f} s) the target {_fmt(far)} {_miss(errs, h)}"
         problems[i] = Problem(
             p.code, f"{p.message}; {note}", p.segment, p.segment_name, p.hand, p.time
         )

@@ -11,7 +11,9 @@ order, and the first that applies is reported:
 2. **a joint at its limit**: an arm joint of that hand within
    :data:`JOINT_LIMIT_MARGIN_RAD` of its range end;
 3. **target out of reach**: inverse kinematics of the hand's target from the current
-   configuration, within joint limits, leaves more than 1 mm of error;
+   configuration, within joint limits, leaves more than 1 mm of error (the other hand
+   asked to stay where it is, so that its own reach is not blamed on this hand:
+   :func:`own_targets`);
 4. **the other hand**: the blamed hand waits for the other one (a joint transition).
 
 Checks 2 to 4 need the kinematics alone: they are
@@ -25,12 +27,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controller.loop import JOINT_LIMIT_MARGIN_RAD, arm_stall_cause
-from controller.robot_model import HANDS
+from controller.robot_model import HANDS, ArmModel
 
 if TYPE_CHECKING:
     from sim.plant import MujocoPlant
 
-__all__ = ["JOINT_LIMIT_MARGIN_RAD", "stall_cause"]
+__all__ = ["JOINT_LIMIT_MARGIN_RAD", "own_targets", "stall_cause"]
 
 
 def stall_cause(plant: MujocoPlant, hand_index: int, targets: np.ndarray) -> str:
@@ -46,4 +48,17 @@ def stall_cause(plant: MujocoPlant, hand_index: int, targets: np.ndarray) -> str
     if clauses:
         return "a contact: " + "; ".join(clauses)
     q = np.asarray(plant.state.q, dtype=float)
-    return arm_stall_cause(plant.robot.arm, q, hand_index, targets)
+    return arm_stall_cause(
+        plant.robot.arm, q, hand_index, own_targets(plant.robot.arm, q, hand_index, targets)
+    )
+
+
+def own_targets(arm: ArmModel, q: np.ndarray, hand_index: int, targets: np.ndarray) -> np.ndarray:
+    """``targets`` (2, 4, 4) with the other hand's replaced by its TCP pose at ``q``: the
+    reach test of a stall then asks about the blamed hand alone. (The inverse kinematics
+    solves both hands at once; with the other hand's own target an arm that cannot reach
+    was reported as the blamed hand's "target out of reach", one arm's problem on the
+    other hand.)"""
+    out = np.array(targets, dtype=float, copy=True)
+    out[1 - hand_index] = arm.tcp_poses(q)[1 - hand_index]
+    return out

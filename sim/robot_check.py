@@ -4,7 +4,8 @@ Each check is one :class:`CheckResult` (a line of the command's output):
 
 1. ``profile``: the YAML file is a valid profile;
 2. ``pinocchio``: the model loads in Pinocchio, the arm joints form two chains that share
-   no joint, the TCP and wrist links exist, limits are known;
+   no joint, the TCP and wrist links exist, limits are known, and the profile's SRDF (if
+   it names one) exists and parses, as the feasibility check will read it;
 3. ``mujoco``: the same model compiles in MuJoCo (meshes found, motors added);
 4. ``kinematics``: both TCP poses agree between Pinocchio and MuJoCo at the nominal posture
    and three random postures within the joint limits (to 1e-6 m and 1e-6 rad);
@@ -99,6 +100,7 @@ def check_robot(name_or_path: str) -> list[CheckResult]:
 
     try:
         arm = load_arm_model(profile)
+        srdf = _srdf_pairs(profile)
     except BimanualError as exc:
         out.append(CheckResult("pinocchio", False, exc.message))
         return skip_rest(1)
@@ -108,7 +110,8 @@ def check_robot(name_or_path: str) -> list[CheckResult]:
             True,
             f"arms {arm.arm_sizes[0]}+{arm.arm_sizes[1]} joints, TCPs on "
             f"{profile.tcp['left'].link} / {profile.tcp['right'].link}, pushes on "
-            f"{arm.wrist_links[0]} / {arm.wrist_links[1]}",
+            f"{arm.wrist_links[0]} / {arm.wrist_links[1]}"
+            + ("" if srdf is None else f", SRDF disables {srdf} collision pairs"),
         )
     )
     from sim.robot import load_robot
@@ -136,6 +139,17 @@ def check_robot(name_or_path: str) -> list[CheckResult]:
     out.append(_grasp_test(profile))
     del HANDS
     return out
+
+
+def _srdf_pairs(profile: RobotProfile) -> int | None:
+    """How many collision pairs the profile's SRDF disables (``None`` without one): the
+    file is read and parsed as the feasibility check reads it, so a missing or broken
+    SRDF fails here and not later in ``validate`` or ``simulate``."""
+    from controller.feasibility import srdf_disabled_pairs
+
+    if profile.srdf is None:
+        return None
+    return len(srdf_disabled_pairs(profile))
 
 
 def _postures(arm, count: int = 3) -> list[np.ndarray]:
