@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 
 from controller.profile import RobotProfile, load_profile
-from spatial_graph.errors import BimanualError
+from spatial_graph.errors import BimanualError, RobotError
 
 __all__ = [
     "GRASP_TEST_BOUND_N",
@@ -149,7 +149,10 @@ def _srdf_pairs(profile: RobotProfile) -> int | None:
 
     if profile.srdf is None:
         return None
-    return len(srdf_disabled_pairs(profile))
+    try:
+        return len(srdf_disabled_pairs(profile))
+    except BimanualError as exc:
+        raise RobotError(f"srdf: {profile.srdf} cannot be read: {exc.message}") from None
 
 
 def _postures(arm, count: int = 3) -> list[np.ndarray]:

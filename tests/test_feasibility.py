@@ -154,3 +154,34 @@ def test_an_overlong_task_is_refused() -> None:
     ), seg.right, seg.thresholds, seg.grounding, seg.sync)  # fmt: skip
     with pytest.raises(ConfigurationError, match="at most"):
         check_feasibility(type(task)(task.name, task.start_left, task.start_right, (long,)))
+
+
+def _miss_of(text: str) -> float:
+    """The miss a reach message names, in multiples of the tolerances (1 mm, 0.01 rad)."""
+    import re
+
+    deg = re.search(r"stays ([\d.]+) deg \(([\d.]+) rad\)", text)
+    dist = re.search(r"(?:is|and) ([\d.]+) (mm|m) (?:beyond reach|from it in position)", text)
+    size = 0.0
+    if deg:
+        size = max(size, float(deg.group(2)) / 0.01)
+    if dist:
+        metres = float(dist.group(1)) * (1e-3 if dist.group(2) == "mm" else 1.0)
+        size = max(size, metres / 1e-3)
+    return size
+
+
+def test_an_orientation_miss_says_so_with_the_angle_and_worst_is_not_smaller() -> None:
+    """jar-lid on G1: the right wrist cannot turn the lid as far as the task asks. The
+    message said '0.00 m beyond reach', and its 'at worst' figure, solved on position
+    alone, could be smaller than the first."""
+    report = check_feasibility(load_bundled("jar-lid"), "g1", collisions=False)
+    reach = [p for p in report.problems if p.code is ErrorCode.UNREACHABLE]
+    assert reach and {p.hand for p in reach} == {Hand.RIGHT}
+    for p in reach:
+        assert "0.00 m" not in p.message, p.message
+        first, _, worst = p.message.partition("; at worst")
+        if worst:
+            assert _miss_of(worst) > _miss_of(first), p.message
+    turned = [p for p in reach if "cannot be reached in orientation" in p.message]
+    assert turned and " deg (" in turned[0].message
