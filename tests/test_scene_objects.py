@@ -218,7 +218,9 @@ def test_a_box_pressed_into_the_table_stalls_naming_the_table(tmp_path: Path) ->
     r = simulate(vt, seed=0, config=SimConfig(stall_s=0.5))
     assert r.outcome == "stalled", r.cause
     assert r.stall is not None
-    assert "hand's box touches the table" in r.stall.cause
+    # the table is named, whether the box or the arm that presses it touches it first (with
+    # the force law the pair presses on together, and the left arm meets the table)
+    assert "touches the table" in r.stall.cause and r.stall.cause.startswith("a contact:")
 
 
 def test_two_handed_and_the_outputs_plot_the_objects(placed: SimResult, tmp_path: Path) -> None:
