@@ -248,7 +248,7 @@ _EVENT_STYLE = {
 
 def objects_figure(result: SimResult, title: str | None = None) -> Figure:
     """One panel per object: its internal force [N] over time, its ``max_force`` (dashed)
-    and ``squeeze`` (dotted), the spans each hand grasps it shaded (left blue, right
+    and, for an object both hands hold at some time, its ``squeeze`` (dotted), the spans each hand grasps it shaded (left blue, right
     orange), its events marked (grasped, released, slipped, dropped) and how it ended in
     the panel's title."""
     objects = result.objects
@@ -260,7 +260,8 @@ def objects_figure(result: SimResult, title: str | None = None) -> Figure:
     for ax, o in zip(axes, objects, strict=False):
         ax.plot(t, o.column("f_int"), color="tab:purple", lw=1.0, label="internal force")
         ax.axhline(o.obj.max_force, color="tab:red", ls="--", lw=0.8, label="max_force")
-        ax.axhline(o.obj.squeeze, color="tab:purple", ls=":", lw=0.8, label="squeeze")
+        if o.two_handed.any():  # a squeeze is kept only while both hands hold it
+            ax.axhline(o.obj.squeeze, color="tab:purple", ls=":", lw=0.8, label="squeeze")
         for k, (column, colour) in enumerate((("grasp_L", "tab:blue"), ("grasp_R", "tab:orange"))):
             held = o.column(column) > 0
             if held.any():
