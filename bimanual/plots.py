@@ -248,9 +248,9 @@ _EVENT_STYLE = {
 
 def objects_figure(result: SimResult, title: str | None = None) -> Figure:
     """One panel per object: its internal force [N] over time, its ``max_force`` (dashed)
-    and, for an object both hands hold at some time, its ``squeeze`` (dotted), the spans each hand grasps it shaded (left blue, right
-    orange), its events marked (grasped, released, slipped, dropped) and how it ended in
-    the panel's title."""
+    and, for an object both hands hold at some time, its ``squeeze`` (dotted), the spans
+    each hand grasps it shaded (left blue, right orange), its events marked (grasped,
+    released, slipped, dropped) and how it ended in the panel's title."""
     objects = result.objects
     fig = Figure(figsize=(10, 2.6 * max(1, len(objects)) + 0.6), layout="constrained")
     axes = fig.subplots(max(1, len(objects)), 1, sharex=True, squeeze=False)[:, 0]
