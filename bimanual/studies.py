@@ -253,27 +253,35 @@ def sweep(
     scheduler: str | None = None,
     feasibility: bool = True,
     progress: str | None = "sweep",
+    tls: Any = None,
+    on_warning: Any = None,
 ) -> Any:
     """Run every run of the study file ``study`` on ``jobs`` local processes (default:
-    the machine's cores) or, with ``scheduler`` (``tcp://HOST:PORT``), on that Dask
-    cluster, writing ``results.csv`` and ``results.parquet`` to ``out`` (default
-    ``out/study-NAME``); a rerun with the same ``out`` skips finished runs. Returns the
-    :class:`~bimanual.experiments.sweep.SweepResult`."""
+    the machine's cores) or, with ``scheduler`` (``tcp://HOST:PORT``, or ``tls://HOST:PORT``
+    with ``tls``, a :class:`~bimanual.experiments.cluster.TLSFiles`, or the Dask
+    configuration's certificates), on that Dask cluster, writing ``results.csv`` and
+    ``results.parquet`` to ``out`` (default ``out/study-NAME``); a rerun with the same
+    ``out`` skips finished runs. ``on_warning(line)`` hears what resuming did not reuse,
+    before any run. Returns the :class:`~bimanual.experiments.sweep.SweepResult`."""
     from bimanual.experiments.parallel import local_executor
     from bimanual.experiments.study import load_study
     from bimanual.experiments.sweep import run_study
 
     if scheduler is not None and jobs is not None:
         raise ConfigurationError("give jobs or scheduler, not both")
+    if tls is not None and tls.given() and scheduler is None:
+        raise ConfigurationError("--tls-ca-file, --tls-cert and --tls-key need --scheduler")
+    executor: Any
+    if scheduler is not None:
+        from bimanual.experiments.cluster import ClusterExecutor, security_for
+
+        security_for(scheduler, tls)  # a bad address or certificate: before any work
+        executor = ClusterExecutor(scheduler, tls=tls)
     spec = load_study(study)
     problems = study_feasibility(spec)
     if problems and feasibility:
         raise ExperimentInfeasible(f"study {spec.spec.study}", "its robots", problems)
-    if scheduler is not None:
-        from bimanual.experiments.dask_executor import DaskExecutor
-
-        executor = DaskExecutor(scheduler)
-    else:
+    if scheduler is None:
         executor = local_executor(jobs, spec.spec.size)
     folder = output_folder(out or f"out/study-{spec.spec.study}")
-    return run_study(spec, folder, executor, desc=progress or None)
+    return run_study(spec, folder, executor, desc=progress or None, on_warning=on_warning)

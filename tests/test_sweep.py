@@ -106,7 +106,7 @@ def test_csv_and_parquet_hold_the_same_table(study_file: Path, tmp_path: Path) -
     assert read_csv_table(tmp_path / "results.csv") == rows
     assert read_parquet_table(tmp_path / "results.parquet") == rows
     summary = (tmp_path / "summary.md").read_text()
-    assert "16 runs: 0 completed, 16 stalled" in summary and "| uni_r | 60 |" in summary
+    assert "16 runs: 0 completed, 16 stalled" in summary and "| talos | uni_r | 60 |" in summary
     assert (tmp_path / "summary.png").read_bytes()[:4] == b"\x89PNG"
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
 

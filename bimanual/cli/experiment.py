@@ -130,8 +130,12 @@ def run(args: argparse.Namespace) -> int:
     if args.name == "sweep":
         return _sweep.run(args)
     prog = f"bimanual experiment {args.name}"
-    if args.study is not None or args.scheduler is not None:
-        print(f"{prog}: error: STUDY.yaml and --scheduler are for sweep only", file=sys.stderr)
+    tls = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if args.study is not None or args.scheduler is not None or any(t is not None for t in tls):
+        print(
+            f"{prog}: error: STUDY.yaml, --scheduler and --tls-* are for sweep only",
+            file=sys.stderr,
+        )
         return 2
     if args.duration is not None and args.name != "table5":
         print(f"{prog}: error: --duration is for table5 only", file=sys.stderr)

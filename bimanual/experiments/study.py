@@ -14,6 +14,12 @@ Every combination is one :class:`StudyRun`; the runs are numbered in the order o
 order of the results table. A push of ``force_N: 0`` is a run without a push (a baseline
 beside the pushed runs). Paths are relative to the study file.
 
+:func:`load_study` reads every task file and profile once: each run carries their content
+(a :class:`TaskSource` and the loaded profile), so that a worker on another machine needs
+only the package, and a digest of everything the run depends on (the task's bytes, the
+profile's, its model and SRDF files', the package version): a run id changes whenever one
+of them does, which is what resuming matches on.
+
 :func:`run_point` simulates one run and returns its row; it never raises: a run that fails
 is a row whose ``outcome`` is ``failed`` and whose ``error`` says why.
 
@@ -31,6 +37,8 @@ from __future__ import annotations
 import hashlib
 import itertools
 import math
+import os
+import stat
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
@@ -38,11 +46,11 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from controller.profile import DEFAULT_ROBOT
+from controller.profile import DEFAULT_ROBOT, RobotProfile
 from petrinet_bim.validation import ValidatedTask, validate_task
 from spatial_graph.bundled import bundled_task_names, bundled_task_path
 from spatial_graph.errors import ConfigurationError, TaskError, TaskInvalid
-from spatial_graph.loader import load_task, read_document
+from spatial_graph.loader import load_task, parse_task, parse_text, read_document
 
 __all__ = [
     "COLUMNS",
@@ -51,6 +59,7 @@ __all__ = [
     "StudySpec",
     "PushGrid",
     "Study",
+    "TaskSource",
     "load_study",
     "run_point",
 ]
@@ -61,7 +70,14 @@ _Name = Annotated[str, Field(min_length=1, max_length=200)]
 
 
 class StudyError(ConfigurationError):
-    """A study file that cannot be used; the message names the file and the field."""
+    """A study file that cannot be used; the message names the file and the field.
+
+    ``problems`` holds one line per problem found (every field the schema refuses, each
+    with the file's name), the message the first of them with how many more there are."""
+
+    def __init__(self, message: str, problems: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.problems = problems or (message,)
 
 
 class _Frozen(BaseModel):
@@ -168,18 +184,24 @@ class StudyRun:
     window_s: tuple[float, float]
     seed: int
     max_time_s: float | None
-    #: a digest of the task file's bytes: an edited task file is a different run
-    task_digest: str = ""
+    #: a digest of everything the run depends on besides the fields above (the task
+    #: file's bytes, the profile's, its model and SRDF files', the package version)
+    inputs_digest: str = ""
 
     @property
-    def run_id(self) -> str:
-        """What identifies the run's inputs (not its position): resuming matches on it."""
+    def point(self) -> str:
+        """The run's grid point: the run id without the digest of its inputs' content."""
         d = ",".join(repr(float(c)) for c in self.direction)
         w = ",".join(repr(float(c)) for c in self.window_s)
         return (
             f"{self.task}|{self.robot}|{self.hand}|{float(self.force_N)!r}|{d}|{w}|"
-            f"{self.seed}|{self.max_time_s!r}|{self.task_digest}"
+            f"{self.seed}|{self.max_time_s!r}"
         )
+
+    @property
+    def run_id(self) -> str:
+        """What identifies the run's inputs (not its position): resuming matches on it."""
+        return f"{self.point}|{self.inputs_digest}"
 
     def inputs(self) -> dict[str, Any]:
         """The input columns of the run's row."""
@@ -249,9 +271,50 @@ def _round(value: object, digits: int = 4) -> float | None:
     return round(v, digits) if math.isfinite(v) else None
 
 
+@dataclass(frozen=True)
+class TaskSource:
+    """A task file's content as read on the machine that loaded the study: its ``text``,
+    the ``suffix`` that says how to parse it (``.json`` or YAML) and the ``path`` it was
+    read from (for messages only). Sent with every run, so no worker reads the file."""
+
+    text: str
+    suffix: str
+    path: str
+
+    @classmethod
+    def read(cls, path: str | Path) -> TaskSource:
+        """The task file at ``path`` (bounded as :func:`spatial_graph.loader.read_document`
+        reads it; raises its :class:`~spatial_graph.errors.TaskUnreadable`)."""
+        from spatial_graph.errors import TaskUnreadable
+        from spatial_graph.files import InputRefused, read_bounded
+        from spatial_graph.loader import MAX_FILE_BYTES
+
+        p = Path(path)
+        try:
+            raw = read_bounded(p, MAX_FILE_BYTES, "task file")
+        except InputRefused as exc:
+            raise TaskUnreadable(str(exc)) from None
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise TaskUnreadable(f"cannot read {p}: not UTF-8 text (byte {exc.start})") from None
+        return cls(text, p.suffix, str(p))
+
+
+@lru_cache(maxsize=64)
+def _validated_text(text: str, suffix: str) -> ValidatedTask:
+    return validate_task(parse_task(parse_text(text, suffix)))
+
+
 @lru_cache(maxsize=64)
 def _validated(task_file: str) -> ValidatedTask:
     return validate_task(load_task(task_file))
+
+
+def _validated_source(task: TaskSource | str) -> ValidatedTask:
+    if isinstance(task, TaskSource):
+        return _validated_text(task.text, task.suffix)
+    return _validated(task)
 
 
 def _category(validated: ValidatedTask) -> str:
@@ -262,9 +325,10 @@ def _category(validated: ValidatedTask) -> str:
     return "+".join(seen)
 
 
-def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
-    """Simulate ``run`` (its task at ``task_file``, its robot ``robot_file``: a bundled
-    name or a path) and return its row: :data:`COLUMNS`. Never raises for a failed run."""
+def run_point(run: StudyRun, task: TaskSource | str, robot: RobotProfile | str) -> dict[str, Any]:
+    """Simulate ``run`` (its ``task``: the file's content, or a path read here; its
+    ``robot``: a loaded profile, a bundled name or a path) and return its row:
+    :data:`COLUMNS`. Never raises for a failed run."""
     from sim.perturbation import Perturbation
     from sim.runner import SimConfig, simulate
     from spatial_graph.vocabulary import Hand
@@ -273,7 +337,7 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
     row.update(run.inputs())
     row["run_id"] = run.run_id
     try:
-        validated = _validated(task_file)
+        validated = _validated_source(task)
         row["category"] = _category(validated)
         pushes = []
         if run.hand is not None and run.force_N > 0:
@@ -284,7 +348,7 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
             pushes,
             seed=run.seed,
             config=SimConfig(max_time_s=run.max_time_s),
-            robot=robot_file,
+            robot=robot,
         )
     except Exception as exc:  # a failed run is a row with its error, never a lost study
         row["outcome"] = "failed"
@@ -326,8 +390,10 @@ def run_point(run: StudyRun, task_file: str, robot_file: str) -> dict[str, Any]:
 @dataclass(frozen=True)
 class Study:
     """A loaded study: the ``spec``, the file it came from, where each task and robot named
-    in it lives (``task_files``/``robot_files``: name as written -> path or name), and a
-    digest of each task file (``task_digests``)."""
+    in it lives (``task_files``/``robot_files``: name as written -> path or name), what
+    each run is sent (``task_sources``: the task file's content; ``robots``: a bundled
+    name, or the profile loaded here), each robot's profile name (``robot_names``) and a
+    digest of each task's and robot's content (``task_digests``, ``robot_digests``)."""
 
     spec: StudySpec
     path: Path
@@ -335,19 +401,91 @@ class Study:
     robot_files: dict[str, str]
 
     task_digests: dict[str, str] = field(default_factory=dict)
+    task_sources: dict[str, TaskSource] = field(default_factory=dict)
+    robots: dict[str, RobotProfile | str] = field(default_factory=dict)
+    robot_names: dict[str, str] = field(default_factory=dict)
+    robot_digests: dict[str, str] = field(default_factory=dict)
+
+    def inputs_digest(self, task: str, robot: str) -> str:
+        """The digest of everything a run of ``task`` on ``robot`` depends on besides its
+        grid point: the task's and the robot's content and the package version."""
+        parts = (self.task_digests.get(task, ""), self.robot_digests.get(robot, ""), _version())
+        return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
     def runs(self) -> tuple[StudyRun, ...]:
-        """Every run of the study, in table order (each carrying its task file's digest)."""
+        """Every run of the study, in table order (each carrying its inputs' digest)."""
         return tuple(
-            replace(r, task_digest=self.task_digests.get(r.task, "")) for r in self.spec.runs()
+            replace(r, inputs_digest=self.inputs_digest(r.task, r.robot)) for r in self.spec.runs()
         )
 
+    def job_args(self, run: StudyRun) -> tuple[StudyRun, TaskSource | str, RobotProfile | str]:
+        """The arguments of :func:`run_point` for ``run``: content, not paths, wherever the
+        study has it (a study built by hand may give only the paths)."""
+        task = self.task_sources.get(run.task, self.task_files[run.task])
+        return run, task, self.robots.get(run.robot, self.robot_files[run.robot])
 
-def _format(path: Path, exc: ValidationError) -> str:
-    first = exc.errors()[0]
-    where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-    return f"{path}: {where}: {first['msg']}{more}"
+
+@lru_cache(maxsize=1)
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"bimanual {version('bimanual')}"
+    except PackageNotFoundError:  # a source checkout run without installing
+        import bimanual
+
+        return f"bimanual {getattr(bimanual, '__version__', '?')}"
+
+
+def _file_digest(h: Any, path: Path, what: str, limit: int) -> None:
+    """Feed the bytes of the regular file at ``path`` into ``h`` (at most ``limit`` bytes,
+    read in chunks; a device, FIFO or larger file is refused with :class:`InputRefused`)."""
+    from spatial_graph.files import InputRefused, read_bounded
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        h.update(f"{what}: missing\n".encode())  # the profile's own check names it
+        return
+    if not stat.S_ISREG(mode):
+        raise InputRefused(f"{what} {path}: not a regular file", "not-regular")
+    h.update(f"{what} {os.path.basename(path)}\n".encode())
+    h.update(read_bounded(path, limit, what))
+
+
+def _robot_digest(target: str, profile: RobotProfile) -> str:
+    """A digest of the profile file's bytes and of the model and SRDF files it names."""
+    from controller.model_source import MAX_MODEL_BYTES
+    from controller.profile import MAX_PROFILE_BYTES, bundled_profile_path
+
+    source = Path(target) if os.sep in target or target.endswith((".yaml", ".yml")) else None
+    h = hashlib.sha256()
+    _file_digest(h, source or bundled_profile_path(target), "robot profile", MAX_PROFILE_BYTES)
+    _file_digest(h, profile.model_path, "robot model", MAX_MODEL_BYTES)
+    if profile.srdf_path is not None:
+        _file_digest(h, profile.srdf_path, "robot SRDF", MAX_MODEL_BYTES)
+    return h.hexdigest()[:16]
+
+
+def _format(path: Path, exc: ValidationError) -> StudyError:
+    """Every problem pydantic found, one line each. A field that takes either of two forms
+    (``seeds``: a count or a list) fails once per form: the branch names are dropped from
+    the location and a "not of this type" error is dropped where the field has another."""
+    found: list[tuple[str, str, str]] = []
+    for err in exc.errors():
+        loc = [str(p) for p in err["loc"] if not (isinstance(p, str) and ("[" in p or "-" in p))]
+        found.append((".".join(loc) or "(top level)", err["type"], err["msg"]))
+    lines = []
+    for where, kind, msg in found:
+        top = where.split(".")[0]
+        others = [w for w, k, _ in found if w.split(".")[0] == top and not k.endswith("_type")]
+        if kind.endswith("_type") and others:
+            continue
+        line = f"{path}: {where}: {msg}"
+        if line not in lines:
+            lines.append(line)
+    more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
+    return StudyError(lines[0] + more, tuple(lines))
 
 
 def _resolve_task(base: Path, study_path: Path, name: str) -> str:
@@ -363,7 +501,7 @@ def _resolve_task(base: Path, study_path: Path, name: str) -> str:
     return str(path.resolve())
 
 
-def _resolve_robot(base: Path, study_path: Path, name: str) -> str:
+def _resolve_robot(base: Path, study_path: Path, name: str) -> tuple[str, RobotProfile]:
     from controller.profile import load_profile
 
     target = name
@@ -371,17 +509,20 @@ def _resolve_robot(base: Path, study_path: Path, name: str) -> str:
         p = Path(name).expanduser()
         target = str((p if p.is_absolute() else base / p).resolve())
     try:
-        load_profile(target)
+        return target, load_profile(target)
     except Exception as exc:  # noqa: BLE001 - any unusable profile is a study error
         message = getattr(exc, "message", str(exc))
         raise StudyError(f"{study_path}: robots: {name!r}: {message}") from None
-    return target
 
 
 def load_study(path: str | Path) -> Study:
-    """Read and check the study file at ``path``: its fields, that every task and robot it
-    names exists, and that every task is valid. Raises :class:`StudyError` (or
-    :class:`~spatial_graph.errors.TaskUnreadable` for a file that cannot be read)."""
+    """Read and check the study file at ``path``: its fields (every problem, in
+    :attr:`StudyError.problems`), that every task and robot it names exists, and that every
+    task is valid; read each task file and profile once (what the runs are sent). Raises
+    :class:`StudyError` (or :class:`~spatial_graph.errors.TaskUnreadable` for a file that
+    cannot be read)."""
+    from spatial_graph.files import InputRefused
+
     study_path = Path(path)
     try:
         doc = read_document(study_path)
@@ -392,22 +533,40 @@ def load_study(path: str | Path) -> Study:
     try:
         spec = StudySpec.model_validate(doc)
     except ValidationError as exc:
-        raise StudyError(_format(study_path, exc)) from None
+        raise _format(study_path, exc) from None
     if spec.size > MAX_RUNS:
         raise StudyError(f"{study_path}: {spec.size} runs is more than {MAX_RUNS}")
     base = study_path.resolve().parent
     tasks = {n: _resolve_task(base, study_path, n) for n in dict.fromkeys(spec.tasks)}
     robots = {n: _resolve_robot(base, study_path, n) for n in dict.fromkeys(spec.robots)}
+    sources: dict[str, TaskSource] = {}
     for name, file in tasks.items():
         try:
-            _validated(file)
+            sources[name] = TaskSource.read(file)
+            _validated_text(sources[name].text, sources[name].suffix)
         except TaskError as exc:
             raise StudyError(
                 f"{study_path}: tasks: {name!r} is not a valid task: [{exc.code.value}] "
                 f"{exc.message}"
             ) from None
+    robot_digests = {}
+    for name, (target, profile) in robots.items():
+        try:
+            robot_digests[name] = _robot_digest(target, profile)
+        except InputRefused as exc:
+            raise StudyError(f"{study_path}: robots: {name!r}: {exc.message}") from None
     digests = {
-        name: hashlib.sha256(Path(file).read_bytes()).hexdigest()[:12]
-        for name, file in tasks.items()
+        name: hashlib.sha256(src.text.encode()).hexdigest()[:16] for name, src in sources.items()
     }
-    return Study(spec, study_path, tasks, robots, digests)
+    bundled = {n for n, (target, _) in robots.items() if target == n}
+    return Study(
+        spec,
+        study_path,
+        tasks,
+        {n: target for n, (target, _) in robots.items()},
+        digests,
+        sources,
+        {n: (n if n in bundled else profile) for n, (_, profile) in robots.items()},
+        {n: profile.name for n, (_, profile) in robots.items()},
+        robot_digests,
+    )
