@@ -225,8 +225,9 @@ def arm_stall_cause(arm: ArmModel, q: np.ndarray, hand_index: int, targets: np.n
     """The likely cause of a stall of hand ``hand_index`` from the kinematics alone, for a
     plant's :meth:`~controller.plant.StallExplainingPlant.explain_stall`: an arm joint
     within :data:`JOINT_LIMIT_MARGIN_RAD` of its range end, else a target (2, 4, 4) [m]
-    that inverse kinematics from ``q`` [rad] cannot reach within the joint limits (more
-    than 1 mm left), else the other hand (a joint transition waits for it)."""
+    of this hand that inverse kinematics from ``q`` [rad] cannot reach within the joint
+    limits (more than 1 mm left; the other hand kept where it is), else the other hand (a
+    joint transition waits for it)."""
     hand = HANDS[hand_index]
     q = np.asarray(q, dtype=float)
     cols = arm.arm_slice(hand)
@@ -235,7 +236,10 @@ def arm_stall_cause(arm: ArmModel, q: np.ndarray, hand_index: int, targets: np.n
     for name, v, a, b in zip(names, q[cols], lo, hi, strict=True):
         if v - a < JOINT_LIMIT_MARGIN_RAD or b - v < JOINT_LIMIT_MARGIN_RAD:
             return f"a joint at its limit: {name} at {v:.3f} rad, range [{a:.3f}, {b:.3f}]"
-    goal = {h: np.array(targets[k]) for k, h in enumerate(HANDS)}
+    # the other hand's goal is where it is: the inverse kinematics solves both hands at
+    # once, and the other arm's unreachable target must not be reported on this hand
+    here = arm.tcp_poses(q)
+    goal = {h: np.array(targets[k] if k == hand_index else here[k]) for k, h in enumerate(HANDS)}
     try:
         inverse_kinematics(arm, goal, q, iterations=300, tolerance=1e-6)
     except Exception:  # noqa: BLE001 - any failure of the IK means: not reachable

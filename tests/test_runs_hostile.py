@@ -175,7 +175,8 @@ def test_the_divergence_line_says_the_bound_is_on_the_norm() -> None:
 
 def test_a_stall_cause_blames_only_the_hand_whose_target_is_out_of_reach() -> None:
     """On G1: the left target 1 m away, the right at its pose. The IK of both hands at
-    once failed and the right hand's stall read 'target out of reach: the right target'."""
+    once failed and the right hand's stall read 'target out of reach: the right target',
+    on MuJoCo and on any plant that calls arm_stall_cause with both targets."""
     from controller.loop import arm_stall_cause
     from controller.robot_model import load_arm_model
     from sim.diagnose import own_targets
@@ -186,8 +187,8 @@ def test_a_stall_cause_blames_only_the_hand_whose_target_is_out_of_reach() -> No
     far = left.copy()
     far[0, 3] += 1.0
     targets = np.stack([far, right])
-    assert "target out of reach: the right" in arm_stall_cause(arm, q, 1, targets)  # the bug
-    right_cause = arm_stall_cause(arm, q, 1, own_targets(arm, q, 1, targets))
-    assert right_cause.startswith("the other hand")
-    left_cause = arm_stall_cause(arm, q, 0, own_targets(arm, q, 0, targets))
-    assert left_cause.startswith("target out of reach: the left")
+    for given in (targets, None):  # the targets as a plant passes them, or own_targets'
+        right = targets if given is not None else own_targets(arm, q, 1, targets)
+        assert arm_stall_cause(arm, q, 1, right).startswith("the other hand")
+        left = targets if given is not None else own_targets(arm, q, 0, targets)
+        assert arm_stall_cause(arm, q, 0, left).startswith("target out of reach: the left")
