@@ -8,20 +8,22 @@ the bundled rolling-dough task, as :func:`demo`.
 3. simulates the task with its objects (``roll-dough-objects``: a table, the bowl the left
    hand pushes aside, the 0.8 kg rolling pin) on the robot with one push up on the left
    wrist (the profile's push, 100 N on TALOS) while both hands hold the rolling pin
-   (``sym``, leader-switch grounding, the left hand leading): the left hand's error passes
-   the pause threshold and the ``sym`` pause stops both hands until both are back below
-   ``resume``; the report's event log and its explanation, written from the run's own
-   events, say who was pushed, when both paused and resumed, whether the leader switched
-   and why, and it shows the internal force on the pin and whether it survived the push
-   (no slip, no drop);
+   (``sym``, leader-switch grounding, the left hand leading): the held pin makes the pair
+   one body (the follower tracks the leader's target through the grasp's relative pose and
+   the force law keeps the pin's squeeze), so the push moves both hands together by about
+   half of what it would move one hand alone (about 20 mm each on TALOS), under the 30 mm
+   pause threshold, and the rolling goes on; the report's event log and its explanation,
+   written from the run's own events, say who was pushed, whether any hand paused and why
+   not, whether the leader switched and why not, and it shows the internal force on the
+   pin and whether it survived the push (no slip, no drop);
 4. simulates the same motion without the objects (``roll-dough``) with one push down on
    the right wrist, the follower (the profile's push, 100 N on TALOS), in the same ``sym``
-   segment: with no pin coupling the hands the pushed follower's error passes the
-   leader's by the switch margin, so the right hand becomes the leader, its pause stops
-   both hands and they resume; its files go into the subfolder ``leader-switch/``. A
-   rigid held pin would make this impossible: a push on the follower moves the leader
-   with it, so the follower cannot deviate from the leader by the margin without the
-   grasp slipping (the report says so with the held-pin run's numbers);
+   segment: with no pin joining the hands the pushed follower yields alone, its error
+   passes the leader's by the switch margin, so the right hand becomes the leader, its
+   pause stops both hands and they resume; its files go into the subfolder
+   ``leader-switch/``. A held pin makes this impossible: a push on the follower moves the
+   leader with it, so the follower cannot deviate from the leader by the margin without
+   the grasp slipping (the report says so with the held-pin run's numbers);
 5. writes ``report.md`` with the numbers, the event logs and the plots of both runs into
    DIR (default ``bimanual-demo``), plus a rendered animation of the robot in each run
    where offscreen OpenGL works (EGL or OSMesa; otherwise the report says why and keeps
@@ -44,9 +46,12 @@ from sim.perturbation import Perturbation
 from spatial_graph.vocabulary import Grounding, Hand
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from bimanual.validation import Validation
     from petrinet_bim.eventlog import Event
     from petrinet_bim.soundness import SoundnessReport
+    from sim.objects import ObjectTrace
     from sim.robot import SimRobot
     from sim.runner import SimResult
     from spatial_graph.model import Task
@@ -65,12 +70,13 @@ __all__ = [
 
 DEMO_TASK = "roll-dough-objects"
 #: The demo's push: 100 N up (+z) on the left wrist, the leading hand, for t in [8, 9.5) s,
-#: in the rolling (``sym``) segment. Up, not down: on TALOS 100 N down displaces the hand
-#: 29 mm, under the 30 mm pause threshold, 100 N up about 40 mm (G1 at 50 N and PR2 at
-#: 40 N pause as well). The left hand, not the right: the follower's error is measured
-#: against the leader's measured pose, which the held pin carries with it, so a push on the
-#: follower loads the pin (it slips at 40 N on TALOS) and drags the leader before that error
-#: can pass the leader's by the switch margin.
+#: in the rolling (``sym``) segment, while both hands hold the pin. The pin makes the pair
+#: one body: on TALOS both hands yield about 20 mm (left 20.1, right 19.9 mm), half the
+#: 40 mm the same push moves one free hand, under the 30 mm pause threshold, so no hand
+#: pauses, no leader switch fires (the errors differ by at most 1 mm) and the pin's
+#: internal force peaks at 9.7 N (squeeze 2 N, max_force 40 N); G1 at 50 N and PR2 at
+#: 40 N behave the same. A pause there takes about 150 N on TALOS, and which hand's error
+#: crosses first is then noise, so the demo shows the pause in its second run instead.
 DEMO_PUSH = Perturbation(Hand.LEFT, 8.0, 9.5, (0.0, 0.0, 100.0))
 
 
@@ -216,6 +222,19 @@ def _pause_line(result: SimResult, e: Event, pause: float, paused: int) -> str:
     return line + "."
 
 
+def _held_in_both(
+    result: SimResult, left: str | None, right: str | None, window: np.ndarray
+) -> ObjectTrace | None:
+    """The trace of the object both hands hold (``left`` and ``right``, the segment's
+    ``hold``) where it is in both grasps during ``window`` (a row mask), else ``None``."""
+    if left is None or left != right:
+        return None
+    return next(
+        (o for o in result.objects if o.obj.name == left and (o.two_handed & window).any()),
+        None,
+    )
+
+
 def _mechanism_lines(result: SimResult, task: Task, p: Perturbation) -> list[str]:
     """What the reader sees, from the run's own events and trace: which hand was pushed in
     which segment, which pause stopped which hands and when, the resume, each leader switch
@@ -244,12 +263,22 @@ def _mechanism_lines(result: SimResult, task: Task, p: Perturbation) -> list[str
     in_seg = (result.segment[:, 0] == k) & (result.segment[:, 1] == k)
     logged = [e for e in result.events.events if e.segment == k]
     pauses = [e for e in logged if e.kind.startswith("pause")]
+    held = _held_in_both(result, seg.hold.left, seg.hold.right, window)
     if not pauses:
         peak = 1e3 * float(result.e_sched[window].max()) if window.any() else 0.0
         lines.append(
             f"- No hand paused: the largest error the scheduler read during the push, "
             f"{peak:.1f} mm, stayed under the pause threshold of {1e3 * th.pause:.0f} mm."
         )
+        if held is not None and window.any():
+            e_l, e_r = (1e3 * float(v) for v in result.e_abs[window].max(axis=0))
+            lines.append(
+                f"- The held {held.obj.name} makes the pair one body: the follower tracks "
+                "the leader's target through the grasp's relative pose and the force law "
+                "keeps the object's squeeze, so the push moved both hands together (left up "
+                f"to {e_l:.1f} mm, right up to {e_r:.1f} mm off their paths), the pair sharing "
+                "it rather than the pushed hand taking it alone, and the motion went on."
+            )
     for e in logged:  # in the order they fired
         if e.kind.startswith("pause"):
             lines.append(_pause_line(result, e, th.pause, paused))
@@ -290,14 +319,30 @@ def _mechanism_lines(result: SimResult, task: Task, p: Perturbation) -> list[str
             if (window & in_seg).any()
             else 0.0
         )
+        gap = (
+            1e3
+            * float(
+                (
+                    result.e_sched[window & in_seg, follower]
+                    - result.e_sched[window & in_seg, 1 - follower]
+                ).max()
+            )
+            if (window & in_seg).any()
+            else 0.0
+        )
         pushed = ", the pushed hand," if lead == p.hand.value else ""
-        shared = seg.hold.left if seg.hold.left == seg.hold.right else None
-        carried = f" (the held {shared} carries it along)" if shared else ""
+        follows = (
+            f"following the leader's target through the grasp's relative pose (the held "
+            f"{held.obj.name} joins the hands)"
+            if held is not None
+            else "following the leader's measured pose"
+        )
         lines.append(
             f"- No leader switch fired: a switch needs the follower's error to exceed the "
             f"leader's by the margin of {1e3 * th.margin:.0f} mm. The {lead} hand{pushed} "
-            f"led; the {_LETTER['LR'[follower]]} hand, following the leader's measured "
-            f"pose{carried}, had an error of at most {fmax:.1f} mm during the push."
+            f"led; the {_LETTER['LR'[follower]]} hand, {follows}, had an error of at most "
+            f"{fmax:.1f} mm during the push, at most {max(gap, 0.0):.1f} mm more than the "
+            "leader's."
         )
     return [*lines, ""]
 
@@ -438,12 +483,16 @@ def _objects_lines(result: SimResult, p: Perturbation, prefix: str = "") -> list
     pin = next((o for o in result.objects if o.two_handed.any()), None)
     if pin is not None:
         window = (result.t >= p.t0) & (result.t < p.t1)
-        peak = float(pin.column("f_int")[window].max()) if window.any() else 0.0
+        f_int = pin.column("f_int")[window]
+        peak = float(f_int.max()) if window.any() else 0.0
+        mean = float(f_int.mean()) if window.any() else 0.0
         survived = "survived" if not (pin.slipped or pin.dropped) else "did not survive"
         lines += [
             "",
-            f"The {pin.obj.name} {survived} the push (peak internal force during the push "
-            f"{peak:.1f} N against its max_force of {pin.obj.max_force:g} N).",
+            f"The {pin.obj.name} {survived} the push (internal force during the push: peak "
+            f"{peak:.1f} N, mean {mean:.1f} N, against its max_force of "
+            f"{pin.obj.max_force:g} N; its squeeze, the internal force the hands keep on it, "
+            f"is {pin.obj.squeeze:g} N).",
         ]
     for e in result.object_events:
         if e.kind in ("object-slipped", "object-dropped"):
@@ -513,9 +562,12 @@ def _replay(
     ]
 
 
-def _coupling_lines(held: SimResult, p: Perturbation, margin: float) -> list[str]:
+def _coupling_lines(
+    held: SimResult, p: Perturbation, margin: float, free: SimResult, q: Perturbation
+) -> list[str]:
     """Why the leader switch is shown without the pin, from the held-pin run ``held`` under
-    its push ``p`` (the pushed hand leads there)."""
+    its push ``p`` (the pushed hand leads there) and the pin-free run ``free`` under its
+    push ``q`` (how far the push moves one hand alone)."""
     window = (held.t >= p.t0) & (held.t < p.t1)
     pin = next((o for o in held.objects if o.two_handed.any()), None)
     if not window.any() or pin is None:
@@ -524,24 +576,32 @@ def _coupling_lines(held: SimResult, p: Perturbation, margin: float) -> list[str
     other = 1 - pushed
     e_pushed = 1e3 * float(held.e_abs[window, pushed].max())
     e_carried = 1e3 * float(held.e_abs[window, other].max())
-    e_follow = 1e3 * float(held.e_sched[window, other].max())
+    gap = 1e3 * float((held.e_sched[window, other] - held.e_sched[window, pushed]).max())
     f_int = float(pin.column("f_int")[window].max())
     a, b = _LETTER["LR"[pushed]], _LETTER["LR"[other]]
     kept = "held" if not (pin.slipped or pin.dropped) else "did not hold"
-    side = "under" if e_follow < 1e3 * margin else "not under"
+    side = "under" if gap < 1e3 * margin else "not under"
+    free_window = (free.t >= q.t0) & (free.t < q.t1)
+    alone = ""
+    if free_window.any():
+        h = 0 if q.hand is Hand.LEFT else 1
+        e_alone = 1e3 * float(free.e_abs[free_window, h].max())
+        alone = (
+            f" Without the pin the push moves the pushed hand alone: below, the {q.hand.value} "
+            f"hand goes up to {e_alone:.1f} mm off its path."
+        )
     return [
-        "Why this run has no pin: a rigid held object couples the hands. In the held-pin run "
-        f"above, the push moved the {a} hand up to {e_pushed:.1f} mm off its path and the "
-        f"{pin.obj.name} carried the {b} hand along, {e_carried:.1f} mm off its own path, so "
-        f"the {b} hand's error against the leader's measured pose stayed at most "
-        f"{e_follow:.1f} mm, {side} the switch margin of {1e3 * margin:.0f} mm, while the "
-        f"pin's internal force peaked at {f_int:.1f} N during the push, against its "
-        f"max_force of {pin.obj.max_force:g} N (the grasp {kept}). The coupling works both "
-        "ways: a push on the follower moves the leader with it through the pin, so the "
-        "follower cannot deviate from the leader by the margin without the grasp slipping "
-        "first. The switch is therefore shown on "
-        f"`{DEMO_SWITCH_TASK}`, the same motion with no objects, where only the scheduler "
-        "couples the hands.",
+        "Why this run has no pin: the held pin makes the two hands one body. In the held-pin "
+        f"run above, the push moved the {a} hand up to {e_pushed:.1f} mm off its path and the "
+        f"{pin.obj.name} moved the {b} hand with it, {e_carried:.1f} mm off its own path, so "
+        f"the {b} hand's error exceeded the {a} hand's by at most {max(gap, 0.0):.1f} mm, "
+        f"{side} the switch margin of {1e3 * margin:.0f} mm, while the pin's internal force "
+        f"peaked at {f_int:.1f} N during the push, against its max_force of "
+        f"{pin.obj.max_force:g} N (the grasp {kept}).{alone} The coupling works both ways: a "
+        "push on the follower moves the leader with it through the pin, so the follower "
+        "cannot deviate from the leader by the margin without the grasp slipping first. The "
+        f"switch is therefore shown on `{DEMO_SWITCH_TASK}`, the same motion with no "
+        "objects, where only the scheduler couples the hands.",
         "",
     ]
 
@@ -627,7 +687,7 @@ def _switch_section(
         f"and pin, with a push on the {p.hand.value} hand, {role}, to show a leader switch "
         "alongside the pause of both hands.",
         "",
-        *_coupling_lines(held, held_push, margin),
+        *_coupling_lines(held, held_push, margin, result, p),
     ]
     lines = _simulation_section(
         result,

@@ -1,6 +1,7 @@
 """The demo (:func:`bimanual.demo.demo`) on its real runs: in the held-pin run the push in
-the ``sym`` segment pauses both hands and they resume, the rolling pin survives and no leader
-switch fires; in the second run (no pin) the push on the follower switches the leader to the
+the ``sym`` segment moves both hands together (the pin makes them one body) under the pause
+threshold, so nothing pauses, no leader switch fires, the rolling goes on and the rolling
+pin survives; in the second run (no pin) the push on the follower switches the leader to the
 right hand, pauses both hands and they resume; the report prints no empty table and explains
 both runs from their own events."""
 
@@ -80,29 +81,36 @@ def test_demo_completes_and_is_ok(demo_run: DemoResult) -> None:
     assert not demo_run.switch_run.objects  # the second run holds no pin
 
 
-def test_push_in_sym_pauses_both_hands_and_they_resume(demo_run: DemoResult) -> None:
+def test_the_held_pin_moves_both_hands_together_under_the_pause_threshold(
+    demo_run: DemoResult,
+) -> None:
+    """The push on the leader moves both hands (the pin carries the follower along), each
+    by a similar amount, and no hand reaches the pause threshold: both stay active through
+    the push."""
     run = demo_run.run
     k = _sym_segment(demo_run)
-    (pause,) = [e for e in run.events.events if e.kind.startswith("pause")]
-    assert pause.segment == k
-    assert pause.kind == "pause_L"  # the pushed hand's error passed the threshold
-    assert DEMO_PUSH.t0 <= pause.t < DEMO_PUSH.t1
-    paused = MODE_CODES[Mode.PAUSED]
-    row = int((run.t < pause.t + 0.01).sum())
-    assert run.mode[row, 0] == paused and run.mode[row, 1] == paused  # both hands stopped
-    resumes = [e for e in run.events.events if e.kind == "resume" and e.segment == k]
-    assert len(resumes) == 1 and resumes[0].t > pause.t
+    pause, _ = run.segment_thresholds[k]
+    window = (run.t >= DEMO_PUSH.t0) & (run.t < DEMO_PUSH.t1)
+    assert (run.segment[window] == k).all()  # the push acts in the sym segment
+    e_left, e_right = run.e_abs[window].max(axis=0)
+    assert e_left > 0.01 and e_right > 0.01  # both hands yield
+    assert abs(e_left - e_right) < 0.005  # together
+    assert run.e_sched[window].max() < pause
+    assert not [e for e in run.events.events if e.kind.startswith(("pause", "resume"))]
+    active = MODE_CODES[Mode.ACTIVE]
+    assert (run.mode[window] == active).all()  # the rolling goes on
 
 
 def test_no_leader_switch_while_the_pin_holds_the_follower_to_the_leader(
     demo_run: DemoResult,
 ) -> None:
-    """The pushed hand leads, and the follower's error (against the leader's measured pose,
-    which the held pin carries along) stays far below the switch margin: no switch."""
+    """The pushed hand leads, and the follower's error never exceeds the leader's by
+    anything near the switch margin (20 mm): the pin keeps their relative pose."""
     run = demo_run.run
     assert not [e for e in run.events.events if e.kind.startswith("switch")]
     window = (run.t >= DEMO_PUSH.t0) & (run.t < DEMO_PUSH.t1)
-    assert run.e_sched[window, 1].max() < 0.02
+    assert (run.leader[window] == 0).all()
+    assert (run.e_sched[window, 1] - run.e_sched[window, 0]).max() < 0.005
 
 
 def test_the_pin_survives_the_push(demo_run: DemoResult) -> None:
@@ -114,10 +122,14 @@ def test_the_pin_survives_the_push(demo_run: DemoResult) -> None:
 def test_report_has_the_event_table_and_explains_it(demo_run: DemoResult) -> None:
     text = demo_run.report.read_text()
     rows = re.findall(r"^\| (\d+\.\d{3}) \| `s\d+\.(\w+)` \|", text, flags=re.M)
-    assert [kind for _, kind in rows] == ["pause_L", "resume", "switch_to_R", "pause_R", "resume"]
+    assert [kind for _, kind in rows] == ["switch_to_R", "pause_R", "resume"]
     first = text.split("## 6.")[0]
-    assert "paused both hands" in first
+    assert "No pause, resume or leader-switch transition fired in this run" in first
+    assert "- No hand paused" in first
+    assert "The held rolling-pin makes the pair one body" in first
     assert "No leader switch fired" in first
+    assert "following the leader's target through the grasp's relative pose" in first
+    assert "paused both hands" not in first
     assert "The rolling-pin survived the push" in text
     assert "100 N up (+z) on the left wrist" in text
 
@@ -178,7 +190,8 @@ def test_report_explains_the_leader_switch_run(demo_run: DemoResult) -> None:
     assert "`s2.switch_to_R`" in second and "`s2.pause_R`" in second
     assert "the right hand leads" in second
     assert "the follower when the push began" in second
-    assert "a rigid held object couples the hands" in second
+    assert "the held pin makes the two hands one body" in second
+    assert "Without the pin the push moves the pushed hand alone" in second
     assert "without the grasp slipping" in second
     for name in ("positions", "errors"):
         assert f"]({DEMO_SWITCH_FOLDER}/{name}.png)" in second

@@ -23,8 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="validate, verify and simulate the bundled rolling-dough task; write a report",
         description="Run the whole chain on the bundled rolling-dough task: validate every "
         "bundled task, verify the task net, simulate it on the robot (TALOS by default) with "
-        "a push up on the left (leading) wrist while both hands hold the rolling pin (both "
-        "hands pause and resume), simulate the same motion without the pin with a push on "
+        "a push up on the left (leading) wrist while both hands hold the rolling pin (the pin "
+        "makes the pair one body: both hands yield together, under the pause threshold, and "
+        "the rolling goes on), simulate the same motion without the pin with a push on "
         "the right (following) wrist (the right hand becomes the leader, both pause and "
         "resume; files in DIR/leader-switch/), and write a report with both event logs and "
         "the plots.",
