@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import asyncio
 import os
+import queue
 import stat
 import threading
 import time
@@ -246,41 +247,40 @@ class ClusterExecutor:
         finish; raises :class:`WorkersGone` (module docs)."""
         if not jobs:
             return
-        distributed = require("distributed", "--scheduler (the Dask executor)")
         client = self.connect()
         tag = uuid.uuid4().hex[:12]
         pending: dict[Any, Job] = {}
+        finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
         poll = min(1.0, self.no_workers_s / 4)
         try:
             for i, job in enumerate(jobs):
                 fut = client.submit(_run, job, key=f"bimanual-{tag}-{i}", pure=False)
                 pending[fut] = job
+                fut.add_done_callback(finished.put)  # called in a thread of the client's
             alone_since: float | None = None
             while pending:
                 try:
-                    done, _ = distributed.wait(
-                        list(pending), timeout=poll, return_when="FIRST_COMPLETED"
-                    )
-                except TimeoutError:
-                    done = set()
-                for fut in done:
-                    job = pending.pop(fut)
-                    try:
-                        result = fut.result()
-                    except Exception as exc:  # the job raised, or its worker died
-                        yield job, exc, None
-                    else:
-                        yield job, None, result
-                if done or self._workers(client, len(pending)):
-                    alone_since = None
+                    fut = finished.get(timeout=poll)
+                except queue.Empty:
+                    if self._workers(client, len(pending)):
+                        alone_since = None
+                        continue
+                    alone_since = time.monotonic() if alone_since is None else alone_since
+                    if time.monotonic() - alone_since >= self.no_workers_s:
+                        raise WorkersGone(
+                            f"the Dask scheduler at {self.address} has had no worker for "
+                            f"{self.no_workers_s:g} s; {len(pending)} runs not done",
+                            len(pending),
+                        ) from None
                     continue
-                alone_since = time.monotonic() if alone_since is None else alone_since
-                if time.monotonic() - alone_since >= self.no_workers_s:
-                    raise WorkersGone(
-                        f"the Dask scheduler at {self.address} has had no worker for "
-                        f"{self.no_workers_s:g} s; {len(pending)} runs not done",
-                        len(pending),
-                    )
+                alone_since = None
+                job = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except Exception as exc:  # the job raised, or its worker died
+                    yield job, exc, None
+                else:
+                    yield job, None, result
         finally:
             try:
                 if pending:

@@ -289,11 +289,9 @@ def _robot_labels(rows: Sequence[dict[str, Any]], names: Mapping[str, str]) -> d
     """Each robot as a study names it -> its profile's name (``names``), with the name as
     written beside it where two robots of the study have the same profile name."""
     written = list(dict.fromkeys(row["robot"] for row in rows))
-    label = {w: names.get(w, w) for w in written}
-    for w in written:
-        if sum(label[v] == label[w] for v in written) > 1 and label[w] != w:
-            label[w] = f"{label[w]} ({w})"
-    return label
+    name = {w: names.get(w, w) for w in written}
+    shared = {n for n in name.values() if list(name.values()).count(n) > 1}
+    return {w: f"{n} ({w})" if n in shared and n != w else n for w, n in name.items()}
 
 
 def _groups(
