@@ -138,3 +138,30 @@ def test_an_experiment_infeasible_on_the_robot_is_refused(tmp_path: Path) -> Non
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert "[unreachable]" in proc.stderr and "--no-feasibility" in proc.stderr
     assert not (tmp_path / "o" / "table5.json").exists()
+
+
+def test_a_sweep_into_a_folder_another_process_holds_is_refused(tmp_path: Path) -> None:
+    import fcntl
+
+    (tmp_path / "s.yaml").write_text("study: s\ntasks: [uni-r]\nmax_time_s: 0.05\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    with open(out / ".sweep.lock", "w") as held:  # this test process is "the other sweep"
+        fcntl.flock(held, fcntl.LOCK_EX)
+        held.write(f"{os.getpid()}\n")
+        held.flush()
+        proc = _run("sweep", str(tmp_path / "s.yaml"), "--jobs", "1", "--out", str(out))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert f"process {os.getpid()}" in proc.stderr and str(out) in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (out / "runs.jsonl").exists()
+    proc = _run("sweep", str(tmp_path / "s.yaml"), "--jobs", "1", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr  # the lock went with its holder
+    assert "wrote 5 files" in proc.stdout
+
+
+@pytest.mark.parametrize("option", ["--tls-ca-file", "--tls-cert", "--tls-key"])
+def test_tls_options_are_for_sweep_only(option: str) -> None:
+    proc = _run("table5", option, "x.pem")
+    assert proc.returncode == 2 and "for sweep only" in proc.stderr
+    assert "Traceback" not in proc.stderr

@@ -14,6 +14,7 @@ from typing import Any
 import pytest
 
 from bimanual.cli import main
+from bimanual.experiments.cluster import ClusterExecutor
 from bimanual.experiments.dask_executor import DaskExecutor
 from bimanual.experiments.extras import MissingExtraError, require
 from bimanual.experiments.parallel import InProcess, Job, ProcessPool, run_jobs
@@ -94,7 +95,7 @@ def test_same_table_in_pool_and_on_dask(
 ) -> None:
     study = load_study(study_file)
     pool = run_study(study, tmp_path / "pool", ProcessPool(2), desc=None)
-    dask = run_study(study, tmp_path / "dask", DaskExecutor(cluster_address), desc=None)
+    dask = run_study(study, tmp_path / "dask", ClusterExecutor(cluster_address), desc=None)
     assert list(pool.rows) == one_process_rows
     assert list(dask.rows) == one_process_rows
     for name in ("results.csv", "results.parquet"):
@@ -235,9 +236,12 @@ def test_unreachable_scheduler(
     with socket.socket() as s:  # a free port on loopback that nothing listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    executor = DaskExecutor(f"tcp://127.0.0.1:{port}", timeout_s=0.5)
-    with pytest.raises(ConfigurationError, match=re.escape(f"tcp://127.0.0.1:{port}")):
-        run_jobs([Job(1, pow, (2, 3))], executor=executor, desc=None)
+    for executor in (
+        ClusterExecutor(f"tcp://127.0.0.1:{port}", timeout_s=0.5),
+        DaskExecutor(f"tcp://127.0.0.1:{port}", timeout_s=0.5),  # the one falsify uses
+    ):
+        with pytest.raises(ConfigurationError, match=re.escape(f"tcp://127.0.0.1:{port}")):
+            run_jobs([Job(1, pow, (2, 3))], executor=executor, desc=None)
     assert main(["experiment", "sweep", str(study_file), "--scheduler", "localhost"]) == 2
     err = capsys.readouterr().err
     assert "tcp://HOST:PORT" in err and len(err.strip().splitlines()) == 1

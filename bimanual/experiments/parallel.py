@@ -9,7 +9,9 @@ worker processes run them, in what order they finish, or whether they run in thi
 Workers are started with ``spawn`` (not ``fork``): a fresh interpreter per worker inherits
 no MuJoCo or BLAS thread state from the parent, and behaves the same on every platform.
 With ``jobs=1`` everything runs in this process (no pool, same results). The same jobs run
-on a Dask cluster through :class:`bimanual.experiments.dask_executor.DaskExecutor`, passed as
+on a Dask cluster through :class:`bimanual.experiments.cluster.ClusterExecutor` (handshake
+timeout, a stop when the cluster has no worker, ``tls://``; what ``experiment sweep
+--scheduler`` uses) or :class:`bimanual.experiments.dask_executor.DaskExecutor`, passed as
 ``executor``: every experiment goes through :func:`run_jobs`, whichever executor runs it.
 
 Examples
@@ -85,7 +87,8 @@ class Executor(Protocol):
     """Where jobs run: yields ``(job, exception_or_None, result)`` as each job finishes.
 
     Implementations: :class:`InProcess`, :class:`ProcessPool` and, for a cluster of
-    machines, :class:`bimanual.experiments.dask_executor.DaskExecutor`. Closing the iterator
+    machines, :class:`bimanual.experiments.cluster.ClusterExecutor` (or the older
+    :class:`bimanual.experiments.dask_executor.DaskExecutor`). Closing the iterator
     early (an error, Ctrl-C) cancels the jobs not yet started.
     """
 
