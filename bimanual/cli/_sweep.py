@@ -65,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     from bimanual.experiments.parallel import JobError
     from bimanual.experiments.study import StudyError
     from bimanual.studies import ExperimentInfeasible, sweep
+    from spatial_graph.errors import BimanualError
 
     prog = "bimanual experiment sweep"
     if args.study is None:
@@ -119,6 +120,9 @@ def run(args: argparse.Namespace) -> int:
     except JobError as exc:
         print(f"{prog}: error: {exc} (rerun with the same --out to resume)", file=sys.stderr)
         return 1
+    except BimanualError as exc:  # an address, a certificate, a folder in use...
+        print(f"{prog}: error: [{exc.code.value}] {exc.message}", file=sys.stderr)
+        return 2
     except OSError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
