@@ -297,3 +297,38 @@ def test_dask_workers_need_neither_the_task_nor_the_profile_file(folder: Path) -
     finally:
         os.chdir(here)
     assert rows == expected
+
+
+def test_a_changed_model_file_changes_the_run_ids(folder: Path) -> None:
+    (folder / "model.urdf").write_text("<robot name='r'/>\n")
+    profile = bundled_profile_path("talos").read_text()
+    profile = "\n".join(
+        "model: {urdf: model.urdf}" if line.startswith("model:") else line
+        for line in profile.splitlines()
+        if not line.startswith("srdf:")
+    )
+    (folder / "robot.yaml").write_text(profile + "\n")
+    before = {r.run_id for r in load_study(folder / "study.yaml").runs()}
+    assert before == {r.run_id for r in load_study(folder / "study.yaml").runs()}
+    (folder / "model.urdf").write_text("<robot name='r'><!-- new mesh --></robot>\n")
+    after = {r.run_id for r in load_study(folder / "study.yaml").runs()}
+    assert before.isdisjoint(after)
+    assert {r.rpartition("|")[0] for r in before} == {r.rpartition("|")[0] for r in after}
+
+
+def test_a_profile_whose_model_is_a_device_is_a_study_error(
+    folder: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    profile = bundled_profile_path("talos").read_text()
+    (folder / "robot.yaml").write_text(
+        "\n".join(
+            "model: {urdf: /dev/zero}" if line.startswith("model:") else line
+            for line in profile.splitlines()
+            if not line.startswith("srdf:")
+        )
+        + "\n"
+    )
+    with pytest.raises(StudyError, match="robots: 'robot.yaml'.*/dev/zero"):
+        load_study(folder / "study.yaml")  # refused, not read for ever
+    assert main(["experiment", "sweep", str(folder / "study.yaml")]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1

@@ -453,12 +453,18 @@ def _file_digest(h: Any, path: Path, what: str, limit: int) -> None:
     h.update(read_bounded(path, limit, what))
 
 
+def _is_profile_path(text: str) -> bool:
+    """Whether :func:`controller.profile.load_profile` reads ``text`` as a file (else it is
+    a bundled profile's name)."""
+    return text.endswith((".yaml", ".yml")) or "/" in text or Path(text).is_file()
+
+
 def _robot_digest(target: str, profile: RobotProfile) -> str:
     """A digest of the profile file's bytes and of the model and SRDF files it names."""
     from controller.model_source import MAX_MODEL_BYTES
     from controller.profile import MAX_PROFILE_BYTES, bundled_profile_path
 
-    source = Path(target) if os.sep in target or target.endswith((".yaml", ".yml")) else None
+    source = Path(target) if _is_profile_path(target) else None
     h = hashlib.sha256()
     _file_digest(h, source or bundled_profile_path(target), "robot profile", MAX_PROFILE_BYTES)
     _file_digest(h, profile.model_path, "robot model", MAX_MODEL_BYTES)
@@ -558,7 +564,7 @@ def load_study(path: str | Path) -> Study:
     digests = {
         name: hashlib.sha256(src.text.encode()).hexdigest()[:16] for name, src in sources.items()
     }
-    bundled = {n for n, (target, _) in robots.items() if target == n}
+    bundled = {n for n, (target, _) in robots.items() if not _is_profile_path(target)}
     return Study(
         spec,
         study_path,
