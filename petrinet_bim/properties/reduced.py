@@ -140,6 +140,20 @@ class _Junction:
 _Pred = _Const | _Tok | _Fire | _Junction
 
 
+class _Marking(dict):  # type: ignore[type-arg]
+    """A sparse marking of the stubborn-set explorer (place index -> tokens, empty places
+    left out) that reads 0 for an empty place and hashes by its content, so the searches
+    below index it like a vector and keep it as a key."""
+
+    __slots__ = ()
+
+    def __missing__(self, key: int) -> int:
+        return 0
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(frozenset(self.items()))
+
+
 def _compare(v: int, op: str, n: int) -> bool:
     if op == "<":
         return v < n
@@ -333,7 +347,7 @@ def _lasso(x: _Net, m: tuple[int, ...], budget: int) -> tuple[tuple[int, ...], i
         en = x.all_enabled(m)
         if not en:
             return tuple(seq), len(seq)
-        m = x.fire(m, en[0])
+        m = _Marking(x.fire(m, en[0]))
         seq.append(en[0])
         if m in seen:
             return tuple(seq), seen[m]
@@ -373,9 +387,9 @@ def reduced_reachability(
             names = tuple(net.transitions[t].name for t in path)
             trace = Trace(names, None)
             if ltl:
-                m = x.m0
+                m = _Marking(x.m0)
                 for t in path:
-                    m = x.fire(m, t)
+                    m = _Marking(x.fire(m, t))
                 tail = _lasso(x, m, max(max_states - len(parent), 0))
                 if tail is None:
                     trace, reason = None, "no lasso found within the cap after the bad prefix"
@@ -390,16 +404,17 @@ def reduced_reachability(
         witness, counter = (trace, None) if holds else (None, trace)
         return PropertyResult(formula, k, holds, None, "reduced", seconds, witness, counter, reason)
 
-    parent: dict[tuple[int, ...], tuple[tuple[int, ...] | None, int]] = {x.m0: (None, -1)}
-    if checker.holds(pred, x.m0):
+    m0 = _Marking(x.m0)
+    parent: dict[_Marking, tuple[_Marking | None, int]] = {m0: (None, -1)}
+    if checker.holds(pred, m0):
         return result(True)
-    queue = [x.m0]
+    queue = [m0]
     for m in queue:  # breadth first: the queue grows while it is iterated
         ups = checker.up(pred, m)
         if not ups:
             continue  # nothing can make the target true from here
         for t in x.closure(m, sorted(ups)):
-            m2 = x.fire(m, t)
+            m2 = _Marking(x.fire(m, t))
             if m2 in parent:
                 continue
             if len(parent) >= max_states:
