@@ -13,6 +13,7 @@ exit 0 when all pass, 1 when one fails, 2 when the profile cannot be read.
 from __future__ import annotations
 
 import argparse
+import sys
 
 from bimanual.cli._common import print_json
 
@@ -65,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         for r in check.to_json():
             print(f"{'pass' if r['ok'] else 'FAIL'}  {r['check']}: {r['detail']}")
-    if check.results and check.results[0].name == "profile" and not check.results[0].ok:
-        return 2  # the profile itself cannot be read: as --robot is for the other commands
+    first = check.results[0] if check.results else None
+    if first is not None and first.name == "profile" and not first.ok:
+        # the profile itself cannot be read: a usage-level error, as --robot is for the
+        # other commands (exit 2, with its line on stderr)
+        print(f"bimanual: error: [robot] {first.detail}", file=sys.stderr)
+        return 2
     return 0 if check.ok else 1
