@@ -70,10 +70,11 @@ ROWS: tuple[Row, ...] = (
     # the right hand dragged by a push on the left wrist (the pair moves together): most
     # for a push of full force along about (-0.55, 0.83, 0) or its opposite
     Row("sym-leader-switch", "always(e_a_R < 0.065)", hands=("left",)),
-    # the same coupling through the held tube (1 kg), on a 10 s lift; with the force law
-    # the pair yields together (F / 2K), so the right hand is dragged at most about 28 mm
-    # at 100 N, most along about (0.63, -0.77, 0) or its opposite
-    Row("scenario-symmetric-objects", "always(e_a_R < 0.0275)", hands=("left",)),
+    # the held tube (1 kg, a 10 s lift): the internal torque a push on the left wrist puts
+    # on it (the force law regulates the internal force, not the torque), smooth in the
+    # force (a quadratic form explains it: R^2 0.98), most for a push along about
+    # (0.04, 0.92, 0.40)
+    Row("scenario-symmetric-objects", "always(tube_m_int < 2.0)", hands=("left",)),
 )
 
 
