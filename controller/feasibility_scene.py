@@ -58,6 +58,7 @@ from spatial_graph.model import HeldObject, ObjectShape, SceneBox, Task
 from spatial_graph.objects import (
     GRASP_TOLERANCE_M,
     GRASP_TOLERANCE_RAD,
+    brought_pose,
     grasp_point,
     two_handed,
 )
@@ -170,22 +171,6 @@ def _runs(task: Task) -> list[tuple[int, int, int, int]]:
     return out
 
 
-def _bring(targets: np.ndarray, hands: list[int]) -> np.ndarray:
-    """The pose the simulator brings an object without ``at`` to (module docs)."""
-    tcp = np.array([targets[h, :3, 3] for h in hands])
-    out = np.eye(4)
-    out[:3, 3] = tcp.mean(axis=0)
-    if len(hands) == 2:
-        z = tcp[1] - tcp[0]
-        if np.linalg.norm(z) > 1e-9:
-            z = z / np.linalg.norm(z)
-            ref = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-            x = np.cross(ref, z)
-            x /= np.linalg.norm(x)
-            out[:3, :3] = np.column_stack([x, np.cross(z, x), z])
-    return out
-
-
 def holding_plan(task: Task, t: np.ndarray, targets: np.ndarray, spans) -> HoldingPlan:
     """The objects along the plan (samples ``t``, TCP ``targets``, the ``spans`` of
     :func:`controller.feasibility.timeline`): module docs."""
@@ -255,7 +240,7 @@ def holding_plan(task: Task, t: np.ndarray, targets: np.ndarray, spans) -> Holdi
                 elif rest[obj] is not None:
                     pose = rest[obj]
                 else:
-                    pose = _bring(targets[s], sorted(e[3] for e in grasps))
+                    pose = brought_pose(targets[s, sorted(e[3] for e in grasps), :3, 3])
                 assert pose is not None
                 for e in grasps:
                     hands[e[3]] = np.linalg.inv(targets[s, e[3]]) @ pose

@@ -91,7 +91,13 @@ from controller.robot_model import HANDS
 from sim.columns import OBJECT_FIELDS
 from sim.scene import ObjectScene
 from spatial_graph.model import HeldObject, ObjectShape, Pose, SceneBox, Task, quat_to_matrix
-from spatial_graph.objects import GRASP_TOLERANCE_M, GRASP_TOLERANCE_RAD, grasp_point, two_handed
+from spatial_graph.objects import (
+    GRASP_TOLERANCE_M,
+    GRASP_TOLERANCE_RAD,
+    brought_pose,
+    grasp_point,
+    two_handed,
+)
 
 __all__ = [
     "DROP_HEIGHT_M",
@@ -431,17 +437,8 @@ class ObjectTracker:
         """Place object ``name`` at the grasp of ``hands`` (module docs), moving with them."""
         m, d = self.model, self.data
         sites = self.scene.robot.tcp_site_ids
-        tcp = np.array([d.site_xpos[sites[k]] for k in hands])
-        centre = tcp.mean(axis=0)
-        frame = np.eye(3)
-        if len(hands) == 2:
-            z = tcp[1] - tcp[0]
-            if np.linalg.norm(z) > 1e-9:
-                z = z / np.linalg.norm(z)
-                ref = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-                x = np.cross(ref, z)
-                x /= np.linalg.norm(x)
-                frame = np.column_stack([x, np.cross(z, x), z])
+        pose = brought_pose(np.array([d.site_xpos[sites[k]] for k in hands]))
+        centre, frame = pose[:3, 3], np.ascontiguousarray(pose[:3, :3])
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, frame.reshape(9))
         adr = self.scene.qpos_adr[name]

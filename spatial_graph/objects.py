@@ -58,6 +58,7 @@ __all__ = [
     "GRASP_TOLERANCE_RAD",
     "grasp_offset",
     "grasp_point",
+    "brought_pose",
     "two_handed",
     "MAX_RELATIVE_SHIFT_M",
     "MAX_RELATIVE_TURN_RAD",
@@ -117,6 +118,30 @@ def two_handed(segments: Iterable[Segment | None], name: str) -> bool:
     (True, False)
     """
     return any(seg is not None and seg.hold.both == name for seg in segments)
+
+
+def brought_pose(tcp_positions: np.ndarray) -> np.ndarray:
+    """The 4x4 pose an object without a resting pose takes when its first grasp is made,
+    from the (k, 3) TCP positions [m] of the k hands (1 or 2, left first) that grasp it:
+    centred between them, its local z axis (the grip axis) from the left TCP to the right
+    one, its x axis horizontal (identity orientation for one hand). The simulation brings
+    the object there and the feasibility check places it there.
+
+    >>> brought_pose(np.array([[0.4, 0.2, 0.0], [0.4, -0.2, 0.0]]))[:3, 2].round(6).tolist()
+    [0.0, -1.0, 0.0]
+    """
+    tcp = np.asarray(tcp_positions, dtype=float)
+    out = np.eye(4)
+    out[:3, 3] = tcp.mean(axis=0)
+    if len(tcp) == 2:
+        z = tcp[1] - tcp[0]
+        if np.linalg.norm(z) > 1e-9:
+            z = z / np.linalg.norm(z)
+            ref = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+            x = np.cross(ref, z)
+            x /= np.linalg.norm(x)
+            out[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    return out
 
 
 def grasp_offset(obj: HeldObject, hand: Hand, two_handed: bool) -> Pose:
