@@ -8,7 +8,7 @@ from functools import lru_cache
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 from sim.stl import (
@@ -218,7 +218,15 @@ def _rtamt(text: str, t: np.ndarray, sig: dict[str, np.ndarray]) -> np.ndarray:
         spec.declare_var(k, "float")
     spec.set_sampling_period(1, "ms", 0.1)
     spec.spec = _ms(text)
-    spec.parse()
+    try:
+        spec.parse()
+    except rtamt.RTAMTException as exc:
+        # rtamt's parser gives up on some comparisons with a subtraction on one side
+        # (``x < y - 0.0``: "Attempting full context"), which its grammar and ours read;
+        # such a formula tells nothing about the monitors, so the example is dropped
+        if "Attempting full context" not in str(exc):
+            raise
+        reject()
     out = spec.evaluate(
         {"time": [float(v) for v in t], **{k: [float(v) for v in a] for k, a in sig.items()}}
     )
