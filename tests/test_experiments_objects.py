@@ -21,3 +21,30 @@ def test_ours_keeps_the_pin_and_a_lets_it_slip() -> None:
     a = run_one("A", 0, cfg, "talos")
     assert a.validation == "rejected" and a.slipped
     assert ours.seconds <= 1.03 * a.seconds
+
+
+@pytest.mark.parametrize(("robot", "strength"), [("talos", 40.0), ("g1", 20.0), ("pr2", 16.0)])
+def test_the_pin_gives_at_a_share_of_each_robots_push(robot: str, strength: float) -> None:
+    from bimanual.experiments.objects import experiment_task
+    from controller.profile import resolve_profile
+
+    task = experiment_task(ObjectsConfig(), resolve_profile(robot))
+    pin = task.object("rolling-pin")
+    assert pin is not None and pin.max_force == pytest.approx(strength)
+    assert task.object("bowl").max_force == 30.0  # other objects as the task file has them
+
+
+def test_the_task_files_strength_is_kept_on_request() -> None:
+    from bimanual.experiments.objects import experiment_task
+    from controller.profile import resolve_profile
+
+    task = experiment_task(ObjectsConfig(max_force_per_push=None), resolve_profile("pr2"))
+    assert task.object("rolling-pin").max_force == 40.0
+
+
+@pytest.mark.parametrize("ratio", [0.0, -1.0, float("nan"), float("inf")])
+def test_a_strength_ratio_that_is_not_positive_is_refused(ratio: float) -> None:
+    from spatial_graph.errors import ConfigurationError
+
+    with pytest.raises(ConfigurationError, match="max_force_per_push"):
+        ObjectsConfig(max_force_per_push=ratio)

@@ -4,7 +4,9 @@ The bundled ``roll-dough-objects`` task (the left hand pushes a bowl aside holdi
 ``uni_l``, both hands hold a 0.8 kg rolling pin in ``sym``) runs under the three strategies
 of the baselines experiment (:mod:`bimanual.experiments.baselines`), with the same seeded pushes
 (three 100 N pushes of 1 s per seed on a random wrist in a random direction) and with the
-task's objects and holds kept:
+task's objects and holds kept. The pin's strength follows the robot's push
+(:attr:`ObjectsConfig.max_force_per_push`, 0.4: 40 N on TALOS as the task file has it,
+20 N on G1 pushed with 50 N, 16 N on PR2 pushed with 40 N):
 
 * ``categories`` (ours): the task as written;
 * ``A``: every segment ``uncoord_bi``. Validation rejects it (code ``object``: one object
@@ -56,6 +58,7 @@ __all__ = [
     "ObjectsConfig",
     "ObjectsRun",
     "ObjectsResult",
+    "experiment_task",
     "validated_strategy_task",
     "strategy_task",
     "run_one",
@@ -76,6 +79,32 @@ class ObjectsConfig(BaselinesConfig):
 
     task: str = "roll-dough-objects"
     obj: str = "rolling-pin"
+    #: the object's ``max_force`` in the experiment as a fraction of the robot's push [N]:
+    #: the bundled pin gives at 40 N, 0.4 of TALOS's 100 N push, and a robot pushed with
+    #: 40 N gets a pin that gives at 16 N, so that every robot's pushes load the pin alike
+    #: (with a fixed 40 N pin a 40 N push cannot make any strategy slip it). ``None``: the
+    #: task file's ``max_force`` whatever the push.
+    max_force_per_push: float | None = 0.4
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        ratio = self.max_force_per_push
+        if ratio is not None and not (math.isfinite(ratio) and ratio > 0):
+            raise ConfigurationError(f"max_force_per_push must be positive, got {ratio}")
+
+
+def experiment_task(config: ObjectsConfig, profile: RobotProfile) -> Task:
+    """The bundled task of ``config`` with its object's ``max_force`` set from the robot's
+    push (:attr:`ObjectsConfig.max_force_per_push`); the rest of the task as written."""
+    task = load_bundled(config.task)
+    obj = task.object(config.obj)
+    if obj is None:
+        raise ConfigurationError(f"task {config.task!r} declares no object {config.obj!r}")
+    if config.max_force_per_push is None:
+        return task
+    strength = round(config.max_force_per_push * float(config.for_robot(profile).push_n), 6)
+    objects = tuple(replace(o, max_force=strength) if o is obj else o for o in task.objects)
+    return replace(task, objects=objects)
 
 
 def strategy_task(task: Task, strategy: str) -> Task:
@@ -145,9 +174,7 @@ def run_one(
     of its arguments)."""
     profile = resolve_profile(robot)
     push_n = float(config.for_robot(profile).push_n)
-    original = load_bundled(config.task)
-    if original.object(config.obj) is None:
-        raise ConfigurationError(f"task {config.task!r} declares no object {config.obj!r}")
+    original = experiment_task(config, profile)
     validated, verdict = validated_strategy_task(original, strategy)
     pushes = seeded_pushes(seed, original.duration, config.pushes, push_n, config.push_duration_s)
     # every strategy is held to the original task's category specs (segments line up)
@@ -179,10 +206,12 @@ def run_one(
 
 @dataclass(frozen=True)
 class ObjectsResult:
-    """Every run, sorted by (strategy order, seed)."""
+    """Every run, sorted by (strategy order, seed), and the object's ``max_force`` [N] in
+    them (:func:`experiment_task`)."""
 
     config: ObjectsConfig
     runs: tuple[ObjectsRun, ...]
+    max_force_n: float
 
     def of(self, strategy: str) -> tuple[ObjectsRun, ...]:
         """The runs of one strategy."""
@@ -208,7 +237,10 @@ def run_objects(
         for s in strategies
         for seed in range(cfg.seeds)
     ]
-    return ObjectsResult(cfg, tuple(r for _, r in run_jobs(jobs, workers, desc=desc)))
+    task = experiment_task(cfg, resolve_profile(robot))
+    strength = task.object(cfg.obj).max_force  # type: ignore[union-attr]
+    runs = tuple(r for _, r in run_jobs(jobs, workers, desc=desc))
+    return ObjectsResult(cfg, runs, strength)
 
 
 def _aggregate(runs: Sequence[ObjectsRun]) -> dict[str, object]:
@@ -244,7 +276,8 @@ def format_table(result: ObjectsResult) -> str:
     out = io.StringIO()
     out.write(
         f"{cfg.task}, object {cfg.obj}: {cfg.seeds} seeds, {cfg.pushes} pushes of "
-        f"{_push_n(result):g} N for {cfg.push_duration_s:g} s each\n"
+        f"{_push_n(result):g} N for {cfg.push_duration_s:g} s each; the object gives at "
+        f"{result.max_force_n:g} N\n"
     )
     out.write(
         f"{'strategy':<11}{'validation':<11}{'time [s]':>9}{'F_int peak [N]':>16}"
@@ -280,8 +313,9 @@ def markdown_table(result: ObjectsResult) -> str:
 
 
 def to_json(result: ObjectsResult) -> dict[str, object]:
-    """``{"rows": [...]}``, one row per (strategy, seed) (:meth:`ObjectsRun.as_dict`)."""
-    return {"rows": [r.as_dict() for r in result.runs]}
+    """``{"max_force_N": ..., "rows": [...]}``: the object's ``max_force`` in these runs and
+    one row per (strategy, seed) (:meth:`ObjectsRun.as_dict`)."""
+    return {"max_force_N": result.max_force_n, "rows": [r.as_dict() for r in result.runs]}
 
 
 def figure(result: ObjectsResult):  # type: ignore[no-untyped-def]
@@ -290,14 +324,12 @@ def figure(result: ObjectsResult):  # type: ignore[no-untyped-def]
 
     fig = Figure(figsize=(7, 3.5), layout="constrained")
     ax = fig.subplots()
-    limit = load_bundled(result.config.task).object(result.config.obj)
     width = 0.8 / len(STRATEGIES)
     for i, s in enumerate(STRATEGIES):
         runs = result.of(s)
         x = np.array([r.seed for r in runs]) + (i - 1) * width
         ax.bar(x, [r.internal_force_max_n for r in runs], width, label=s)
-    if limit is not None:
-        ax.axhline(limit.max_force, color="k", ls="--", lw=1, label="max_force")
+    ax.axhline(result.max_force_n, color="k", ls="--", lw=1, label="max_force")
     ax.set_xlabel("seed")
     ax.set_ylabel("peak internal force [N]")
     ax.set_title(f"{result.config.task}: internal force on the {result.config.obj}")
