@@ -54,6 +54,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+try:  # the gufunc behind np.linalg.det, called without its wrapper's checks (same LU)
+    from numpy.linalg import _umath_linalg
+
+    _DET = _umath_linalg.det
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without the module
+    _DET = None
+
 from controller.gains import ImpedanceGains
 from spatial_graph.errors import ConfigurationError
 
@@ -76,6 +83,7 @@ for _a, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
 # at 3 h + c, orientation errors at 6 + 3 h + c - 3
 _ERROR_COLUMNS = np.array([3 * h + c if c < 3 else 3 + 3 * h + c for h in (0, 1) for c in range(6)])
 _NULL_EPS = 1e-12
+_clip = np._core.umath.clip if hasattr(np, "_core") else np.clip
 NULL_VECTOR_UPDATE_STEPS = 4
 """The arms' null vectors (the batched 6x6 determinants, about 15 us per update) are
 recomputed every this many :meth:`ImpedanceController.compute` calls (and at the first).
@@ -181,6 +189,9 @@ class ImpedanceController:
         self._v = self._z[12:24]
         self._vd = self._z[24:36]
         self._vd_rows = self._vd.reshape(2, 6)
+        #: (2, 6) view of the controller's target twists: a caller that writes the twists
+        #: here (and passes this array to :meth:`compute`) saves a copy.
+        self.target_velocity_buffer = self._vd_rows
         self._neg_kn = -gains.nullspace_stiffness
         self._kn_posture = gains.nullspace_stiffness * posture_arr
         # rotation error as one bilinear form: products R_d[i, k] R[j, l] (2, 3, 3, 3, 3)
@@ -206,6 +217,7 @@ class ImpedanceController:
         self._tau_raw = np.zeros(n_dof)
         self._tau = np.zeros(n_dof)
         self._minors = np.zeros((2, _ARM_DOF, 6, 6))
+        self._dets = np.zeros((2, _ARM_DOF))
         self._null_rows = np.zeros((2, n_dof))
         if self._fast_null:
             # view of the diagonal blocks: row h, columns 7h..7h+6
@@ -277,8 +289,13 @@ class ImpedanceController:
             np.dot(proj, self._kn_posture, out=self._null_offset)
             return
         rows = self._null_rows
-        np.take(jacobian, self._minor_index, out=self._minors)
-        np.multiply(np.linalg.det(self._minors), self._minor_signs, out=self._null)
+        minors = self._minors
+        jacobian.take(self._minor_index, out=minors)
+        if _DET is not None:
+            _DET(minors, signature="d->d", out=self._dets)
+            np.multiply(self._dets, self._minor_signs, out=self._null)
+        else:  # pragma: no cover
+            np.multiply(np.linalg.det(minors), self._minor_signs, out=self._null)
         np.multiply(rows, rows, out=self._rows_sq)
         norm = self._norm
         np.dot(self._rows_sq, self._ones, out=norm)
@@ -334,7 +351,8 @@ class ImpedanceController:
         np.multiply(views[2], views[3], out=prod)
         np.dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
         if target_velocity is not None:
-            np.copyto(self._vd_rows, target_velocity)
+            if target_velocity is not self._vd_rows:
+                np.copyto(self._vd_rows, target_velocity)
             self._z_has_velocity = True
         elif self._z_has_velocity:
             self._vd[:] = 0.0
@@ -350,8 +368,8 @@ class ImpedanceController:
         tau = self._tau_raw
         np.dot(self._y, self._stack, out=tau)
         np.add(tau, bias, out=tau)
-        np.minimum(tau, self._limits, out=self._tau)
-        np.maximum(self._tau, self._neg_limits, out=self._tau)
+        # one ufunc: max(min(tau, limit), -limit) element by element, as two calls would
+        _clip(tau, self._neg_limits, self._limits, out=self._tau)
         return self._output
 
 

@@ -60,6 +60,8 @@ __all__ = [
 ]
 
 _COUPLED_ROLES = (Role.FOLLOWER, Role.LEADER_SWITCH, Role.SHARED)
+# ufuncs and dot by local name, called with positional outputs (the 1 kHz path)
+_add, _subtract, _multiply, _dot = np.add, np.subtract, np.multiply, np.dot
 
 
 def coupled_holds(task: Task, generator: MotionGenerator) -> tuple[HeldObject | None, ...]:
@@ -99,7 +101,7 @@ instead of kicking the hand."""
 class _TwistFilter:
     """Filtered finite-difference twists of the targets in a :class:`MotionBuffers`."""
 
-    def __init__(self, buffers: MotionBuffers, dt: float) -> None:
+    def __init__(self, buffers: MotionBuffers, dt: float, out: np.ndarray | None = None) -> None:
         alpha = dt / (TWIST_FILTER_TIME_CONSTANT_S + dt)
         self._alpha = alpha
         # finite-difference twist, already times alpha, as one product: the row (dp (3),
@@ -118,7 +120,9 @@ class _TwistFilter:
         self._fd_dp = self._fd[:, :3]
         self._fd_products = self._fd[:, 3:].reshape(2, 3, 3, 3, 3)
         self._raw = np.zeros((2, 6))
-        self.twist = np.zeros((2, 6))
+        #: (2, 6) filtered twists; ``out`` (the impedance law's own buffer) saves a copy
+        self.twist = np.zeros((2, 6)) if out is None else out
+        self._decay = 1.0 - alpha
         self._rows = (self.twist[0], self.twist[1])
         tg, prev = buffers.targets, buffers.previous
         self._views = (
@@ -135,9 +139,9 @@ class _TwistFilter:
             self._has_prev = True
             return
         tg_p, prev_p, tg_r, prev_r = self._views
-        np.subtract(tg_p, prev_p, out=self._fd_dp)
-        np.multiply(tg_r, prev_r, out=self._fd_products)
-        np.dot(self._fd, self._map, out=raw)  # alpha times the raw twist
+        _subtract(tg_p, prev_p, self._fd_dp)
+        _multiply(tg_r, prev_r, self._fd_products)
+        _dot(self._fd, self._map, raw)  # alpha times the raw twist
         (a, b, c, d, e, f), (g, h, i, j, k, m) = raw.tolist()
         jv, jw = self._jump_v_sq, self._jump_w_sq
         jump_l = compliant_l or a * a + b * b + c * c > jv or d * d + e * e + f * f > jw
@@ -145,8 +149,8 @@ class _TwistFilter:
         # first-order low-pass: twist = (1 - alpha) twist + alpha raw; a jumped or
         # compliant hand restarts at zero
         twist = self.twist
-        twist *= 1.0 - self._alpha
-        twist += raw
+        _multiply(twist, self._decay, twist)
+        _add(twist, raw, twist)
         if jump_l:
             self._rows[0].fill(0.0)
         if jump_r:
@@ -198,14 +202,14 @@ class TaskController:
         self.dt = dt
         self.validated = validated
         self.payload = payload
-        self._payload_bias = np.zeros(0)
         self.impedance = ImpedanceController(gains, posture, torque_limits, arm_sizes)
+        self._payload_bias = np.zeros(self.impedance.n_dof)
         self.scheduler = Scheduler(validated)
         self.generator = MotionGenerator(validated.task, params or MotionParams())
         self.buffers = MotionBuffers()
         self.sensed = SensedState(
             time=0.0,
-            tcp_position=np.zeros((2, 3)),
+            tcp_position=self.buffers.measured[:, :3, 3],
             tcp_rotation=np.tile(np.eye(3), (2, 1, 1)),
             q=np.zeros(self.impedance.n_dof),
             qvel=self.impedance.qvel_buffer,
@@ -213,15 +217,16 @@ class TaskController:
             bias=np.zeros(self.impedance.n_dof),
         )
         """Buffers a plant may fill in place (the Jacobian and ``qvel`` are the impedance
-        law's own, which saves two copies per period)."""
+        law's own, the TCP positions the motion buffers' measured rows, which saves three
+        copies per period)."""
         self._targets = self.buffers.targets
         if initial_targets is not None:
             self.hold(initial_targets)
         self._target_pos = self._targets[:, :3, 3]
         self._target_rot = self._targets[:, :3, :3]
         self._xi_c_rot = self.buffers.measured[:, :3, :3]
-        self._xi_c_pos = self.buffers.measured[:, :3, 3]
-        self._twist = _TwistFilter(self.buffers, dt)
+        self._xi_c_pos = self.sensed.tcp_position  # the very view the plant fills
+        self._twist = _TwistFilter(self.buffers, dt, self.impedance.target_velocity_buffer)
         self._first = True
         self._seg_l = self._seg_r = 0
         self._phi_l = self._phi_r = 0.0
@@ -264,8 +269,10 @@ class TaskController:
         payload = self.payload
         if payload is not None and payload.active:
             # the plant's bias may be a view of the simulator's own state: never add in place
-            bias = self._payload_bias = np.add(
-                state.bias, payload.torques(state.jacobian, state.tcp_position, state.tcp_rotation)
+            bias = _add(
+                state.bias,
+                payload.torques(state.jacobian, state.tcp_position, state.tcp_rotation),
+                self._payload_bias,
             )
         if self._hold is not None:
             tau_force = self._internal_force_torques(state)
@@ -299,7 +306,8 @@ class TaskController:
             self._first = False
         self.errors = (e_l, e_r)
         self._xi_c_rot[...] = state.tcp_rotation
-        self._xi_c_pos[...] = state.tcp_position
+        if state.tcp_position is not self._xi_c_pos:  # a plant that kept its own buffer
+            self._xi_c_pos[...] = state.tcp_position
         result = self.scheduler.step(state.time, e_l, e_r, self._phi_l, self._phi_r)
         self.step_result = result
         gen = self.generator

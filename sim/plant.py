@@ -137,7 +137,6 @@ class MujocoPlant:
         self._bias = d.qfrc_bias
         self._speed_bound_sq = PHYSICAL_BOUNDS["joint_speed_rad_s"] ** 2
         self._reach_bound_sq = PHYSICAL_BOUNDS["tcp_distance_m"] ** 2
-        self._tcp_flat = self.state.tcp_position.reshape(6)
         # a numpy view of MjData's warning counters (one per mjtWarning)
         self._warning_counts = d.warning.number
         self._site_list = list(sites)
@@ -264,7 +263,8 @@ class MujocoPlant:
         speed_sq = float(np.dot(qvel, qvel))
         if not speed_sq <= self._speed_bound_sq:
             return self._speed_finding(speed_sq)
-        tcp = self._tcp_flat
+        # the positions may be a strided view (the controller's pose buffers): flatten a copy
+        tcp = self.state.tcp_position.reshape(6)
         if not float(np.dot(tcp, tcp)) <= self._reach_bound_sq:
             far = float(np.linalg.norm(self.state.tcp_position, axis=1).max())
             return f"a TCP is {far:.1f} m from the task frame's origin"
