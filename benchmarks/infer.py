@@ -57,10 +57,11 @@ import time
 
 import numpy as np
 
+from bimanual.inference import inference_problems
 from controller.trajectory import TaskPlan
 from spatial_graph.bundled import bundled_task_names, load_bundled
 from spatial_graph.demonstration import Demonstration
-from spatial_graph.infer import CATEGORIES, infer
+from spatial_graph.infer import CATEGORIES, Inference, infer
 from spatial_graph.model import HandSpec, Pose, Segment, Task, Waypoint
 from spatial_graph.validate import spatial_problems
 from spatial_graph.vocabulary import (
@@ -75,7 +76,24 @@ from spatial_graph.vocabulary import (
 RATE_HZ = 50.0
 NOISE_POS_M = 0.002
 NOISE_ROT_RAD = math.radians(1.0)
-GOALS = {"frame_accuracy_objects": 0.95, "frame_accuracy": 0.85, "boundary_median_s": 0.15}
+#: The goals, row by row: accuracy with objects, without them under ``prefer coupled``,
+#: the default's coverage (chosen, or listed by an ambiguous segment), the share of tasks
+#: with objects that validate, the median boundary error [s].
+GOALS = {
+    "frame_accuracy_objects": 0.95,
+    "frame_accuracy_prefer_coupled": 0.85,
+    "coverage_free": 0.95,
+    "valid_share_objects": 1.0,
+    "boundary_median_s": 0.15,
+}
+#: Most alternatives an ambiguous segment may list.
+MAX_ALTERNATIVES = 2
+#: Chance that a hand holding its own object takes another one straight away (no release
+#: in the recording), and that a grasp is recorded late: the object column starts
+#: ``GRASP_DELAY_S`` into the segment, as a gripper closes after the hand arrives.
+SWITCH_P = 0.25
+GRASP_LATE_P = 0.5
+GRASP_DELAY_S = (0.1, 0.4)
 S = SpatialType
 LO = np.array([0.28, -0.40, -0.10])  # workspace box [m]
 HI = np.array([0.65, 0.40, 0.30])
@@ -264,15 +282,38 @@ def _holds(task: Task, rng: np.random.Generator) -> list[dict[Hand, str | None]]
             held = {Hand.LEFT: name, Hand.RIGHT: name}
         elif c in (Category.ASYM_L_DOM, Category.ASYM_R_DOM):
             leader = Hand.LEFT if c is Category.ASYM_R_DOM else Hand.RIGHT
-            held[leader] = previous[leader] or new("reference")
+            switch = rng.random() < SWITCH_P  # a new reference, straight from the old one
+            held[leader] = (None if switch else previous[leader]) or new("reference")
             if rng.random() < 0.5:
                 held[leader.other] = new("tool")
         else:
             for hand in (Hand.LEFT, Hand.RIGHT):
                 if seg.hand(hand).acts and rng.random() < 1 / 3:
                     keep = previous[hand] is not None and previous[hand] != previous[hand.other]
+                    keep = keep and rng.random() >= SWITCH_P  # or it takes another one
                     held[hand] = previous[hand] if keep else new("item")
         out.append(held)
+        previous = held
+    return out
+
+
+def _grasp_delays(
+    holds: list[dict[Hand, str | None]], task: Task, rng: np.random.Generator
+) -> list[dict[Hand, float]]:
+    """Per segment and hand, how late [s] into the segment its object column starts: for
+    a new grasp (the hand held something else or nothing before), with chance
+    ``GRASP_LATE_P`` a delay drawn from ``GRASP_DELAY_S`` (at most a third of the segment),
+    else 0. The hand holds nothing until then, so the hold starts mid-segment."""
+    out = []
+    previous: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
+    for held, seg in zip(holds, task.segments, strict=True):
+        delay = {}
+        for hand in (Hand.LEFT, Hand.RIGHT):
+            new = held[hand] is not None and held[hand] != previous[hand]
+            late = new and rng.random() < GRASP_LATE_P
+            cap = seg.duration / 3
+            delay[hand] = min(float(rng.uniform(*GRASP_DELAY_S)), cap) if late else 0.0
+        out.append(delay)
         previous = held
     return out
 
@@ -284,6 +325,7 @@ def demonstrate(
     segment index per sample and the segments."""
     plan = TaskPlan(task)
     holds = _holds(task, rng)
+    late = _grasp_delays(holds, task, rng)
     rows: dict[Hand, list[np.ndarray]] = {Hand.LEFT: [], Hand.RIGHT: []}
     names: dict[Hand, list[str | None]] = {Hand.LEFT: [], Hand.RIGHT: []}
     truth = []
@@ -299,7 +341,8 @@ def demonstrate(
             truth.append(k)
             for hand in (Hand.LEFT, Hand.RIGHT):
                 rows[hand].append(plan.desired(k, hand, phi))
-                names[hand].append(holds[k][hand])
+                grasped = i * dt >= late[k][hand]
+                names[hand].append(holds[k][hand] if grasped else None)
         t0 += n * dt
     t = np.array(times)
     arrays = {}
@@ -381,6 +424,24 @@ def _finite_max(values: list[float]) -> float | None:
     return round(max(finite), 4) if finite else None
 
 
+def _coverage(result: Inference, t: np.ndarray, truth: np.ndarray) -> tuple[int, int, int]:
+    """Frames whose true category is the chosen one or a listed alternative of an
+    ambiguous segment, frames in ambiguous segments, and the most alternatives an
+    ambiguous segment lists."""
+    ends = [s.end_s for s in result.segments]
+    seg_of = np.clip(np.searchsorted(ends, t, side="left"), 0, len(ends) - 1)
+    covered = marked = 0
+    for k, seg in enumerate(result.segments):
+        mine = seg_of == k
+        ok = {CATEGORIES.index(seg.category)}
+        if seg.ambiguous:
+            ok |= {CATEGORIES.index(c) for c, _ in seg.alternatives}
+            marked += int(mine.sum())
+        covered += int(np.isin(truth[mine], list(ok)).sum())
+    alts = max((len(s.alternatives) for s in result.segments if s.ambiguous), default=0)
+    return covered, marked, alts
+
+
 def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
     """Run every demonstration three ways and the baselines; the JSON of the module docstring."""
     rng = np.random.default_rng(seed)
@@ -399,6 +460,11 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
     failures = []
     blind_free = 0
     blind_coupled = 0
+    covered = 0
+    ambiguous_frames = 0
+    most_alternatives = 0
+    valid = 0
+    invalid: list[dict[str, object]] = []
     for name, task in tasks:
         demo, truth, segs = demonstrate(task, rng)
         true_cat = np.array([CATEGORIES.index(segs[i].category) for i in truth])
@@ -418,6 +484,14 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
         bare = _without_objects(demo)
         free = infer(bare)
         coupled = infer(bare, prefer="coupled")
+        problems = inference_problems(with_obj, name)
+        valid += not problems
+        if problems:
+            invalid.append({"demo": name, "problem": problems[0].describe()})
+        cover, marked, alts = _coverage(free, demo.t, true_cat)
+        covered += cover
+        ambiguous_frames += marked
+        most_alternatives = max(most_alternatives, alts)
         for key, result in (("objects", with_obj), ("free", free), ("coupled", coupled)):
             pred = np.array([CATEGORIES.index(c) for c in result.category_at(demo.t)])
             hits[key] += int(np.sum(pred == true_cat))
@@ -451,6 +525,12 @@ def evaluate(tasks: list[tuple[str, Task]], seed: int) -> dict[str, object]:
         "frame_accuracy": round(hits["free"] / frames, 4),
         "frame_accuracy_prefer_coupled": round(hits["coupled"] / frames, 4),
         "frame_accuracy_objects": round(hits["objects"] / frames, 4),
+        "coverage_free": round(covered / frames, 4),
+        "ambiguous_share_free": round(ambiguous_frames / frames, 4),
+        "most_alternatives_ambiguous": most_alternatives,
+        "valid_objects": valid,
+        "valid_share_objects": round(valid / len(tasks), 4),
+        "invalid_objects": invalid[:10],
         "boundary_median_s": round(statistics.median(finite), 4) if finite else None,
         "boundary_p90_s": round(float(np.percentile(finite, 90)), 4) if finite else None,
         "boundary_max_s": round(max(finite), 4) if finite else None,
@@ -488,6 +568,10 @@ REPEATED = (
     "frame_accuracy_objects",
     "frame_accuracy",
     "frame_accuracy_prefer_coupled",
+    "coverage_free",
+    "ambiguous_share_free",
+    "most_alternatives_ambiguous",
+    "valid_share_objects",
     "boundary_median_s",
     "boundary_median_s_without_objects",
 )
@@ -539,15 +623,18 @@ def main() -> None:
         print(json.dumps(out, indent=2))
         return
     print(
-        f"{'set':8} {'demos':>5} {'acc obj':>8} {'acc':>6} {'acc cpl':>8} {'bnd med':>8} "
-        f"{'bnd max':>8} {'types':>6} {'frmwise':>8} {'majority':>8}"
+        f"{'set':8} {'demos':>5} {'acc obj':>8} {'acc cpl':>8} {'cover':>6} {'ambig':>6} "
+        f"{'alts':>4} {'valid':>9} {'acc':>6} {'bnd med':>8} {'bnd max':>8} {'types':>6} "
+        f"{'frmwise':>8} {'majority':>8}"
     )
     for key in ("all", "bundled", "random"):
         r = out[key]
         print(
             f"{key:8} {r['demos']:5d} {r['frame_accuracy_objects']:8.3f} "
-            f"{r['frame_accuracy']:6.3f} "
-            f"{r['frame_accuracy_prefer_coupled']:8.3f} {r['boundary_median_s']:8.3f} "
+            f"{r['frame_accuracy_prefer_coupled']:8.3f} {r['coverage_free']:6.3f} "
+            f"{r['ambiguous_share_free']:6.3f} {r['most_alternatives_ambiguous']:4d} "
+            f"{str(r['valid_objects']) + '/' + str(r['demos']):>9} "
+            f"{r['frame_accuracy']:6.3f} {r['boundary_median_s']:8.3f} "
             f"{r['boundary_max_s']:8.3f} {r['type_accuracy']:6.3f} {r['baseline_framewise']:8.3f} "
             f"{r['baseline_majority']:8.3f}"
         )
@@ -576,6 +663,7 @@ def main() -> None:
     print("per-category accuracy with objects:", r["per_category_accuracy_objects"])
     print("per-category accuracy without objects:", r["per_category_accuracy"])
     print("worst demos:", r["worst"])
+    print("tasks with objects that do not validate:", r["invalid_objects"])
     print(
         f"ceiling without objects (sym and still-leader asymmetric frames lost): "
         f"{r['ceiling_without_objects']}, with prefer coupled "

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from spatial_graph.demonstration import Demonstration
     from spatial_graph.infer import Inference
 
-__all__ = ["InferredTask", "check_document", "infer"]
+__all__ = ["InferredTask", "check_document", "infer", "inference_problems"]
 
 
 def check_document(doc: dict[str, object]) -> tuple[Problem, ...]:
@@ -110,6 +110,15 @@ def _file(
     except TaskInvalid as exc:
         return doc, None, tuple(notes), exc.problems
     return doc, text, tuple(notes), check_document(back)  # type: ignore[arg-type]
+
+
+def inference_problems(
+    inference: Inference, name: str = "inferred", step: float = 0.5, suffix: str = ".yaml"
+) -> tuple[Problem, ...]:
+    """Every problem ``bimanual validate`` (no robot: spatial and temporal checks) would
+    report on the task file ``bimanual infer --out`` writes for ``inference``; empty when
+    it is valid. The file's text is built and read back, as :func:`infer` does."""
+    return _file(inference, name, step, suffix, _header(name, None))[3]
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ from spatial_graph.infer.evidence import (
     state_posteriors,
 )
 from spatial_graph.infer.features import DEFAULT_WINDOW_S, Features, compute_features
+from spatial_graph.infer.holds import Release, insert_releases, rigid_holds
 from spatial_graph.infer.segmentation import SegmentationParams, segment
 from spatial_graph.model import Task
 from spatial_graph.vocabulary import Category, Hand
@@ -70,6 +71,11 @@ class Inference:
     features: Features
     posteriors: np.ndarray
     prefer: Prefer
+    #: Each segment's samples ``(start, stop)`` (stop exclusive).
+    spans: tuple[tuple[int, int], ...] = ()
+    #: Releases inserted where a hand's object changes without one
+    #: (:func:`~spatial_graph.infer.holds.insert_releases`).
+    releases: tuple[Release, ...] = ()
 
     @property
     def objects_given(self) -> bool:
@@ -106,8 +112,11 @@ class Inference:
 
     def task(self, name: str = "inferred", step: float = 0.5) -> Task:
         """The task of the inferred segments: waypoints every ``step`` seconds, the types,
-        groundings and syncs inferred (see :func:`task_from_demonstration`)."""
-        return task_from_demonstration(self.demonstration, self.cuts(), name=name, step=step)
+        groundings and syncs inferred (see :func:`task_from_demonstration`), and where both
+        hands hold one object, the partner hand written through one fitted relative pose
+        (:func:`~spatial_graph.infer.holds.rigid_holds`), so the object stays rigid."""
+        task = task_from_demonstration(self.demonstration, self.cuts(), name=name, step=step)
+        return rigid_holds(task, self.demonstration, self.segments, self.spans)
 
     def to_json(self) -> dict[str, object]:
         """``{"segments": [...], "objects_given", "prefer"}`` (``valid`` and ``problems``
@@ -232,4 +241,8 @@ def infer(
             segments[k - 1 : k + 1] = [decide(*spans[k - 1])]
         else:
             k += 1
-    return Inference(demo, tuple(segments), features, posteriors, prefer)
+    # a hand whose object changes between two segments releases the first one in between
+    segments, spans, releases = insert_releases(segments, spans, t)
+    return Inference(
+        demo, tuple(segments), features, posteriors, prefer, tuple(spans), tuple(releases)
+    )

@@ -67,21 +67,25 @@ Types = tuple[SpatialType, SpatialType]
 @dataclass(frozen=True)
 class DecisionParams:
     """``ambiguity_ratio``: a category whose confidence is at least this share of the
-    best one's is close; ``report_min``: the least confidence listed as an alternative;
-    ``sync_tolerance_s`` [s]: hands starting (stopping) within this of each other start
-    (stop) together; ``onset_fraction``: a hand starts (stops) moving where its speed
-    crosses this share of its peak speed in the segment."""
+    best one's is close, where the recording names objects; ``kinematic_ambiguity_ratio``
+    the same where it names none (the readings of two moving hands then differ only by
+    small frame cues, so a weaker one is still plausible); ``report_min``: the least
+    confidence listed as an alternative; ``sync_tolerance_s`` [s]: hands starting
+    (stopping) within this of each other start (stop) together; ``onset_fraction``: a
+    hand starts (stops) moving where its speed crosses this share of its peak speed in
+    the segment."""
 
     ambiguity_ratio: float = 0.5
+    kinematic_ambiguity_ratio: float = 0.25
     report_min: float = 0.05
     sync_tolerance_s: float = 0.25
     onset_fraction: float = 0.2
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.ambiguity_ratio <= 1.0:
-            raise ConfigurationError(
-                f"ambiguity_ratio must be in (0, 1], got {self.ambiguity_ratio!r}"
-            )
+        for name in ("ambiguity_ratio", "kinematic_ambiguity_ratio"):
+            value = getattr(self, name)
+            if not 0.0 < value <= 1.0:
+                raise ConfigurationError(f"{name} must be in (0, 1], got {value!r}")
         if not 0.0 < self.onset_fraction < 1.0:
             raise ConfigurationError(
                 f"onset_fraction must be in (0, 1), got {self.onset_fraction!r}"
@@ -201,6 +205,79 @@ def _split_by_gap(conf: np.ndarray, gap_m: float, model: EvidenceModel) -> np.nd
     return out
 
 
+#: Categories in which both hands may hold one object: the hands act together, so the
+#: written waypoints keep their relative pose rigid (``uni_*`` leaves one hand idle,
+#: ``uncoord_bi`` and ``loosely`` move them independently).
+SHARED_HOLD_CATEGORIES = frozenset({Category.SYM, Category.ASYM_L_DOM, Category.ASYM_R_DOM})
+#: The asymmetric category whose follower moves like each unimanual category's hand.
+_FOLLOWER_OF = {Category.UNI_L: Category.ASYM_L_DOM, Category.UNI_R: Category.ASYM_R_DOM}
+#: Most readings an ambiguous segment lists: the chosen one and two alternatives.
+MAX_READINGS = 3
+
+
+def _close(
+    features: Features,
+    conf: np.ndarray,
+    order: list[int],
+    dominant: str,
+    params: DecisionParams,
+) -> tuple[list[int], str | None]:
+    """The close categories (indices, best first, at most :data:`MAX_READINGS`) and why
+    kinematics cannot decide between them, where that is a known case."""
+    best = order[0]
+    ratio = (
+        params.ambiguity_ratio
+        if features.objects is not None
+        else (params.kinematic_ambiguity_ratio)
+    )
+    close = [i for i in order if conf[i] >= ratio * conf[best]]
+    uncoord = CATEGORIES.index(Category.UNCOORD_BI)
+    note = None
+    if features.objects is None and dominant == "coupled":
+        note = "parallel motion (sym, or two free hands moving alike: no objects named)"
+    asym = {CATEGORIES.index(Category.ASYM_L_DOM), CATEGORIES.index(Category.ASYM_R_DOM)}
+    if features.objects is None and asym <= set(close[:MAX_READINGS]):
+        note = note or (
+            "each hand moved as much with the other as the other with it: which hand leads "
+            "is not shown, and two free hands whose motions share a component look the same"
+        )
+    close = close[:MAX_READINGS]
+    if note is not None and uncoord not in close:
+        close = [*close[: MAX_READINGS - 1], uncoord]
+    lone = {"left": Category.UNI_L, "right": Category.UNI_R}.get(dominant)
+    if features.objects is None and lone is not None and CATEGORIES[best] is lone:
+        # a follower whose leader rests moves exactly like a hand on its own
+        follower = CATEGORIES.index(_FOLLOWER_OF[lone])
+        note = note or (
+            f"one hand moved alone: {lone.value}, or {_FOLLOWER_OF[lone].value} with a "
+            "resting leader (no objects named)"
+        )
+        if follower not in close:
+            close = [*close[: MAX_READINGS - 1], follower]
+    return close, note
+
+
+def _ambiguity_line(
+    conf: np.ndarray,
+    close: list[int],
+    chosen: int,
+    note: str | None,
+    how: str,
+    objects: bool,
+) -> str:
+    """``"sym 0.62 / uncoord_bi 0.30: parallel motion; chose uncoord_bi (--prefer free)"``:
+    the readings best first, why they tie, and what chose."""
+    ranked = " / ".join(
+        f"{CATEGORIES[i].value} {conf[i]:.2f}" for i in sorted(close, key=lambda i: -conf[i])
+    )
+    why = note or "the kinematics fit these readings about as well"
+    by = {"objects": "what the hands hold", "confidence": "the best reading"}.get(how, f"--{how}")
+    line = f"{ranked}: {why}; chose {CATEGORIES[chosen].value} ({by})"
+    if objects:
+        line += ", the object columns being part of the evidence"
+    return line
+
+
 def decide_segment(
     features: Features,
     posteriors: np.ndarray,
@@ -225,42 +302,33 @@ def decide_segment(
     gap_m = float(np.linalg.norm(features.relative_position[b - 1]))
     conf = _split_by_gap(conf, gap_m, model)
     order = [int(i) for i in np.argsort(-conf)]
-    best = order[0]
-    close = [i for i in order if conf[i] >= params.ambiguity_ratio * conf[best]]
+    patterns = hold_patterns(features)
+    shared = patterns is not None and all(p == "shared" for p in patterns[a:b])
+    # one object in both hands: only a category that keeps them rigid can hold it
+    candidates = [i for i in order if not shared or CATEGORIES[i] in SHARED_HOLD_CATEGORIES]
+    best = candidates[0]
     dominant = MOTION_CLASSES[int(np.argmax(motion))]
-    parallel_note = None
-    uncoord = CATEGORIES.index(Category.UNCOORD_BI)
-    if features.objects is None and dominant == "coupled" and uncoord not in close:
-        close.append(uncoord)
-        parallel_note = (
-            "the hands moved as one, but the recording names no objects: "
-            "two free hands moving in parallel look the same"
-        )
-    asym = {CATEGORIES.index(Category.ASYM_L_DOM), CATEGORIES.index(Category.ASYM_R_DOM)}
-    leader_tie = features.objects is None and asym <= set(close)
-    if leader_tie:
-        # each hand as well explained in the other's frame: nothing shows which one leads,
-        # and two free hands whose motions share a component look the same
-        if uncoord not in close:
-            close.append(uncoord)
-        parallel_note = parallel_note or (
-            "each hand moved as much with the other as the other with it, and the recording "
-            "names no objects: which hand leads is not shown, and two free hands whose "
-            "motions share a component look the same"
-        )
+    close, parallel_note = _close(features, conf, candidates, dominant, params)
     ambiguous = len(close) > 1
-    if ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled"):
+    by_prefer = (
+        ambiguous and features.objects is None and (prefer == "free" or dominant == "coupled")
+    )
+    if by_prefer:
         sign = -1 if prefer == "free" else 1
         chosen = max(close, key=lambda i: (sign * COUPLING_LEVEL[CATEGORIES[i]], conf[i]))
     else:
         chosen = best
     category = CATEGORIES[chosen]
-    # confidence of a category added for ambiguity is its own posterior mass
-    alternatives = tuple(
-        (CATEGORIES[i], float(conf[i]))
-        for i in order
-        if i != chosen and (conf[i] >= params.report_min or i in close)
-    )
+    if ambiguous:
+        # an ambiguous segment lists exactly its close readings (at most two besides the
+        # chosen one), so the reader sees what else it may be and nothing more
+        alternatives = tuple((CATEGORIES[i], float(conf[i])) for i in close if i != chosen)
+    else:
+        alternatives = tuple(
+            (CATEGORIES[i], float(conf[i]))
+            for i in order
+            if i != chosen and conf[i] >= params.report_min
+        )
     t = features.t[a:b]
     speed = {h: features.speed[h][a:b] for h in (Hand.LEFT, Hand.RIGHT)}
     spans = {
@@ -283,7 +351,6 @@ def decide_segment(
     else:
         types = dict(DEFAULT_TYPES[category])
     hold: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
-    patterns = hold_patterns(features)
     if features.objects is not None:
         for h in (Hand.LEFT, Hand.RIGHT):
             hold[h] = _majority(features.objects[h][a:b], w)
@@ -309,16 +376,25 @@ def decide_segment(
             share[p] += float(wi)
         evidence["hold_patterns"] = {p: round(v, 3) for p, v in share.items() if v > 0}
     if ambiguous:
-        evidence["ambiguity"] = parallel_note or (
-            "kinematics fit several categories: "
-            + ", ".join(f"{CATEGORIES[i].value} {conf[i]:.2f}" for i in close)
-        )
-        evidence["chosen_by"] = (
+        how = (
             "objects"
             if features.objects is not None
             else f"prefer {prefer}"
-            if prefer == "free" or dominant == "coupled"
+            if by_prefer
             else "confidence"
+        )
+        evidence["ambiguity"] = _ambiguity_line(
+            conf, close, chosen, parallel_note, how, features.objects is not None
+        )
+        evidence["chosen_by"] = how
+        evidence["readings"] = [
+            {"category": CATEGORIES[i].value, "confidence": round(float(conf[i]), 3)}
+            for i in sorted(close, key=lambda i: -conf[i])
+        ]
+    if shared and best != order[0]:
+        evidence["shared_hold"] = (
+            f"both hands hold one object: {category.value} keeps them rigid, "
+            f"{CATEGORIES[order[0]].value} ({conf[order[0]]:.2f}) would not"
         )
     return InferredSegment(
         start_s=start_s,

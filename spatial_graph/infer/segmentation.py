@@ -6,11 +6,12 @@ self-transition is free and every switch costs the same). Samples inside one fea
 see nearly the same data, so each sample's log-posterior is weighted by ``dt / window_s``:
 the penalty is then in units of "windows of evidence", independent of the sampling rate.
 
-Afterwards, segments shorter than ``min_segment_s`` are merged into the neighbour whose
-category explains them better, and each boundary is moved to where the demonstration
-says the relation changed: a change of what the hands hold within ``snap_reach`` windows,
-else the slowest sample (both hands' speeds summed) there, since hands come
-(nearly) to rest between two phases of a task.
+Every change of what a hand holds (an object column) is a boundary: the recording is cut
+into hold blocks first, and each block is labelled on its own. Within a block, segments
+shorter than ``min_segment_s`` are merged into the neighbour whose category explains them
+better, and each boundary is moved to the slowest sample (both hands' speeds summed)
+within ``snap_reach`` windows, since hands come (nearly) to rest between two phases of a
+task.
 
 Examples
 --------
@@ -33,24 +34,31 @@ from spatial_graph.errors import ConfigurationError
 from spatial_graph.infer.features import Features
 from spatial_graph.vocabulary import Hand
 
-__all__ = ["SegmentationParams", "viterbi", "runs", "merge_short", "snap_boundaries", "segment"]
+__all__ = [
+    "SegmentationParams",
+    "viterbi",
+    "runs",
+    "merge_short",
+    "snap_boundaries",
+    "hold_blocks",
+    "segment",
+]
 
 
 @dataclass(frozen=True)
 class SegmentationParams:
-    """``switch_penalty`` [nats of window-weighted evidence] per change of state, and
-    ``hold_switch_penalty`` where what a hand holds changes (a grasp or release ends a
-    phase); ``min_segment_s`` [s] the shortest segment kept; ``snap`` whether boundaries
-    move to a hold change or the slowest sample within ``snap_reach`` feature windows."""
+    """``switch_penalty`` [nats of window-weighted evidence] per change of state (a change
+    of what a hand holds is always a boundary, free); ``min_segment_s`` [s] the shortest
+    segment kept (within one hold block: a short block stays a segment); ``snap`` whether
+    boundaries move to the slowest sample within ``snap_reach`` feature windows."""
 
     switch_penalty: float = 3.0
-    hold_switch_penalty: float = 0.5
     min_segment_s: float = 0.5
     snap: bool = True
     snap_reach: float = 0.75
 
     def __post_init__(self) -> None:
-        for name in ("switch_penalty", "hold_switch_penalty", "min_segment_s", "snap_reach"):
+        for name in ("switch_penalty", "min_segment_s", "snap_reach"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ConfigurationError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -175,6 +183,42 @@ def snap_boundaries(
     return out
 
 
+def hold_blocks(features: Features) -> list[tuple[int, int]]:
+    """Sample spans ``(start, stop)`` (stop exclusive) in which neither hand's object
+    changes: every change of an object column is a segment boundary. One span without
+    object columns. A change at the very last sample is left out (a segment needs a
+    duration), so the last span is never a single sample."""
+    n = len(features.t)
+    cuts = [int(i) for i in _hold_changes(features) if 0 < i < n - 1]
+    starts = [0, *cuts]
+    stops = [*cuts, n]
+    return list(zip(starts, stops, strict=True))
+
+
+def _segment_block(
+    features: Features,
+    log_post: np.ndarray,
+    params: SegmentationParams,
+    exit_reward: np.ndarray | None,
+    lo: int,
+    hi: int,
+) -> list[tuple[int, int, int]]:
+    """Segments of samples ``lo:hi`` (one hold block), indices of the whole recording."""
+    weights = features.dt[lo:hi] / features.window_s
+    reward = None if exit_reward is None else exit_reward[lo:hi]
+    states = viterbi(log_post[lo:hi], weights, params.switch_penalty, reward)
+    score = weights[:, None] * log_post[lo:hi]
+    t = features.t[lo : hi + 1] if hi < len(features.t) else features.t[lo:hi]
+    pieces = merge_short(runs(states), t, score, params.min_segment_s)
+    pieces = [(a + lo, b + lo, s) for a, b, s in pieces]
+    if not params.snap or len(pieces) == 1:
+        return pieces
+    cuts = snap_boundaries(pieces, features, params.snap_reach)
+    starts = [lo, *cuts]
+    stops = [*cuts, hi]
+    return [(a, b, p[2]) for a, b, p in zip(starts, stops, pieces, strict=True)]
+
+
 def segment(
     features: Features,
     log_post: np.ndarray,
@@ -182,17 +226,10 @@ def segment(
     exit_reward: np.ndarray | None = None,
 ) -> list[tuple[int, int, int]]:
     """Segments ``(start, stop, state)`` (sample indices, stop exclusive) of the posteriors;
-    ``exit_reward`` as in :func:`viterbi`."""
-    weights = features.dt / features.window_s
-    penalty = np.full(len(features.t), params.switch_penalty)
-    # a hand that grasps or releases something ends a segment: switching there is cheaper
-    penalty[_hold_changes(features)] = params.hold_switch_penalty
-    states = viterbi(log_post, weights, penalty, exit_reward)
-    score = weights[:, None] * log_post
-    pieces = merge_short(runs(states), features.t, score, params.min_segment_s)
-    if not params.snap or len(pieces) == 1:
-        return pieces
-    cuts = snap_boundaries(pieces, features, params.snap_reach)
-    starts = [0, *cuts]
-    stops = [*cuts, len(features.t)]
-    return [(a, b, p[2]) for a, b, p in zip(starts, stops, pieces, strict=True)]
+    ``exit_reward`` as in :func:`viterbi`. Every change of what a hand holds is a boundary
+    (:func:`hold_blocks`): each block is segmented on its own, so a grasp or a release is
+    never moved or merged away."""
+    out: list[tuple[int, int, int]] = []
+    for lo, hi in hold_blocks(features):
+        out.extend(_segment_block(features, log_post, params, exit_reward, lo, hi))
+    return out

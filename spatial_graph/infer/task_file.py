@@ -126,10 +126,10 @@ def inferred_document(
     """
     task = inference.task(name, step)
     doc = task_document(task, digits)
-    notes: list[str] = []
+    notes: list[str] = [r.note() for r in inference.releases]
     held = any(v is not None for seg in inference.segments for v in seg.hold.values())
     if not held:
-        return doc, ()
+        return doc, tuple(notes)
     if not format_accepts_objects():
         notes.append("objects and hold not written: this version of the task format has no objects")
         return doc, tuple(notes)
