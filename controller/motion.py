@@ -105,6 +105,10 @@ __all__ = [
 ]
 
 
+# numpy calls by local name, outputs positional (targets_into runs every control period)
+_copyto, _dot, _matmul, _negative = np.copyto, np.dot, np.matmul, np.negative
+
+
 class MotionError(TaskError):
     """A task whose segments give the motion generator no well-defined rule."""
 
@@ -272,8 +276,9 @@ class MotionBuffers:
         into row 9 (whose last row stays ``(0, 0, 0, 1)``): ``[R^T, -R^T p]``."""
         rt, p, out_rot, out_pos = self._inverses[which]
         out_rot[...] = rt
-        np.dot(rt, p, out=self._neg)
-        np.negative(self._neg, out=out_pos)
+        neg = self._neg
+        _dot(rt, p, neg)
+        _negative(neg, out_pos)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -452,6 +457,45 @@ class MotionGenerator:
             leader,
         )
 
+    @staticmethod
+    def _hand_targets(
+        b: MotionBuffers,
+        role_l: Role,
+        role_r: Role,
+        hold_l: bool,
+        hold_r: bool,
+        had_targets: bool,
+        delta: np.ndarray | None,
+    ) -> None:
+        """Each hand's target by its role (module docs), left then right: the part of
+        :meth:`targets_into` after ``xi_rel``, before the held-pair corrections."""
+        meas_l, meas_r, tg_l, tg_r, des_l, des_r, rel, _, _, inv, _ = b._rows
+        if role_l is Role.COMPLIANT:
+            _copyto(tg_l, meas_l)
+        elif hold_l:
+            if not had_targets:
+                _copyto(tg_l, des_l)
+            # else: the target still holds the previous one
+        elif role_l is Role.FOLLOWER:
+            b._inverse_into_scratch(2)
+            _matmul(meas_r, inv, tg_l)
+        else:
+            _copyto(tg_l, des_l)
+            if delta is not None:
+                tg_l[:3, 3] += delta
+
+        if role_r is Role.COMPLIANT:
+            _copyto(tg_r, meas_r)
+        elif hold_r:
+            if not had_targets:
+                _copyto(tg_r, des_r)
+        elif role_r is Role.FOLLOWER:
+            _matmul(meas_l, rel, tg_r)
+        else:
+            _copyto(tg_r, des_r)
+            if delta is not None:
+                tg_r[:3, 3] += delta
+
     def targets_into(
         self,
         step: StepResult,
@@ -506,7 +550,7 @@ class MotionGenerator:
         meas_l, meas_r, tg_l, tg_r, des_l, des_r, rel, _, _, inv, scratch = rows
         had_targets = b.has_targets
         if had_targets:
-            np.copyto(b.previous, b.targets)
+            _copyto(b.previous, b.targets)
         keys = b._keys
         traj_l = self._pairs[kl][0]
         traj_r = self._pairs[kr][1]
@@ -538,18 +582,18 @@ class MotionGenerator:
             else:
                 self._pairs[kr][0].at_into(phi_right, flat[10])
                 b._inverse_into_scratch(1)
-            np.matmul(inv, des_r, out=rel)
+            _matmul(inv, des_r, rel)
         elif role_l is Role.FOLLOWER:
             leader = Hand.RIGHT
             b._inverse_into_scratch(0)
             if same:
-                np.matmul(inv, des_r, out=rel)
+                _matmul(inv, des_r, rel)
             else:
                 self._pairs[kl][1].at_into(phi_left, flat[10])
-                np.matmul(inv, scratch, out=rel)
+                _matmul(inv, scratch, rel)
         else:
             b._inverse_into_scratch(0)
-            np.matmul(inv, des_r, out=rel)
+            _matmul(inv, des_r, rel)
         coupled = relative is not None and (
             role_l is Role.FOLLOWER
             or role_r is Role.FOLLOWER
@@ -567,31 +611,17 @@ class MotionGenerator:
             a = self.params.shared_correction
             delta = (0.5 * a) * ((meas_l[:3, 3] + meas_r[:3, 3]) - (des_l[:3, 3] + des_r[:3, 3]))
 
-        if role_l is Role.COMPLIANT:
-            np.copyto(tg_l, meas_l)
-        elif hold_l:
-            if not had_targets:
-                np.copyto(tg_l, des_l)
-            # else: the target still holds the previous one
-        elif role_l is Role.FOLLOWER:
-            b._inverse_into_scratch(2)
-            np.matmul(meas_r, inv, out=tg_l)
+        if (
+            role_l is Role.GLOBAL
+            and role_r is Role.GLOBAL
+            and not hold_l
+            and not hold_r
+            and delta is None
+        ):
+            # both hands track their desired poses: one copy of the two (the common case)
+            _copyto(b.targets, b.desired)
         else:
-            np.copyto(tg_l, des_l)
-            if delta is not None:
-                tg_l[:3, 3] += delta
-
-        if role_r is Role.COMPLIANT:
-            np.copyto(tg_r, meas_r)
-        elif hold_r:
-            if not had_targets:
-                np.copyto(tg_r, des_r)
-        elif role_r is Role.FOLLOWER:
-            np.matmul(meas_l, rel, out=tg_r)
-        else:
-            np.copyto(tg_r, des_r)
-            if delta is not None:
-                tg_r[:3, 3] += delta
+            self._hand_targets(b, role_l, role_r, hold_l, hold_r, had_targets, delta)
         if coupled and delta is not None and not (hold_l or hold_r):
             # shared: the right target is the left one composed with the grasp's relative
             # pose, both shifted by half the change so that their midpoint (the object

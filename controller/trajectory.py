@@ -47,6 +47,8 @@ __all__ = [
     "TaskPlan",
 ]
 
+_dot = np.dot  # by local name, output positional (at_into runs twice per control period)
+
 #: Relative tolerance on "the last waypoint is at the segment's duration".
 _END_TOL = 1e-9
 
@@ -108,6 +110,8 @@ class HandTrajectory:
         "_start_flat",
         "_end_flat",
         "_c",
+        "_rows",
+        "_thetas",
         "constant",
     )
 
@@ -166,6 +170,9 @@ class HandTrajectory:
         self._start_flat = self._start.reshape(16)
         self._end_flat = self._end.reshape(16)
         self._c = np.ones(4)  # scratch of at_into: (1, sin, 1 - cos, s)
+        # per interval the (4, 16) rows and the angle, looked up once (at_into is hot)
+        self._rows = tuple(self._coeffs[i, :4] for i in range(len(self._coeffs)))
+        self._thetas = tuple(float(self._coeffs[i, 4, 0]) for i in range(len(self._coeffs)))
         #: Whether every knot pose is the start pose (the trajectory holds one pose: the
         #: same value, bitwise, at every phase).
         self.constant: bool = bool(np.all(stack == stack[0]))
@@ -220,14 +227,13 @@ class HandTrajectory:
         i = bisect_right(knots, phi) - 1
         k0 = knots[i]
         u = (phi - k0) / (knots[i + 1] - k0)
-        coeffs = self._coeffs[i]
         s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
-        theta_s = s * coeffs[4, 0]
+        theta_s = s * self._thetas[i]
         c = self._c
         c[1] = math.sin(theta_s)
         c[2] = 1.0 - math.cos(theta_s)
         c[3] = s
-        np.dot(c, coeffs[:4], out=out)
+        _dot(c, self._rows[i], out)
 
 
 def _interval_coefficients(poses: np.ndarray) -> np.ndarray:
