@@ -62,6 +62,8 @@ except (ImportError, AttributeError):  # pragma: no cover - a numpy without the 
     _DET = None
 
 from controller.gains import ImpedanceGains
+from controller.numpy_fast import copyto as _copyto
+from controller.numpy_fast import dot as _dot
 from spatial_graph.errors import ConfigurationError
 
 __all__ = [
@@ -286,7 +288,7 @@ class ImpedanceController:
             proj = self._proj
             np.multiply(proj, self._neg_kn, out=self._null_map_t[:n_dof])
             np.multiply(proj, self._neg_dn, out=self._null_map_t[n_dof:])
-            np.dot(proj, self._kn_posture, out=self._null_offset)
+            _dot(proj, self._kn_posture, out=self._null_offset)
             return
         rows = self._null_rows
         minors = self._minors
@@ -298,16 +300,16 @@ class ImpedanceController:
             np.multiply(np.linalg.det(minors), self._minor_signs, out=self._null)
         np.multiply(rows, rows, out=self._rows_sq)
         norm = self._norm
-        np.dot(self._rows_sq, self._ones, out=norm)
+        _dot(self._rows_sq, self._ones, out=norm)
         norm += _NULL_EPS
         np.divide(rows, norm, out=self._scaled_rows)
         # P = sum_h n_h n_h^T / |n_h|^2 (14, 14), symmetric: the map's transposed rows are
         # -K_n P and -D_n P
         proj = self._proj
-        np.dot(rows.T, self._scaled_rows, out=proj)
+        _dot(rows.T, self._scaled_rows, out=proj)
         np.multiply(proj, self._neg_kn, out=self._null_map_t[:n_dof])
         np.multiply(proj, self._neg_dn, out=self._null_map_t[n_dof:])
-        np.dot(proj, self._kn_posture, out=self._null_offset)
+        _dot(proj, self._kn_posture, out=self._null_offset)
 
     def compute(
         self,
@@ -330,12 +332,12 @@ class ImpedanceController:
         """
         jac = self._stack_jac
         if jacobian is not self.jacobian_buffer:
-            np.copyto(jac, jacobian.reshape(12, self.n_dof))
+            _copyto(jac, jacobian.reshape(12, self.n_dof))
         if qvel is not self._y_qvel:
-            np.copyto(self._y_qvel, qvel)
-        np.copyto(self._y_q, q)
+            _copyto(self._y_qvel, qvel)
+        _copyto(self._y_q, q)
         # task velocity, errors and target twist in z = (e_pos, e_rot, v, v_d)
-        np.dot(jac, self._y_qvel, out=self._v)
+        _dot(jac, self._y_qvel, out=self._v)
         np.subtract(target_position, position, out=self._e_pos)
         prod = self._rot_products
         views = self._rotation_views
@@ -349,16 +351,16 @@ class ImpedanceController:
             )
             self._rotation_views = views
         np.multiply(views[2], views[3], out=prod)
-        np.dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
+        _dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
         if target_velocity is not None:
             if target_velocity is not self._vd_rows:
-                np.copyto(self._vd_rows, target_velocity)
+                _copyto(self._vd_rows, target_velocity)
             self._z_has_velocity = True
         elif self._z_has_velocity:
             self._vd[:] = 0.0
             self._z_has_velocity = False
         # task wrench K e + D (v_d - v) (D_ff = 0 for a compliant hand), written into y
-        np.dot(self._gain_matrix, self._z, out=self._wrench)
+        _dot(self._gain_matrix, self._z, out=self._wrench)
         # null-space posture torque P (K_n (q_n - q) - D_n qdot), P = sum_h n_h n_h^T / |n_h|^2,
         # kept between null-vector updates as the map [-K_n P, -D_n P] and K_n P q_n; one
         # product gives J^T wrench plus the posture torque
@@ -366,7 +368,7 @@ class ImpedanceController:
             self._update_null_map(jac)
         self._null_age = (self._null_age + 1) % NULL_VECTOR_UPDATE_STEPS
         tau = self._tau_raw
-        np.dot(self._y, self._stack, out=tau)
+        _dot(self._y, self._stack, out=tau)
         np.add(tau, bias, out=tau)
         # one ufunc: max(min(tau, limit), -limit) element by element, as two calls would
         _clip(tau, self._neg_limits, self._limits, out=self._tau)

@@ -87,6 +87,8 @@ from enum import Enum
 
 import numpy as np
 
+from controller.numpy_fast import copyto as _copyto
+from controller.numpy_fast import dot as _dot
 from controller.trajectory import TaskPlan
 from petrinet_bim.modes import Mode, StepResult
 from spatial_graph.errors import ConfigurationError, ErrorCode, TaskError
@@ -105,8 +107,9 @@ __all__ = [
 ]
 
 
-# numpy calls by local name, outputs positional (targets_into runs every control period)
-_copyto, _dot, _matmul, _negative = np.copyto, np.dot, np.matmul, np.negative
+# numpy calls by local name (dot and copyto without array-function dispatch), outputs
+# positional: targets_into runs every control period
+_matmul, _negative = np.matmul, np.negative
 
 
 class MotionError(TaskError):

@@ -43,6 +43,7 @@ from controller.cooperative import InternalForceGains, InternalForceLaw
 from controller.gains import ImpedanceGains
 from controller.impedance import ControlOutput, ImpedanceController
 from controller.motion import MotionBuffers, MotionGenerator, MotionParams, Role
+from controller.numpy_fast import dot as _dot
 from controller.payload import Payload
 from controller.plant import SensedState
 from petrinet_bim.modes import Mode, StepResult
@@ -61,7 +62,7 @@ __all__ = [
 
 _COUPLED_ROLES = (Role.FOLLOWER, Role.LEADER_SWITCH, Role.SHARED)
 # ufuncs and dot by local name, called with positional outputs (the 1 kHz path)
-_add, _subtract, _multiply, _dot = np.add, np.subtract, np.multiply, np.dot
+_add, _subtract, _multiply = np.add, np.subtract, np.multiply
 
 
 def coupled_holds(task: Task, generator: MotionGenerator) -> tuple[HeldObject | None, ...]:

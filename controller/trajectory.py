@@ -33,6 +33,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from controller.numpy_fast import dot as _dot
 from controller.se3 import hat, inverse, is_rotation, so3_log
 from spatial_graph.errors import ConfigurationError, ErrorCode, TaskError
 from spatial_graph.model import Segment, Task, Waypoint
@@ -47,7 +48,6 @@ __all__ = [
     "TaskPlan",
 ]
 
-_dot = np.dot  # by local name, output positional (at_into runs twice per control period)
 
 #: Relative tolerance on "the last waypoint is at the segment's duration".
 _END_TOL = 1e-9
