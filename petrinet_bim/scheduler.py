@@ -87,6 +87,7 @@ class Scheduler:
         "_durations",
         "_marked",
         "_cands",
+        "_enabled",
         "_result",
         "_log",
         "_steps",
@@ -136,7 +137,7 @@ class Scheduler:
     def reset(self) -> None:
         """Back to the initial marking with an empty event log."""
         self._marked = set(self._c.initial)
-        self._cands = self._c.candidates(self._marked)
+        self._set_candidates(self._c.candidates(self._marked))
         self._log: list[tuple[int, float, int, float, float, float, float]] = []
         self._steps = 0
         self._result = self._status(())
@@ -191,6 +192,13 @@ class Scheduler:
 
     # -- the step ----------------------------------------------------------------------
 
+    def _set_candidates(self, cands: tuple[int, ...]) -> None:
+        """The candidates of the current marking and, in net order, the guards of those
+        enabled by it (what a step that fires nothing evaluates)."""
+        self._cands = cands
+        pre, marked, guards = self._pre, self._marked, self._guards
+        self._enabled = tuple(guards[ti] for ti in cands if pre[ti] <= marked)
+
     def step(
         self, t: float, e_left: float, e_right: float, phi_left: float, phi_right: float
     ) -> StepResult:
@@ -199,10 +207,20 @@ class Scheduler:
         ``t`` [s] is the control step's time, ``e_*`` [m] the hands' translational errors
         against their targets of the last step, ``phi_*`` in [0, 1] their phases.
         """
+        env = [e_left, e_right, phi_left, phi_right]
+        # most steps fire nothing: then the enabled transitions' guards (pure functions of
+        # the inputs) are all the cascade below would evaluate
+        for g in self._enabled:
+            if g is None or g(env):
+                return self._cascade(t, env)
+        self._steps += 1
+        return self._result
+
+    def _cascade(self, t: float, env: list[float]) -> StepResult:
+        """The step of :meth:`step` where at least one transition fires."""
         marked = self._marked
         pre = self._pre
         guards = self._guards
-        env = [e_left, e_right, phi_left, phi_right]
         fired: list[int] = []
         cands = self._cands
         while True:
@@ -229,7 +247,7 @@ class Scheduler:
             cands = self._c.candidates(marked)
         self._steps += 1
         if fired:
-            self._cands = cands
+            self._set_candidates(cands)
             result = self._result = self._status(tuple(fired))
             # Later quiet steps return the same marking's status with nothing fired.
             self._result = self._status(())
