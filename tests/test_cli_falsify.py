@@ -117,3 +117,17 @@ def test_a_spec_that_holds_named_by_its_name(capsys) -> None:
     assert "--perturb left," in command
     specs = _specs_of(command, capsys)
     assert specs[name] >= 0
+
+
+@pytest.mark.slow
+def test_a_bounded_spec_stops_the_runs_after_its_horizon_and_still_reproduces(capsys) -> None:
+    import bimanual
+
+    spec = "always[0:1.5](e_a_R < 0.02)"
+    r = bimanual.falsify(UNI_R, spec, budget=4, method="random", seed=1, progress=None)
+    assert r.space.duration == 1.5  # the pushes act inside the horizon
+    assert all(s.push.t1 <= 1.5 for s in r.runs)
+    assert {s.outcome for s in r.runs} == {"horizon"}  # each run stopped just after it
+    best = min(r.runs, key=lambda s: s.robustness)
+    # the whole run of the printed command gives the same robustness, bit for bit
+    assert _specs_of(r.command, capsys)[spec] == best.robustness

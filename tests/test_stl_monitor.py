@@ -26,6 +26,7 @@ from sim.stl import (
     TrueF,
     Until,
     first_violation,
+    horizon,
     parse_spec,
     robustness,
     robustness_signal,
@@ -488,3 +489,47 @@ def test_a_single_sample_and_constant_formulas() -> None:
     np.testing.assert_array_equal(robustness_signal("true and 1 < 2", t3, {}), [1.0, 1.0, 1.0])
     np.testing.assert_array_equal(robustness_signal("false", t3, {}), [-np.inf] * 3)
     assert first_violation("always(false)", t3, {}) == 0.0
+
+
+@st.composite
+def sampled_runs(draw, max_n: int = 16):
+    """Uniformly sampled runs (as a simulation's trace is), of a few samples."""
+    n = draw(st.integers(2, max_n))
+    step = draw(st.sampled_from([0.25, 0.5]))
+    t = draw(st.sampled_from([0.0, 7.195])) + np.arange(n) * step
+    values = st.one_of(st.integers(-3, 3).map(float), st.floats(-5, 5, width=32))
+    sig = {
+        k: np.array(draw(st.lists(values, min_size=n, max_size=n)), dtype=float) for k in SIGNALS
+    }
+    return t, sig
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(sampled_runs(), FORMULAS)
+def test_samples_after_the_horizon_do_not_change_the_robustness(trace, f) -> None:
+    """What lets a falsification stop each run just after its spec's horizon: cut a
+    uniformly sampled run one period past the horizon, and the robustness stays."""
+    t, sig = trace
+    h = horizon(f)
+    step = t[1] - t[0]
+    keep = max(2, int(np.searchsorted(t, t[0] + h + step, side="right")))
+    if not np.isfinite(h) or keep >= len(t):
+        return
+    head = {k: v[:keep] for k, v in sig.items()}
+    assert robustness(f, t[:keep], head) == robustness(f, t, sig)
+
+
+@pytest.mark.parametrize(
+    ("text", "h"),
+    [
+        ("x < 1", 0.0),
+        ("always(x < 1)", np.inf),
+        ("always[0:4](x < 1)", 4.0),
+        ("eventually[1:2] always[0:3](x < 1)", 5.0),
+        ("(x < 1) until[0:2] always[0:1](y > 0)", 3.0),
+        ("not always[0:2](x < 1) and (y < 2)", 2.0),
+        ("(x < 1) until (y > 0)", np.inf),
+    ],
+)
+def test_the_horizon_of_a_formula(text: str, h: float) -> None:
+    assert horizon(parse_spec(text, SIGNALS)) == h

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from sim.specs import Spec
     from spatial_graph.model import Task
 
-__all__ = ["falsify", "resolve_spec"]
+__all__ = ["HORIZON_MARGIN_S", "falsify", "horizon_stop", "resolve_spec"]
 
 
 def resolve_spec(spec: str | Spec, task: Task) -> Spec:
@@ -63,6 +63,27 @@ def resolve_spec(spec: str | Spec, task: Task) -> Spec:
             f"nor a formula: {reason}"
         ) from None
     return candidate
+
+
+#: How far past a bounded spec's horizon [s] a run goes before it is stopped: a few
+#: control periods, so that the sample at the horizon itself is in the trace.
+HORIZON_MARGIN_S = 0.05
+
+
+def horizon_stop(spec: Spec, task: Task) -> tuple[float, float | None]:
+    """Where the pushes of a search may act and where its runs stop, from the spec's
+    horizon ``h`` (:func:`sim.stl.horizon`): a push that starts after ``h`` cannot change
+    the robustness at the start of the run, and neither can the run after it. With
+    ``0 < h < T`` (the task's nominal duration) the pushes lie inside ``[0, h]`` and each
+    run stops :data:`HORIZON_MARGIN_S` after ``h``; otherwise ``(T, None)``: the whole
+    task, whole runs."""
+    from sim.specs import signal_names
+    from sim.stl import horizon, parse_spec
+
+    h = horizon(parse_spec(spec.formula, signal_names(task)))
+    if 0.0 < h < task.duration:
+        return h, h + HORIZON_MARGIN_S
+    return task.duration, None
 
 
 def _worker_robot(
@@ -135,7 +156,10 @@ def falsify(
     category spec) or a :class:`sim.specs.Spec`. The pushes act on the wrists in
     ``hands``, with a force of at most ``force_max`` [N] (default: the robot profile's
     ``experiments.push_N``), for a duration within ``window`` [s] (min, max), inside the
-    task's nominal duration. ``method`` (``cmaes`` or ``random``) proposes batches of
+    task's nominal duration; for a bounded spec that looks less far than that (its
+    horizon, as ``always[0:4](...)``: 4 s), inside the horizon, and each run stops just
+    after it (:func:`horizon_stop`; the outcome of such a run is ``horizon``).
+    ``method`` (``cmaes`` or ``random``) proposes batches of
     pushes from ``seed``; the search stops after the batch that holds the first
     falsifying run, or after ``budget`` simulations. Every run uses the same ``seed``
     (initial posture and sensor noise). The batches run in ``jobs`` processes or on the
@@ -171,7 +195,8 @@ def falsify(
     assert model is not None and profile is not None and checked._validated is not None
     chosen = resolve_spec(spec, model)
     limit = profile.experiments.push_N if force_max is None else force_max
-    space = PushSpace(model.duration, limit, tuple(hands), window)
+    pushed_until, stop_s = horizon_stop(chosen, model)
+    space = PushSpace(pushed_until, limit, tuple(hands), window)
     given = str(checked.file)
     task_file = str(Path(given).resolve())
     carried = _worker_robot(robot, profile)
@@ -192,7 +217,7 @@ def falsify(
             pushes = [space.push(x) for x in points]
             base = len(evaluated)
             batch = [
-                Job(base + i, runs.evaluate, (task_file, carried, chosen, seed, p))
+                Job(base + i, runs.evaluate, (task_file, carried, chosen, seed, p, stop_s))
                 for i, p in enumerate(pushes)
             ]
             done = run_jobs(batch, desc=None, executor=where, on_result=lambda k, r: bar.update(1))

@@ -32,7 +32,11 @@ if TYPE_CHECKING:
     from sim.perturbation import Perturbation
     from sim.specs import Spec
 
-__all__ = ["Evaluation", "evaluate", "executor", "prepared", "remember"]
+__all__ = ["HORIZON", "Evaluation", "evaluate", "executor", "prepared", "remember"]
+
+#: The outcome of a run stopped just past the spec's horizon (it was neither stalled,
+#: diverged nor dropped by then; what comes later cannot change the robustness).
+HORIZON = "horizon"
 
 
 _PREPARED: dict[tuple[str, str | None], tuple[ValidatedTask, RobotProfile]] = {}
@@ -92,21 +96,43 @@ def evaluate(
     spec: Spec,
     seed: int,
     push: Perturbation,
+    stop_s: float | None = None,
 ) -> Evaluation:
     """Run ``task_file`` on ``robot`` with ``push`` and ``seed``, and check ``spec`` on the
-    run (module docs)."""
-    from sim.runner import simulate
+    run (module docs). With ``stop_s`` [s] (just past the spec's horizon) the run stops
+    there at the latest, with the outcome :data:`HORIZON` if it was still going: every
+    sample the spec reads is in the trace, and the steps are the same as in a whole run, so
+    the robustness is the one of the whole run."""
+    from controller.loop import default_time_budget
+    from sim.runner import SimConfig, simulate
 
     validated, profile = prepared(task_file, robot)
+    config = None
+    stops_at_horizon = False
+    if stop_s is not None:
+        budget = default_time_budget(validated.task.duration, ((push.t0, push.t1),))
+        stops_at_horizon = stop_s < budget
+        config = SimConfig(max_time_s=min(stop_s, budget))
     wall0 = time.perf_counter()
     result = simulate(
-        validated, [push], seed=seed, robot=profile, specs=[spec], category_specs=False
+        validated,
+        [push],
+        seed=seed,
+        robot=profile,
+        specs=[spec],
+        category_specs=False,
+        config=config,
     )
     verdict = result.specs[-1]
     rho = float(verdict.robustness)
+    outcome = result.outcome
+    stall = result.stall
+    if stops_at_horizon and outcome == "stalled" and stall is not None:
+        if stall.cause.startswith("time budget spent"):
+            outcome = HORIZON
     return Evaluation(
         rho if not math.isnan(rho) else -math.inf,
-        result.outcome,
+        outcome,
         verdict.first_violation_s,
         time.perf_counter() - wall0,
     )

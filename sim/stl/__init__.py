@@ -43,9 +43,11 @@ from sim.stl.syntax import (
     SpecError,
     TrueF,
     Until,
+    horizon,
 )
 
 __all__ = [
+    "horizon",
     "Abs",
     "Always",
     "And",

@@ -78,6 +78,7 @@ __all__ = [
     "TrueF",
     "Until",
     "format_number",
+    "horizon",
     "quote_name",
 ]
 
@@ -544,3 +545,18 @@ class Until(Formula):
             f"{_wrap(self.left, _UNTIL)} until{_interval(self.a, self.b)} "
             f"{_wrap(self.right, _UNTIL)}"
         )
+
+
+def horizon(formula: Formula) -> float:
+    """How far past the start of a run [s] the formula's robustness at the start looks:
+    the samples after it cannot change the verdict (``inf`` for an unbounded operator).
+    ``always[a:b] f`` looks to ``b`` plus ``f``'s horizon, a boolean combination to the
+    furthest of its parts, a comparison only at its own sample."""
+    if isinstance(formula, Always | Eventually):
+        return math.inf if formula.b is None else formula.b + horizon(formula.child)
+    if isinstance(formula, Until):
+        if formula.b is None:
+            return math.inf
+        return formula.b + max(horizon(formula.left), horizon(formula.right))
+    children = [c for c in formula._children() if isinstance(c, Formula)]
+    return max((horizon(c) for c in children), default=0.0)
