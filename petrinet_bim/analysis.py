@@ -327,7 +327,7 @@ def check_proper_completion(space: StateSpace, *, _ctx: _Ctx | None = None) -> C
         if any(n > 1 for n in vec):
             s = None  # no 1-safe marking covers two tokens on a place
         else:
-            s = next((t for t, m in enumerate(space.markings) if m & fm == fm and m != fm), None)
+            s = _first_strict_cover(space.markings, fm)
     elif space.encoding == "bits":
         fm = sum(1 << i for i, n in enumerate(vec) if n)
         ctx = _ctx or _Ctx(space)
@@ -361,10 +361,27 @@ def check_proper_completion(space: StateSpace, *, _ctx: _Ctx | None = None) -> C
     return CheckResult("proper_completion", True)
 
 
+def _first_strict_cover(markings: list[int], fm: int) -> int | None:
+    """The first state whose bit-mask marking covers ``fm`` and differs from it (the
+    ``&`` of every marking in C; markings are distinct, so ``fm`` itself is one hit)."""
+    covered = list(map(fm.__and__, markings))
+    start = 0
+    while True:
+        try:
+            s = covered.index(fm, start)
+        except ValueError:
+            return None
+        if markings[s] != fm:
+            return s
+        start = s + 1
+
+
 def check_no_dead_transitions(space: StateSpace) -> CheckResult:
     """Every transition is enabled in some reachable marking."""
-    fired = set(space.edge_transition)
-    dead = [t.name for i, t in enumerate(space.net.transitions) if i not in fired]
+    n_t = len(space.net.transitions)
+    et = np.asarray(space.edge_transition, dtype=np.int64)  # one copy of an array('q')
+    fired = np.bincount(et, minlength=n_t).tolist() if et.size else [0] * n_t
+    dead = [t.name for t, k in zip(space.net.transitions, fired, strict=True) if not k]
     if dead and not space.complete:
         r = _unchecked("no_dead_transitions", space)
         return CheckResult(r.name, None, f"{r.detail}; not fired so far: {', '.join(dead[:10])}")

@@ -40,6 +40,7 @@ from __future__ import annotations
 import gc
 import math
 import random
+from array import array
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
@@ -426,6 +427,327 @@ def places_safe_by_semiflows(net: PetriNet) -> frozenset[str]:
     return frozenset(net.places[i].name for i in bit_indices(mask))
 
 
+#: Nets of at most this many places take :func:`_explore_bits_narrow`: a marking fits a
+#: ``uint64`` and, below ``2**61 - 1``, is its own hash (no collisions in the dictionary).
+NARROW_PLACES = 60
+#: A BFS level of at least this many states is expanded in numpy, smaller ones in Python
+#: (numpy's fixed cost per call outweighs its speed on a handful of states).
+VECTOR_FRONTIER = 100
+#: Dictionary insertions one small level expanded in numpy is worth (about 100 us): a
+#: small level after large ones stays in numpy until the dictionary is cheap to refill.
+CATCH_UP = 2000
+#: Most (state, transition) cells one numpy expansion step holds (memory bound).
+VECTOR_CELLS = 1 << 21
+#: A level's targets are sorted packed with their edge positions when both fit this many
+#: bits together (one ``sort``), else by a stable ``argsort``.
+PACK_BITS = 64
+
+
+class _NarrowTables:
+    """Per-transition masks of a narrow net, in the order the BFS tries transitions:
+    first those without input places, then by lowest input place, then net order (the
+    order :func:`_explore_bits` lists the edges of a state in)."""
+
+    def __init__(self, net: PetriNet) -> None:
+        idx = net.place_index
+        rows = []
+        for ti, t in enumerate(net.transitions):
+            pm = bit_mask(idx(p) for p, _ in t.pre)
+            po = bit_mask(idx(p) for p, _ in t.post)
+            rank = (pm & -pm).bit_length() if pm else 0  # 0: no input place, first
+            rows.append((rank, ti, pm, po & ~pm, pm ^ po))
+        rows.sort()
+        self.width = len(net.places)
+        self.count = len(rows)
+        self.pre = np.array([r[2] for r in rows], dtype=np.uint64)
+        self.test = np.array([r[3] for r in rows], dtype=np.uint64)
+        self.toggle = np.array([r[4] for r in rows], dtype=np.uint64)
+        self.trans = np.array([r[1] for r in rows], dtype=np.int64)
+        #: (pre, places to test for a second token, toggle, transition), first those
+        #: without input places, then per lowest input place
+        self.always = [(pm, q, d, t) for r, t, pm, q, d in rows if r == 0]
+        self.by_first: list[list[tuple[int, int, int, int]]] = [[] for _ in net.places]
+        for r, t, pm, q, d in rows:
+            if r:
+                self.by_first[r - 1].append((pm, q, d, t))
+        self.live = bit_mask(p for p, es in enumerate(self.by_first) if es)
+
+
+class _Stop(Exception):
+    """The BFS stopped while expanding state ``i``: at the state cap (``cap``) or at a
+    firing that doubles a token (not ``cap``)."""
+
+    def __init__(self, i: int, cap: bool) -> None:
+        self.i = i
+        self.cap = cap
+
+
+class _Built:
+    """The growing state space of :func:`_explore_bits_narrow`: per state a Python list
+    entry (marking, BFS parent and transition), the edges in chunks (numpy arrays or
+    lists, one per level) joined once at the end into ``array('q')``."""
+
+    def __init__(self, m0: int) -> None:
+        self.markings: list[int] = [m0]
+        self.parent = [-1]
+        self.ptrans = [-1]
+        self.ends: list = [[0]]  # chunks of offsets[1:], and offsets[0]
+        self.et: list = []
+        self.ed: list = []
+        self.edges = 0
+
+    def arrays(self) -> tuple[array, array, array]:
+        """``(offsets, edge_transition, edge_target)`` as ``array('q')`` (one copy each)."""
+        out = []
+        for chunks in (self.ends, self.et, self.ed):
+            a = array("q")
+            if chunks:  # frombytes reads the joined numpy buffer: no bytes object between
+                joined = np.concatenate([np.asarray(c, dtype=np.int64) for c in chunks])
+                a.frombytes(joined.view(np.uint8))
+            out.append(a)
+        return out[0], out[1], out[2]
+
+
+class _Visited:
+    """The markings found so far and their state numbers, kept twice, each brought up
+    to date only when used: a dictionary (for levels expanded one firing at a time) and
+    sorted runs of ``uint64`` markings (for levels expanded in numpy, looked up with
+    ``searchsorted``; a run is merged with the one before it once it is at least half
+    its size, so there are about ``log2`` of the states many)."""
+
+    def __init__(self, markings: list[int]) -> None:
+        self.markings = markings
+        self.index = dict(zip(markings, range(len(markings)), strict=True))
+        self.in_index = len(markings)
+        self.runs: list[tuple[np.ndarray, np.ndarray]] = []
+        self.in_runs = 0
+
+    def dictionary(self) -> dict[int, int]:
+        """The dictionary, with every state found so far."""
+        ms, k = self.markings, self.in_index
+        if k < len(ms):
+            self.index.update(zip(ms[k:], range(k, len(ms)), strict=True))
+            self.in_index = len(ms)
+        return self.index
+
+    def lag(self) -> int:
+        """States the dictionary does not hold yet."""
+        return len(self.markings) - self.in_index
+
+    def add_run(self, keys: np.ndarray, ids: np.ndarray) -> None:
+        """Add states ``ids`` of sorted markings ``keys`` (the newest states)."""
+        runs = self.runs
+        runs.append((keys, ids))
+        while len(runs) > 1 and 2 * len(runs[-1][0]) >= len(runs[-2][0]):
+            (ka, ia), (kb, ib) = runs[-2], runs.pop()
+            at = np.searchsorted(ka, kb)
+            runs[-1] = (np.insert(ka, at, kb), np.insert(ia, at, ib))
+        self.in_runs += len(keys)
+
+    def lookup(self, keys: np.ndarray) -> np.ndarray:
+        """The state number of each of the sorted distinct ``keys`` (-1: not found)."""
+        ms, k = self.markings, self.in_runs
+        if k < len(ms):
+            new = np.array(ms[k:], dtype=np.uint64)
+            order = np.argsort(new)
+            self.add_run(new[order], order + k)
+        out = np.full(len(keys), -1, dtype=np.int64)
+        for run, ids in self.runs:
+            at = np.searchsorted(run, keys)
+            np.minimum(at, len(run) - 1, out=at)
+            hit = run[at] == keys
+            out[hit] = ids[at[hit]]
+        return out
+
+
+def _expand_python(
+    tab: _NarrowTables, lo: int, hi: int, b: _Built, index: dict[int, int], max_states: int
+) -> None:
+    """Expand states ``lo .. hi - 1`` one firing at a time (small BFS levels)."""
+    markings, parent, ptrans = b.markings, b.parent, b.ptrans
+    setdefault = index.setdefault
+    n = len(markings)
+    always, by_first, live = tab.always, tab.by_first, tab.live
+    ts: list[int] = []
+    js: list[int] = []
+    ends: list[int] = []
+    base = b.edges
+    try:
+        for i in range(lo, hi):
+            m = markings[i]
+            bits = m & live
+            group = always
+            while True:
+                for pm, q, d, t in group:
+                    if m & pm != pm:
+                        continue
+                    if m & q:
+                        raise _Stop(i, False)
+                    m2 = m ^ d
+                    j = setdefault(m2, n)
+                    if j == n:
+                        if n >= max_states:
+                            del index[m2]
+                            raise _Stop(i, True)
+                        markings.append(m2)
+                        parent.append(i)
+                        ptrans.append(t)
+                        n += 1
+                    ts.append(t)
+                    js.append(j)
+                if not bits:
+                    break
+                low = bits & -bits
+                bits ^= low
+                group = by_first[low.bit_length() - 1]
+            ends.append(base + len(js))
+    finally:  # a stop keeps the edges so far: the cut drops those of unfinished states
+        b.et.append(ts)
+        b.ed.append(js)
+        b.ends.append(ends)
+        b.edges += len(js)
+
+
+def _level_edges(
+    tab: _NarrowTables, marks: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(source row, column, target marking, doubles a token)`` of every enabled firing
+    of ``marks``, by row, then column (the BFS order of edges)."""
+    step = max(1, VECTOR_CELLS // max(1, tab.count))
+    parts = []
+    for s in range(0, len(marks), step):
+        chunk = marks[s : s + step, None]
+        flat = np.flatnonzero((chunk & tab.pre) == tab.pre)
+        rows, cols = np.divmod(flat, tab.count)
+        src = chunk[rows, 0]
+        parts.append((rows + s, cols, src ^ tab.toggle[cols], (src & tab.test[cols]) != 0))
+    if len(parts) == 1:
+        return parts[0]
+    return tuple(np.concatenate(p) for p in zip(*parts, strict=True))  # type: ignore[return-value]
+
+
+def _groups(
+    targets: np.ndarray, width: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(distinct targets sorted, position of each one's first edge, edge positions
+    sorted by target, where each distinct target starts in them)``: one sort of the
+    targets with each edge's position in the low bits when marking and position fit
+    :data:`PACK_BITS` together (else a stable ``argsort``)."""
+    e = len(targets)
+    pos_bits = max(1, e.bit_length())
+    if width + pos_bits <= PACK_BITS:
+        packed = np.sort((targets << np.uint64(pos_bits)) | np.arange(e, dtype=np.uint64))
+        keys = packed >> np.uint64(pos_bits)
+        order = (packed & np.uint64((1 << pos_bits) - 1)).astype(np.int64)
+    else:
+        order = np.argsort(targets, kind="stable")
+        keys = targets[order]
+    starts = np.flatnonzero(np.concatenate((keys[:1] == keys[:1], keys[1:] != keys[:-1])))
+    return keys[starts], order[starts], order, starts
+
+
+def _expand_numpy(
+    tab: _NarrowTables,
+    lo: int,
+    front: np.ndarray,
+    b: _Built,
+    seen: _Visited,
+    max_states: int,
+) -> np.ndarray:
+    """Expand the states ``lo ..`` whose markings are ``front`` in numpy, with the same
+    numbering, edges and stops as :func:`_expand_python`: the targets are sorted with
+    their edge positions, the distinct ones not seen before are the new states, numbered
+    by the position of the first edge that reaches each (the order the
+    one-firing-at-a-time loop finds them). Returns the new states' markings."""
+    n = len(b.markings)
+    rows, cols, targets, doubles = _level_edges(tab, front)
+    e = len(targets)
+    uniq, first, order, starts = _groups(targets, tab.width)
+    ids = seen.lookup(uniq)
+    new = np.flatnonzero(ids < 0)
+    new = new[np.argsort(first[new], kind="stable")]
+    at = first[new]  # the edge that finds each new state, ascending
+    bad = int(np.argmax(doubles)) if doubles.any() else None
+    room = max_states - n
+    cut = int(at[room]) if len(new) > room else None
+    if bad is not None and (cut is None or bad <= cut):
+        raise _Stop(lo + int(rows[bad]), False)
+    if cut is not None:
+        new, at = new[:room], at[:room]
+    ids[new] = np.arange(n, n + len(new))
+    target_ids = np.empty(e, dtype=np.int64)
+    target_ids[order] = np.repeat(ids, np.diff(np.append(starts, e)))
+    fresh = uniq[new]
+    b.markings.extend(fresh.tolist())
+    b.parent.extend((rows[at] + lo).tolist())
+    b.ptrans.extend(tab.trans[cols[at]].tolist())
+    ends = np.cumsum(np.bincount(rows, minlength=len(front))) + b.edges
+    if cut is not None:
+        stop = int(rows[cut])  # the states before it were fully expanded
+        m = int(ends[stop - 1] - b.edges) if stop else 0
+        b.et.append(tab.trans[cols[:m]])
+        b.ed.append(target_ids[:m])
+        b.ends.append(ends[:stop])
+        b.edges += m
+        raise _Stop(lo + stop, True)
+    kept = np.sort(new)  # uniq is sorted: so are its new entries taken in index order
+    seen.add_run(uniq[kept], ids[kept])
+    b.et.append(tab.trans[cols])
+    b.ed.append(target_ids)
+    b.ends.append(ends)
+    b.edges += e
+    return fresh
+
+
+def _explore_bits_narrow(
+    net: PetriNet, max_states: int, partial: bool, m0: int
+) -> StateSpace | None:
+    """:func:`_explore_bits` for nets of at most :data:`NARROW_PLACES` places: the same BFS
+    (state numbering, edges, stops), one level at a time, each wide level in numpy.
+
+    A marking is the bit mask itself (it fits a ``uint64``); a level's firings are a
+    states x transitions table of ``m & pre == pre`` tests, its targets ``m ^ (pre ^
+    post)``. The edge lists (``offsets``, ``edge_transition``, ``edge_target``) are
+    ``array('q')``: filled from numpy in one copy, read back by the checks in one copy.
+    ``None`` when a firing would double a token (the caller then counts tokens)."""
+    tab = _NarrowTables(net)
+    b = _Built(m0)
+    seen = _Visited(b.markings)
+    lo = 0
+    small = 0  # consecutive small levels
+    front: np.ndarray | None = None  # the markings of the level, when numpy made them
+    try:
+        while lo < len(b.markings):
+            hi = len(b.markings)
+            small = small + 1 if hi - lo < VECTOR_FRONTIER else 0
+            # a small level goes to Python once bringing the dictionary up to date costs
+            # no more than the small levels numpy took meanwhile
+            if small and seen.lag() <= CATCH_UP * (small - 1):
+                _expand_python(tab, lo, hi, b, seen.dictionary(), max_states)
+                seen.in_index = len(b.markings)
+                front = None
+            else:
+                if front is None:
+                    front = np.array(b.markings[lo:hi], dtype=np.uint64)
+                front = _expand_numpy(tab, lo, front, b, seen, max_states)
+            lo = hi
+    except _Stop as stop:
+        if not stop.cap:
+            return None
+        offsets, et, ed = b.arrays()
+        args = (net, "bits", b.markings, offsets, et, ed, b.parent, b.ptrans)
+        if partial:
+            return _cut(*args, stop.i, truncated=True)
+        full = StateSpace(*args)
+        raise StateSpaceTooLarge(
+            f"more than {max_states} reachable markings",
+            full.marking(stop.i),
+            full.sequence(stop.i),
+        ) from None
+    offsets, et, ed = b.arrays()
+    return StateSpace(net, "bits", b.markings, offsets, et, ed, b.parent, b.ptrans)
+
+
 def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace | None:
     """Bit-mask BFS; ``None`` when a firing would double a token (not 1-safe).
 
@@ -441,6 +763,8 @@ def _explore_bits(net: PetriNet, max_states: int, partial: bool) -> StateSpace |
     idx = net.place_index
     np_ = len(net.places)
     m0 = bit_mask(idx(p) for p, _ in net.initial)
+    if np_ <= NARROW_PLACES:
+        return _explore_bits_narrow(net, max_states, partial, m0)
     safe = _safe_places(net, m0)
     if not any(p.hand is not None for p in net.places):
         safe |= _semiflow_safe(net, m0)
