@@ -214,6 +214,8 @@ class ImpedanceController:
         self.jacobian_buffer = self._stack_jac.reshape(2, 6, n_dof)
         #: (14,) view where a caller may write the measured ``qdot`` (and pass it).
         self.qvel_buffer = self._y_qvel
+        #: (14,) view where a caller may write the measured ``q`` (and pass it).
+        self.q_buffer = self._y_q
         self._null_map_t = self._stack[12 : 12 + 2 * n_dof]
         self._null_offset = self._stack[-1]
         self._tau_raw = np.zeros(n_dof)
@@ -234,6 +236,8 @@ class ImpedanceController:
         self._scaled_rows = np.zeros((2, n_dof))
         self._proj = np.zeros((n_dof, n_dof))
         self._neg_dn = -gains.nullspace_damping
+        self._neg_kd = np.array([self._neg_kn, self._neg_dn]).reshape(2, 1, 1)
+        self._null_map_pair = self._null_map_t.reshape(2, n_dof, n_dof)
         self._null_age = 0
         self._update_gain_matrix()
         self._output = ControlOutput(
@@ -307,8 +311,8 @@ class ImpedanceController:
         # -K_n P and -D_n P
         proj = self._proj
         _dot(rows.T, self._scaled_rows, out=proj)
-        np.multiply(proj, self._neg_kn, out=self._null_map_t[:n_dof])
-        np.multiply(proj, self._neg_dn, out=self._null_map_t[n_dof:])
+        # -K_n P and -D_n P in one product: (2, 1, 1) gains times P, element by element
+        np.multiply(proj, self._neg_kd, out=self._null_map_pair)
         _dot(proj, self._kn_posture, out=self._null_offset)
 
     def compute(
@@ -335,7 +339,8 @@ class ImpedanceController:
             _copyto(jac, jacobian.reshape(12, self.n_dof))
         if qvel is not self._y_qvel:
             _copyto(self._y_qvel, qvel)
-        _copyto(self._y_q, q)
+        if q is not self._y_q:
+            _copyto(self._y_q, q)
         # task velocity, errors and target twist in z = (e_pos, e_rot, v, v_d)
         _dot(jac, self._y_qvel, out=self._v)
         np.subtract(target_position, position, out=self._e_pos)

@@ -212,14 +212,14 @@ class TaskController:
             time=0.0,
             tcp_position=self.buffers.measured[:, :3, 3],
             tcp_rotation=np.tile(np.eye(3), (2, 1, 1)),
-            q=np.zeros(self.impedance.n_dof),
+            q=self.impedance.q_buffer,
             qvel=self.impedance.qvel_buffer,
             jacobian=self.impedance.jacobian_buffer,
             bias=np.zeros(self.impedance.n_dof),
         )
-        """Buffers a plant may fill in place (the Jacobian and ``qvel`` are the impedance
-        law's own, the TCP positions the motion buffers' measured rows, which saves three
-        copies per period)."""
+        """Buffers a plant may fill in place (the Jacobian, ``q`` and ``qvel`` are the
+        impedance law's own, the TCP positions the motion buffers' measured rows: copies
+        saved every period)."""
         self._targets = self.buffers.targets
         if initial_targets is not None:
             self.hold(initial_targets)

@@ -127,6 +127,9 @@ class MujocoPlant:
         self._noise_k = NOISE_BLOCK
         self._pos_noise = np.zeros((NOISE_BLOCK, 2, 3))
         self._vel_noise = np.zeros((NOISE_BLOCK, m.nv))
+        # one view per row, made once (the blocks are refilled in place)
+        self._pos_rows = tuple(self._pos_noise)
+        self._vel_rows = tuple(self._vel_noise)
         self._qvel_noisy = np.zeros(m.nv)
         self._wrists = robot.wrist_body_ids
         # views into MjData (valid for its lifetime: an attribute access makes a new one)
@@ -180,18 +183,18 @@ class MujocoPlant:
         k = self._noise_k
         self._noise_k = k + 1
         if self._site_slice:
-            np.add(self._xpos, self._pos_noise[k], out=s.tcp_position)
+            np.add(self._xpos, self._pos_rows[k], s.tcp_position)
         else:
             a, b = self._sites
-            np.add(d.site_xpos[[a, b]], self._pos_noise[k], out=s.tcp_position)
+            np.add(d.site_xpos[[a, b]], self._pos_rows[k], s.tcp_position)
             s.tcp_rotation[0] = d.site_xmat[a].reshape(3, 3)
             s.tcp_rotation[1] = d.site_xmat[b].reshape(3, 3)
         if self._identity:
-            np.add(self._qvel, self._vel_noise[k], out=s.qvel)
+            np.add(self._qvel, self._vel_rows[k], s.qvel)
             mujoco.mj_jacSite(m, d, self._jacp[0], self._jacr[0], self._sites[0])
             mujoco.mj_jacSite(m, d, self._jacp[1], self._jacr[1], self._sites[1])
         else:
-            np.add(self._qvel, self._vel_noise[k], out=self._qvel_noisy)
+            np.add(self._qvel, self._vel_rows[k], self._qvel_noisy)
             np.take(self._qvel_noisy, self._qvel_index, out=s.qvel)
             np.take(self._qpos, self._qpos_index, out=s.q)
             np.take(self._bias, self._qvel_index, out=s.bias)
