@@ -100,7 +100,10 @@ def test_table_output_names_the_ambiguity(
     assert cli.main(["infer", str(without_object_columns(tmp_path))]) == 0
     out = capsys.readouterr().out
     assert "ambiguous" in out and "--prefer free" in out
-    assert "alternatives: sym" in out
+    # the lift: the kinematic reading first, why the readings tie, and what chose
+    lift = next(line for line in out.splitlines() if "parallel motion" in line)
+    assert lift.strip().startswith("ambiguous: sym 0.")
+    assert "/ uncoord_bi 0." in lift and lift.endswith("chose uncoord_bi (--prefer free)")
 
 
 def test_written_file_has_hold_exactly_when_the_format_has_it(

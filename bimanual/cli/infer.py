@@ -78,17 +78,21 @@ def _line(k: int, seg: InferredSegment) -> str:
     hold = ""
     if any(v is not None for v in seg.hold.values()):
         hold = f"  hold {seg.hold.get(Hand.LEFT) or '-'}/{seg.hold.get(Hand.RIGHT) or '-'}"
+    mark = "?" if seg.ambiguous else " "
     text = (
         f"{k:3d}  {seg.start_s:6.2f}-{seg.end_s:6.2f} s  {seg.category.value + extra:24s} "
-        f"{seg.confidence:4.2f}  left {_types(seg.left)} right {_types(seg.right)}{hold}"
+        f"{seg.confidence:4.2f}{mark} left {_types(seg.left)} right {_types(seg.right)}{hold}"
     )
-    alts = ", ".join(f"{c.value} {p:.2f}" for c, p in seg.alternatives[:3])
     if seg.ambiguous:
-        how = str(seg.evidence.get("chosen_by"))
-        how = f"--{how}" if how.startswith("prefer") else f"the {how}"
-        text += f"\n       ambiguous: {seg.evidence.get('ambiguity')}; chosen by {how}"
-    if alts:
+        # the readings, kinematic best first, why they tie and what chose: a chosen
+        # category with a low confidence is never left unexplained
+        text += f"\n       ambiguous: {seg.evidence.get('ambiguity')}"
+    elif seg.alternatives:
+        alts = ", ".join(f"{c.value} {p:.2f}" for c, p in seg.alternatives[:3])
         text += f"\n       alternatives: {alts}"
+    for key in ("release", "shared_hold"):
+        if key in seg.evidence:
+            text += f"\n       {key.replace('_', ' ')}: {seg.evidence[key]}"
     e = seg.evidence
     rel = e["relative_pose_variation"]
     text += (
@@ -104,7 +108,7 @@ def _report(path: str, inference: Inference) -> None:
     n = len(inference.segments)
     given = "objects given" if inference.objects_given else "no objects in the recording"
     print(f"{path}: {n} segment{'s' if n != 1 else ''} ({given}, prefer {inference.prefer})")
-    print("  #   time                  category                 conf  spatial types")
+    print("  #   time                  category                 conf   spatial types")
     for k, seg in enumerate(inference.segments, 1):
         print(_line(k, seg))
 
@@ -125,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
         print_json(result.to_json(out=written))
     else:
         _report(args.demo, result.inference)
+        if any(seg.ambiguous for seg in result.inference.segments):
+            print("? ambiguous: the kinematics fit the readings listed below it (see docs)")
         for note in result.notes:
             print(f"note: {note}")
         verdict = (

@@ -41,8 +41,15 @@ import numpy as np
 
 from spatial_graph.demonstration import Demonstration, SegmentCut, task_from_demonstration
 from spatial_graph.errors import ErrorCode, TaskError
-from spatial_graph.infer.decision import DecisionParams, InferredSegment, Prefer, decide_segment
+from spatial_graph.infer.decision import (
+    SHARED_HOLD_CATEGORIES,
+    DecisionParams,
+    InferredSegment,
+    Prefer,
+    decide_segment,
+)
 from spatial_graph.infer.evidence import (
+    CATEGORIES,
     EvidenceModel,
     collapse,
     exit_rewards,
@@ -169,6 +176,57 @@ def _by_preference(segment: InferredSegment) -> bool:
     return str(segment.evidence.get("chosen_by", "")).startswith("prefer")
 
 
+_AMBIGUITY_KEYS = ("ambiguity", "chosen_by", "readings")
+
+
+def _adopt_short(
+    segments: list[InferredSegment],
+    spans: list[tuple[int, int]],
+    posteriors: np.ndarray,
+    min_segment_s: float,
+) -> list[InferredSegment]:
+    """Segments shorter than ``min_segment_s`` (a hold block too short to merge, as a
+    grasp recorded just after a phase began leaves) take the category, types and readings
+    of the longer neighbour whose category their samples' posteriors favour; they keep
+    their own times, holds and evidence. A neighbour whose category cannot hold what the
+    short segment holds in both hands is passed over."""
+    out = list(segments)
+    for k, seg in enumerate(segments):
+        if seg.duration >= min_segment_s or len(segments) == 1:
+            continue
+        a, b = spans[k]
+        options = [
+            segments[j]
+            for j in (k - 1, k + 1)
+            if 0 <= j < len(segments) and segments[j].duration >= min_segment_s
+        ]
+        both = seg.hold.get(Hand.LEFT)
+        if both is not None and both == seg.hold.get(Hand.RIGHT):
+            options = [o for o in options if o.category in SHARED_HOLD_CATEGORIES]
+        if not options:
+            continue
+        pick = max(
+            options, key=lambda o: float(posteriors[a:b, CATEGORIES.index(o.category)].sum())
+        )
+        evidence = {key: v for key, v in seg.evidence.items() if key not in _AMBIGUITY_KEYS}
+        evidence.update({key: v for key, v in pick.evidence.items() if key in _AMBIGUITY_KEYS})
+        evidence["short"] = (
+            f"{seg.duration:.2f} s between two changes of what the hands hold, shorter than "
+            f"the {min_segment_s:g} s minimum: decided with its neighbour "
+            f"({pick.start_s:.2f}-{pick.end_s:.2f} s)"
+        )
+        conf = float(np.mean(posteriors[a:b, CATEGORIES.index(pick.category)]))
+        out[k] = dataclasses.replace(
+            pick,
+            start_s=seg.start_s,
+            end_s=seg.end_s,
+            hold=seg.hold,
+            evidence=evidence,
+            confidence=conf,
+        )
+    return out
+
+
 def infer(
     demo: Demonstration,
     *,
@@ -241,6 +299,7 @@ def infer(
             segments[k - 1 : k + 1] = [decide(*spans[k - 1])]
         else:
             k += 1
+    segments = _adopt_short(segments, spans, posteriors, segmentation.min_segment_s)
     # a hand whose object changes between two segments releases the first one in between
     segments, spans, releases = insert_releases(segments, spans, t)
     return Inference(

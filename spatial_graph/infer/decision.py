@@ -77,6 +77,8 @@ class DecisionParams:
 
     ambiguity_ratio: float = 0.5
     kinematic_ambiguity_ratio: float = 0.25
+    rigid_mm: float = 15.0
+    rigid_deg: float = 6.0
     report_min: float = 0.05
     sync_tolerance_s: float = 0.25
     onset_fraction: float = 0.2
@@ -304,8 +306,18 @@ def decide_segment(
     order = [int(i) for i in np.argsort(-conf)]
     patterns = hold_patterns(features)
     shared = patterns is not None and all(p == "shared" for p in patterns[a:b])
-    # one object in both hands: only a category that keeps them rigid can hold it
-    candidates = [i for i in order if not shared or CATEGORIES[i] in SHARED_HOLD_CATEGORIES]
+    # one object in both hands: only a category that keeps them rigid can hold it; and
+    # hands whose relative pose changes beyond what noise explains are not one rigid body
+    variation = _relative_variation(features, a, b)
+    rigid = (
+        variation["position_mm"] <= params.rigid_mm and variation["angle_deg"] <= params.rigid_deg
+    )
+    candidates = [
+        i
+        for i in order
+        if (CATEGORIES[i] in SHARED_HOLD_CATEGORIES if shared else True)
+        and (rigid or shared or CATEGORIES[i] is not Category.SYM)
+    ]
     best = candidates[0]
     dominant = MOTION_CLASSES[int(np.argmax(motion))]
     close, parallel_note = _close(features, conf, candidates, dominant, params)
@@ -358,7 +370,7 @@ def decide_segment(
         "left_speed_mps": round(float(w @ speed[Hand.LEFT]), 4),
         "right_speed_mps": round(float(w @ speed[Hand.RIGHT]), 4),
         "coupling_speed_mps": round(float(w @ features.coupling_speed[a:b]), 4),
-        "relative_pose_variation": _relative_variation(features, a, b),
+        "relative_pose_variation": variation,
         "left_in_right_frame_speed_mps": round(float(w @ in_other[Hand.LEFT]), 4),
         "right_in_left_frame_speed_mps": round(float(w @ in_other[Hand.RIGHT]), 4),
         "explained": {h.value: round(float(wm @ explained(features, h)[a:b]), 3) for h in speed},

@@ -174,6 +174,14 @@ class EvidenceModel:
     couple_speed: float = 0.006
     couple_ratio: float = 0.25
     couple_width: float = 0.003
+    #: The drift test of coupling (:func:`motion_probabilities`): the relative pose drifts
+    #: slower than ``drift_speed + drift_ratio * mean speed`` [m/s] (soft, ``couple_width``).
+    drift_speed: float = 0.008
+    drift_ratio: float = 0.1
+    #: Which test of coupling counts: ``"drift"`` (the relative pose's drift over two
+    #: windows, the default: about a third of the coupling speed's noise), ``"speed"`` (the
+    #: coupling speed, as before) or ``"both"`` (coupled when both pass).
+    coupling_test: str = "drift"
     #: Frame evidence (:func:`frame_log_factors`): means of :func:`explained` for an
     #: asymmetric follower, its leader and a hand on a task of its own, and their spread.
     explained_follower: float = 0.2
@@ -201,6 +209,7 @@ class EvidenceModel:
             "move_width": " [m/s]",
             "couple_speed": " [m/s]",
             "couple_width": " [m/s]",
+            "drift_speed": " [m/s]",
             "explained_sigma": "",
             "approach_kappa": "",
             "llr_clip": " [nats]",
@@ -215,6 +224,12 @@ class EvidenceModel:
                 raise ConfigurationError(
                     f"{name} must be a positive finite number{unit}, got {value!r}"
                 )
+        if self.coupling_test not in ("drift", "speed", "both"):
+            raise ConfigurationError(
+                f"coupling_test must be drift, speed or both, got {self.coupling_test!r}"
+            )
+        if not (isinstance(self.drift_ratio, int | float) and 0 <= self.drift_ratio < 1):
+            raise ConfigurationError(f"drift_ratio must be in [0, 1), got {self.drift_ratio!r}")
         for name in ("explained_follower", "explained_leader", "explained_free"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and -1.0 < value < 1.0):
@@ -248,6 +263,10 @@ def motion_probabilities(features: Features, model: EvidenceModel) -> np.ndarray
     m_r = _sigmoid((s_r - model.move_speed) / model.move_width)
     limit = model.couple_speed + model.couple_ratio * 0.5 * (s_l + s_r)
     c = _sigmoid((limit - features.coupling_speed) / model.couple_width)
+    if features.drift is not None and model.coupling_test != "speed":
+        drift_limit = model.drift_speed + model.drift_ratio * 0.5 * (s_l + s_r)
+        d = _sigmoid((drift_limit - features.drift) / model.couple_width)
+        c = d if model.coupling_test == "drift" else c * d
     return np.column_stack(
         [
             (1 - m_l) * (1 - m_r),

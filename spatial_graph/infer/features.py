@@ -163,6 +163,9 @@ class Features:
     relative_position: np.ndarray
     relative_quat: np.ndarray
     objects: dict[Hand, tuple[str | None, ...]] | None
+    #: (N,) [m/s] how fast the smoothed relative pose drifts over two windows around each
+    #: sample (:func:`relative_drift`): a slower, less noisy twin of ``coupling_speed``.
+    drift: np.ndarray | None = None
 
     @property
     def dt(self) -> np.ndarray:
@@ -170,6 +173,29 @@ class Features:
         t = self.t
         edges = np.concatenate([[t[0]], 0.5 * (t[1:] + t[:-1]), [t[-1]]])
         return np.diff(edges)
+
+
+def relative_drift(
+    t: np.ndarray,
+    relative_position: np.ndarray,
+    relative_quat: np.ndarray,
+    window_s: float,
+    lever_m: float,
+) -> np.ndarray:
+    """(N,) [m/s] the change of the smoothed relative pose between one window before and
+    one window after each sample, divided by the time between them: its position change
+    combined with its turn at ``lever_m``. Averaged over twice the window, the noise that a
+    tracker's orientation leaves (multiplied by the hands' distance) is about a third of
+    the coupling speed's, so a constant relative pose shows clearly; the price is a blur
+    of one window at each end of a segment. Samples near the ends use what is there."""
+    n = len(t)
+    lo = np.searchsorted(t, t - window_s, side="left")
+    hi = np.minimum(np.searchsorted(t, t + window_s, side="right") - 1, n - 1)
+    span = np.maximum(t[hi] - t[lo], 1e-9)
+    shift = np.linalg.norm(relative_position[hi] - relative_position[lo], axis=1)
+    dots = np.clip(np.abs(np.einsum("ij,ij->i", relative_quat[hi], relative_quat[lo])), 0, 1)
+    turn = 2.0 * np.arccos(dots)
+    return np.where(hi > lo, np.hypot(shift, lever_m * turn) / span, 0.0)
 
 
 def compute_features(
@@ -225,6 +251,7 @@ def compute_features(
     objects = None
     if demo.objects is not None:
         objects = {hand: tuple(demo.objects[hand]) for hand in (Hand.LEFT, Hand.RIGHT)}
+    rel_p, rel_q = rel[Hand.RIGHT]  # right in left, from the smoothed poses
     return Features(
         t=t,
         window_s=float(window_s),
@@ -236,7 +263,8 @@ def compute_features(
         position={Hand.LEFT: p_l, Hand.RIGHT: p_r},
         velocity={Hand.LEFT: v_l, Hand.RIGHT: v_r},
         angular_velocity={Hand.LEFT: w_l, Hand.RIGHT: w_r},
-        relative_position=rel[Hand.RIGHT][0],
-        relative_quat=rel[Hand.RIGHT][1],
+        relative_position=rel_p,
+        relative_quat=rel_q,
         objects=objects,
+        drift=relative_drift(t, rel_p, rel_q, window_s, lever_m),
     )
