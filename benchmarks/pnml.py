@@ -11,7 +11,8 @@ extra: pm4py) measures three things in one run:
   files, which pm4py cannot read, get our import); SNAKES is its ``StateGraph`` of the same
   net. Each baseline runs once in a child process and is stopped after ``--cap`` seconds
   (``null``; the ratio is then a lower bound, marked ``ratio_is_lower_bound``). State
-  counts must agree (``same_states``).
+  counts must agree (``same_states``), and pm4py's edge count (one per marking and
+  enabled transition) with ours (``same_edges``): both sides build the whole graph.
 - ``soundness``: for every net with a final marking, our verdict (``sound`` and
   ``workflow_net``) against pm4py's Woflan soundness check, also capped.
 - ``reduced``: concurrent nets (``n`` parallel steps of a workflow net, ``2**n + 2``
@@ -72,17 +73,22 @@ def _child(fn: Callable[[], object], cap: float) -> tuple[object, float] | None:
         proc.join()
 
 
-def _pm4py_states(path: str) -> Callable[[], int]:
-    def run() -> int:
+def _pm4py_states(path: str) -> Callable[[], tuple[tuple[int, int], float]]:
+    """pm4py's whole reachability graph of the net it reads from ``path``: ``((states,
+    edges), seconds)``, the reading not timed. ``construct_reachability_graph`` lists
+    every reachable marking and, per marking, one edge per enabled transition: the scope
+    of our exploration (``edges`` equals our ``edge_count``)."""
+
+    def run() -> tuple[tuple[int, int], float]:
         import pm4py
         from pm4py.objects.petri_net.utils import reachability_graph
 
         net, im, _ = pm4py.read_pnml(path)
         t0 = time.perf_counter()
         rg = reachability_graph.construct_reachability_graph(net, im)
-        return len(rg.states), time.perf_counter() - t0
+        return (len(rg.states), len(rg.transitions)), time.perf_counter() - t0
 
-    return run  # type: ignore[return-value]
+    return run
 
 
 def _pm4py_sound(path: str) -> Callable[[], bool]:
@@ -234,6 +240,7 @@ def main(argv: list[str] | None = None) -> int:
                 "places": len(net.places),
                 "transitions": len(net.transitions),
                 "states": report.states,
+                "edges": report.edges,
                 "method": report.method,
                 "seconds": ours_s,
             }
@@ -250,6 +257,8 @@ def main(argv: list[str] | None = None) -> int:
                     continue
                 (count, inner), outer = res  # type: ignore[misc]
                 secs = inner if inner is not None else outer
+                if isinstance(count, tuple):  # pm4py: (states, edges)
+                    count, row[f"{base}_edges"] = count
                 row[f"{base}_states"] = count
                 row[f"{base}_seconds"] = secs
                 row[f"{base}_ratio"] = secs / ours_s
@@ -257,6 +266,8 @@ def main(argv: list[str] | None = None) -> int:
             row["same_states"] = all(
                 row[f"{b}_states"] in (None, report.states) for b in ("pm4py", "snakes")
             )
+            pm4py_edges = row.get("pm4py_edges")
+            row["same_edges"] = None if pm4py_edges is None else pm4py_edges == report.edges
             rows.append(row)
 
             def fmt(base: str, row: dict[str, object] = row) -> str:
@@ -270,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
             say(
                 f"{name:<22} {source:<8} states {report.states!s:>8}  ours {ours_s:.4f} s  "
                 f"{fmt('pm4py')}  {fmt('snakes')}  same {row['same_states']}"
+                f" edges {report.edges} same {row['same_edges']}"
             )
             if net.final is not None and path is not None:
                 res = _child(_pm4py_sound(path), args.sound_cap)

@@ -18,6 +18,12 @@ Two encodings, chosen per net:
   unbounded net such a pair exists on some path at finite depth, by Dickson's lemma and
   Koenig's lemma, so the search always terminates.)
 
+A 1-safe net of at most :data:`NARROW_PLACES` places (a marking fits a ``uint64``) is
+explored one BFS level at a time in numpy: the enabling tests of a whole level as one
+states x transitions table, its targets deduplicated by one sort and looked up in sorted
+runs of the markings seen so far. It gives the same state numbering, edges and stops as
+the one-firing-at-a-time loop (small levels still take that loop).
+
 Each transition is filed under its lowest-numbered input place and tested only in markings
 where that place is marked, so a state costs time in the number of *plausible*
 transitions, not all of them. States are numbered in BFS order, so the BFS parent chain of
@@ -102,16 +108,18 @@ class StateSpace:
     ``0 .. expanded - 1`` have all their edges (the others have none listed). ``cap``,
     when set, is the number of states at which a truncated exploration stopped, lower
     than the ``max_states`` asked for when the markings are too wide to hold that many
-    (:data:`COUNTS_CELLS`). The lists
-    are owned by this object: do not mutate them.
+    (:data:`COUNTS_CELLS`). ``offsets``, ``edge_transition`` and ``edge_target`` are
+    sequences of ``int``: lists, or ``array('q')`` from the numpy explorer of narrow nets
+    (``np.asarray`` reads those without a copy per item). The lists are owned by this
+    object: do not mutate them.
     """
 
     net: PetriNet
     encoding: str
     markings: list
-    offsets: list[int]
-    edge_transition: list[int]
-    edge_target: list[int]
+    offsets: list[int] | array
+    edge_transition: list[int] | array
+    edge_target: list[int] | array
     parent: list[int]
     parent_transition: list[int]
     bounded: bool = True
@@ -437,7 +445,7 @@ VECTOR_FRONTIER = 100
 #: small level after large ones stays in numpy until the dictionary is cheap to refill.
 CATCH_UP = 2000
 #: Most (state, transition) cells one numpy expansion step holds (memory bound).
-VECTOR_CELLS = 1 << 21
+VECTOR_CELLS = 1 << 18
 #: A level's targets are sorted packed with their edge positions when both fit this many
 #: bits together (one ``sort``), else by a stable ``argsort``.
 PACK_BITS = 64
@@ -501,9 +509,11 @@ class _Built:
         out = []
         for chunks in (self.ends, self.et, self.ed):
             a = array("q")
-            if chunks:  # frombytes reads the joined numpy buffer: no bytes object between
-                joined = np.concatenate([np.asarray(c, dtype=np.int64) for c in chunks])
-                a.frombytes(joined.view(np.uint8))
+            for c in chunks:  # each chunk copied once, straight from its buffer
+                if isinstance(c, list):
+                    a.extend(c)
+                else:
+                    a.frombytes(c.astype(np.int64, copy=False).view(np.uint8))
             out.append(a)
         return out[0], out[1], out[2]
 
