@@ -37,9 +37,11 @@ def demonstration(
     noise_m: float = 3e-4,
     seed: int = 0,
     objects: bool = True,
+    noise_rad: float = 0.0,
 ) -> tuple[Demonstration, list[float]]:
     """The demonstration of ``phases`` (each hand moves by its displacement with a
-    minimum-jerk profile over the phase) and the phase end times [s]."""
+    minimum-jerk profile over the phase) and the phase end times [s]; ``noise_m`` [m] and
+    ``noise_rad`` [rad] are the Gaussian noise per axis of positions and angles."""
     rng = np.random.default_rng(seed)
     p = {"left": LEFT0.copy(), "right": RIGHT0.copy()}
     angle = {"left": 0.0, "right": 0.0}
@@ -70,6 +72,8 @@ def demonstration(
     for h in ("left", "right"):
         a = np.array(rows[h])
         a[:, :3] += rng.normal(0.0, noise_m, (len(t), 3))
+        if noise_rad > 0:
+            a[:, 3:] += rng.normal(0.0, noise_rad, (len(t), 3))
         arrays[h] = a
     held = None
     if objects:
@@ -77,3 +81,24 @@ def demonstration(
 
         held = {Hand.LEFT: tuple(names["left"]), Hand.RIGHT: tuple(names["right"])}
     return Demonstration(t, arrays["left"], arrays["right"], held), ends
+
+
+def write_csv(demo: Demonstration, path: object) -> None:
+    """Write ``demo`` in the CSV form ``bimanual infer`` reads (object columns where the
+    demonstration has them, empty for nothing held)."""
+    from pathlib import Path
+
+    from spatial_graph.vocabulary import Hand
+
+    axes = ("x", "y", "z", "roll", "pitch", "yaw")
+    header = ["t", *(f"left_{a}" for a in axes), *(f"right_{a}" for a in axes)]
+    if demo.objects is not None:
+        header += ["left_object", "right_object"]
+    lines = [",".join(header)]
+    for i, t in enumerate(demo.t):
+        row = [repr(float(t)), *(repr(float(v)) for v in demo.left[i])]
+        row += [repr(float(v)) for v in demo.right[i]]
+        if demo.objects is not None:
+            row += [demo.objects[h][i] or "" for h in (Hand.LEFT, Hand.RIGHT)]
+        lines.append(",".join(row))
+    Path(str(path)).write_text("\n".join(lines) + "\n", encoding="utf-8")
