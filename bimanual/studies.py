@@ -263,8 +263,8 @@ def sweep(
     ``results.parquet`` to ``out`` (default ``out/study-NAME``); a rerun with the same
     ``out`` skips finished runs. ``on_warning(line)`` hears what resuming did not reuse,
     before any run. Returns the :class:`~bimanual.experiments.sweep.SweepResult`."""
-    from bimanual.experiments.parallel import local_executor
-    from bimanual.experiments.study import load_study
+    from bimanual.experiments.parallel import Job, local_executor
+    from bimanual.experiments.study import load_study, warm_worker
     from bimanual.experiments.sweep import run_study
 
     if scheduler is not None and jobs is not None:
@@ -276,12 +276,14 @@ def sweep(
         from bimanual.experiments.cluster import ClusterExecutor, security_for
 
         security_for(scheduler, tls)  # a bad address or certificate: before any work
-        executor = ClusterExecutor(scheduler, tls=tls)
     spec = load_study(study)
     problems = study_feasibility(spec)
     if problems and feasibility:
         raise ExperimentInfeasible(f"study {spec.spec.study}", "its robots", problems)
-    if scheduler is None:
-        executor = local_executor(jobs, spec.spec.size)
+    if scheduler is None:  # workers warmed as they start; short runs sent in batches
+        warm = Job("warm", warm_worker, (spec.warm_args(),))
+        executor = local_executor(jobs, spec.spec.size, warm=warm, batch=spec.batch_size())
+    else:
+        executor = ClusterExecutor(scheduler, tls=tls, batch=spec.batch_size())
     folder = output_folder(out or f"out/study-{spec.spec.study}")
     return run_study(spec, folder, executor, desc=progress or None, on_warning=on_warning)

@@ -7,6 +7,10 @@ other scheme is one line) and asks the scheduler who it is, within ``timeout_s``
 answer, is one line too, not a hang. Dask's own connect timeout
 (``distributed.comm.timeouts.connect``) is set to the same value while the client connects.
 
+Jobs go to the workers in batches of at most ``batch`` (sizes from
+:func:`bimanual.experiments.parallel.batch_sizes` for the workers' threads at submission),
+so that the scheduler handles one task per batch; each job still yields its own result.
+
 While runs are pending it watches the workers: when the scheduler has had no worker for
 ``no_workers_s`` (default 60 s), it stops with :class:`WorkersGone`, which names the
 scheduler; the runs finished until then are already journalled, so a rerun resumes.
@@ -33,7 +37,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bimanual.experiments.extras import require
-from bimanual.experiments.parallel import Job
+from bimanual.experiments.parallel import Job, batched, jobs_in, unbatched
 from spatial_graph.errors import ConfigurationError
 
 __all__ = [
@@ -194,16 +198,23 @@ def _run(job: Job) -> Any:
     return job()
 
 
+def _left(pending: dict[Any, Job]) -> int:
+    """The jobs the pending tasks stand for (a batch counts its members)."""
+    return sum(jobs_in(job) for job in pending.values())
+
+
 @dataclass(frozen=True)
 class ClusterExecutor:
     """Run jobs on the Dask scheduler at ``address`` (``tcp://`` or ``tls://`` with
     ``tls``), waiting at most ``timeout_s`` [s] for it to answer and at most
-    ``no_workers_s`` [s] while it has no worker (module docs)."""
+    ``no_workers_s`` [s] while it has no worker, in batches of at most ``batch`` jobs
+    (module docs)."""
 
     address: str
     timeout_s: float = CONNECT_TIMEOUT_S
     tls: TLSFiles | None = None
     no_workers_s: float = NO_WORKERS_S
+    batch: int = 1
 
     def __post_init__(self) -> None:
         check_address(self.address)
@@ -211,6 +222,8 @@ class ClusterExecutor:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and 0 < value < 1e6):
                 raise ConfigurationError(f"{name} must be a positive number of seconds")
+        if not isinstance(self.batch, int) or isinstance(self.batch, bool) or self.batch < 1:
+            raise ConfigurationError(f"the batch size must be at least 1, got {self.batch!r}")
 
     def connect(self) -> Any:
         """A ``distributed.Client`` of the scheduler, after it answered (module docs)."""
@@ -243,11 +256,28 @@ class ClusterExecutor:
             ) from None
 
     def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
-        """Submit ``jobs`` to the cluster; yields ``(job, exception, result)`` as they
-        finish; raises :class:`WorkersGone` (module docs)."""
+        """Submit ``jobs`` to the cluster in batches; yields ``(job, exception, result)``
+        as each batch finishes; raises :class:`WorkersGone` (module docs)."""
         if not jobs:
             return
         client = self.connect()
+        yield from unbatched(self._run_tasks(client, jobs))
+
+    def _threads(self, client: Any) -> int:
+        """The worker threads of the cluster now (at least 1: batches for one worker when
+        none has joined yet)."""
+        try:
+            return max(1, sum(client.nthreads().values()))
+        except (OSError, TimeoutError):
+            return 1
+
+    def _run_tasks(
+        self, client: Any, jobs: Sequence[Job]
+    ) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Submit ``jobs`` as batches on ``client``; yields each batch as it finishes and
+        closes the client at the end."""
+        if self.batch > 1:
+            jobs = batched(jobs, self._threads(client), self.batch)
         tag = uuid.uuid4().hex[:12]
         pending: dict[Any, Job] = {}
         finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
@@ -262,15 +292,15 @@ class ClusterExecutor:
                 try:
                     fut = finished.get(timeout=poll)
                 except queue.Empty:
-                    if self._workers(client, len(pending)):
+                    if self._workers(client, _left(pending)):
                         alone_since = None
                         continue
                     alone_since = time.monotonic() if alone_since is None else alone_since
                     if time.monotonic() - alone_since >= self.no_workers_s:
                         raise WorkersGone(
                             f"the Dask scheduler at {self.address} has had no worker for "
-                            f"{self.no_workers_s:g} s; {len(pending)} runs not done",
-                            len(pending),
+                            f"{self.no_workers_s:g} s; {_left(pending)} runs not done",
+                            _left(pending),
                         ) from None
                     continue
                 alone_since = None

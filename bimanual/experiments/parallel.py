@@ -8,7 +8,14 @@ worker processes run them, in what order they finish, or whether they run in thi
 
 Workers are started with ``spawn`` (not ``fork``): a fresh interpreter per worker inherits
 no MuJoCo or BLAS thread state from the parent, and behaves the same on every platform.
-With ``jobs=1`` everything runs in this process (no pool, same results). The same jobs run
+With ``jobs=1`` everything runs in this process (no pool, same results).
+
+Short jobs go to workers in batches (``batch``: at most that many per task, the sizes from
+:func:`batch_sizes`: large first, single jobs last, so no worker waits long at the end), so
+that scheduling and pickling are paid per batch, not per job; each job still yields its own
+result. A pool can be opened once and warmed (:meth:`ProcessPool.open`, ``warm``: a job
+each worker runs as it starts, e.g. to import the simulator and compile the robots), then
+reused for any number of :func:`run_jobs` calls. The same jobs run
 on a Dask cluster through :class:`bimanual.experiments.cluster.ClusterExecutor` (handshake
 timeout, a stop when the cluster has no worker, ``tls://``; what ``experiment sweep
 --scheduler`` uses) or :class:`bimanual.experiments.dask_executor.DaskExecutor`, passed as
@@ -24,7 +31,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import queue
 import sys
+import time
 from collections.abc import Callable, Hashable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -39,12 +48,20 @@ __all__ = [
     "InProcess",
     "Job",
     "JobError",
+    "OpenPool",
     "ProcessPool",
+    "batch_sizes",
+    "batched",
     "default_jobs",
+    "jobs_in",
     "local_executor",
     "run_jobs",
     "run_on",
+    "unbatched",
 ]
+
+#: Seconds :meth:`OpenPool.wait_ready` waits, by default, for every worker to be warm.
+READY_TIMEOUT_S = 300.0
 
 
 class JobError(BimanualError, RuntimeError):
@@ -112,28 +129,188 @@ class InProcess:
                 yield job, None, result
 
 
+def batch_sizes(n: int, workers: int, cap: int) -> list[int]:
+    """Sizes of the batches ``n`` jobs go to ``workers`` in, at most ``cap`` jobs each.
+
+    Guided: each batch is a quarter of a worker's share of the jobs still left
+    (``ceil(left / (4 workers))``, at most ``cap``, at least 1), so the first batches are
+    large (few tasks to schedule) and the last ones single jobs (no worker idles long at
+    the end while another finishes a large batch).
+
+    >>> batch_sizes(10, 1, 4)
+    [3, 2, 2, 1, 1, 1]
+    """
+    if n < 0 or workers < 1 or cap < 1:
+        raise ConfigurationError(
+            f"batch sizes need n >= 0, workers >= 1 and cap >= 1, got {n}, {workers}, {cap}"
+        )
+    sizes: list[int] = []
+    left = n
+    while left > 0:
+        size = max(1, min(cap, -(-left // (4 * workers))))
+        sizes.append(size)
+        left -= size
+    return sizes
+
+
+def _run_batch(jobs: tuple[Job, ...]) -> list[tuple[BaseException | None, Any]]:
+    """Run ``jobs`` in order in this worker: ``(exception or None, result)`` for each,
+    up to and including the first that raises (the rest are not run)."""
+    out: list[tuple[BaseException | None, Any]] = []
+    for job in jobs:
+        try:
+            out.append((None, job()))
+        except Exception as exc:
+            out.append((exc, None))
+            break
+    return out
+
+
+def batched(jobs: Sequence[Job], workers: int, cap: int) -> list[Job]:
+    """``jobs`` as batch jobs (sizes: :func:`batch_sizes`; keys ``("batch", i)``), each
+    running its jobs in order in one worker; ``cap == 1``: the jobs themselves."""
+    if cap == 1:
+        return list(jobs)
+    out: list[Job] = []
+    start = 0
+    for i, size in enumerate(batch_sizes(len(jobs), workers, cap)):
+        out.append(Job(("batch", i), _run_batch, (tuple(jobs[start : start + size]),)))
+        start += size
+    return out
+
+
+def jobs_in(job: Job) -> int:
+    """How many jobs ``job`` stands for: its members for a batch job, else 1."""
+    return len(job.args[0]) if job.fn is _run_batch else 1
+
+
+def unbatched(
+    stream: Iterator[tuple[Job, BaseException | None, Any]],
+) -> Iterator[tuple[Job, BaseException | None, Any]]:
+    """The ``(job, exception, result)`` of every job of the batch jobs in ``stream`` (jobs
+    that are not batches pass through). A batch that failed as a whole (its worker died)
+    is a failure of its first job; closing this iterator closes ``stream``."""
+    try:
+        for job, exc, result in stream:
+            if job.fn is not _run_batch:
+                yield job, exc, result
+                continue
+            members: tuple[Job, ...] = job.args[0]
+            if exc is not None:
+                yield members[0], exc, None
+                continue
+            for member, (member_exc, member_result) in zip(members, result, strict=False):
+                yield member, member_exc, member_result
+    finally:
+        close = getattr(stream, "close", None)
+        if close is not None:
+            close()
+
+
+def _start_worker(warm: Job | None, ready: Any) -> None:
+    """A pool worker's first act: run ``warm`` (imports, model caches; an exception is
+    ignored: the job that needs what failed reports it) and put ``(pid, seconds)`` on
+    ``ready``."""
+    t0 = time.perf_counter()
+    if warm is not None:
+        try:
+            warm()
+        except Exception:  # noqa: BLE001 - the runs that need it fail with the reason
+            pass
+    ready.put((os.getpid(), time.perf_counter() - t0))
+
+
+def _pid() -> int:
+    return os.getpid()
+
+
 @dataclass(frozen=True)
 class ProcessPool:
-    """Up to ``workers`` spawned worker processes on this machine."""
+    """Up to ``workers`` spawned worker processes on this machine; each runs ``warm``
+    (a :class:`Job`, or ``None``) once as it starts; jobs go to them in batches of at most
+    ``batch`` (:func:`batch_sizes`). :meth:`run` starts a pool for its jobs;
+    :meth:`open` starts one to keep for several calls."""
 
     workers: int
+    warm: Job | None = None
+    batch: int = 1
 
     def __post_init__(self) -> None:
         if int(self.workers) < 1:
             raise ConfigurationError(
                 f"the number of workers must be at least 1, got {self.workers}"
             )
+        if int(self.batch) < 1:
+            raise ConfigurationError(f"the batch size must be at least 1, got {self.batch}")
+
+    def open(self) -> OpenPool:
+        """A started pool of ``workers`` processes, kept until it is closed (a context
+        manager)."""
+        return OpenPool(self)
 
     def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
-        """Run ``jobs`` in the pool; yields as they finish."""
+        """Run ``jobs`` in a pool started for them; yields as they finish."""
         if not jobs:
             return
+        workers = min(self.workers, len(jobs))
+        with OpenPool(ProcessPool(workers, self.warm, self.batch)) as pool:
+            yield from pool.run(jobs)
+
+
+class OpenPool:
+    """A started :class:`ProcessPool` (an :class:`Executor`), reused by every
+    :meth:`run` until :meth:`close` (or the end of its ``with`` block)."""
+
+    def __init__(self, config: ProcessPool) -> None:
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=ctx) as pool:
+        self.config = config
+        self._ready: Any = ctx.Queue()
+        self._pool = ProcessPoolExecutor(
+            max_workers=config.workers,
+            mp_context=ctx,
+            initializer=_start_worker,
+            initargs=(config.warm, self._ready),
+        )
+
+    def wait_ready(self, timeout_s: float = READY_TIMEOUT_S) -> dict[int, float]:
+        """Start every worker and wait until each has run ``warm``: the seconds each
+        took, by process id. Raises :class:`JobError` when one does not within
+        ``timeout_s``."""
+        for fut in [self._pool.submit(_pid) for _ in range(self.config.workers)]:
+            fut.result(timeout=timeout_s)  # a submission starts a worker while below max
+        warmed: dict[int, float] = {}
+        deadline = time.monotonic() + timeout_s
+        while len(warmed) < self.config.workers:
             try:
-                yield from run_on(pool, jobs)
-            finally:
-                pool.shutdown(wait=True, cancel_futures=True)
+                pid, seconds = self._ready.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                raise JobError(
+                    "start",
+                    TimeoutError(
+                        f"{len(warmed)} of {self.config.workers} workers warm after {timeout_s:g} s"
+                    ),
+                ) from None
+            warmed[pid] = seconds
+        return warmed
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, BaseException | None, Any]]:
+        """Run ``jobs`` on this pool in batches (:func:`batched`); yields each job as its
+        batch finishes."""
+        if not jobs:
+            return
+        tasks = batched(jobs, self.config.workers, self.config.batch)
+        yield from unbatched(run_on(self._pool, tasks))
+
+    def close(self) -> None:
+        """Stop the workers (jobs not yet started are cancelled)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        self._ready.close()
+
+    def __enter__(self) -> OpenPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def run_on(
@@ -155,13 +332,18 @@ def run_on(
             fut.cancel()
 
 
-def local_executor(workers: int | None, n_jobs: int) -> Executor:
+def local_executor(
+    workers: int | None, n_jobs: int, *, warm: Job | None = None, batch: int = 1
+) -> Executor:
     """The executor :func:`run_jobs` uses without one: this process for ``workers == 1`` or
-    a single job, a :class:`ProcessPool` otherwise (``None``: :func:`default_jobs`)."""
+    a single job, a :class:`ProcessPool` otherwise (``None``: :func:`default_jobs`), whose
+    workers run ``warm`` as they start and get jobs in batches of at most ``batch``."""
     n = default_jobs() if workers is None else int(workers)
     if n < 1:
         raise ConfigurationError(f"the number of workers must be at least 1, got {workers}")
-    return InProcess() if n == 1 or n_jobs <= 1 else ProcessPool(min(n, n_jobs))
+    if n == 1 or n_jobs <= 1:
+        return InProcess()
+    return ProcessPool(min(n, n_jobs), warm=warm, batch=batch)
 
 
 def run_jobs(

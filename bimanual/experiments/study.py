@@ -62,9 +62,18 @@ __all__ = [
     "TaskSource",
     "load_study",
     "run_point",
+    "warm_worker",
 ]
 
 MAX_RUNS = 1_000_000
+#: Simulated seconds of runs a worker is sent in one task, at most (:meth:`Study.batch_size`).
+BATCH_SIMULATED_S = 10.0
+#: Runs a worker is sent in one task, at most.
+MAX_BATCH = 8
+#: (task, robot) pairs a worker warms with, at most, before only one per robot.
+MAX_WARM_PAIRS = 16
+#: Simulated seconds of the run :func:`warm_worker` makes of each task on each robot.
+WARM_SIMULATED_S = 0.002
 _Finite = Annotated[float, Field(allow_inf_nan=False)]
 _Name = Annotated[str, Field(min_length=1, max_length=200)]
 
@@ -387,6 +396,28 @@ def run_point(run: StudyRun, task: TaskSource | str, robot: RobotProfile | str) 
     return row
 
 
+def warm_worker(pairs: tuple[tuple[TaskSource | str, RobotProfile | str], ...]) -> int:
+    """Prepare this process for runs of each ``(task, robot)`` of ``pairs``: import the
+    simulator and make a run of :data:`WARM_SIMULATED_S` of each, which validates the task
+    and compiles the robot (or the task's scene) and the start posture into this process's
+    caches, where every later run of them finds them. A pair that fails is left (its runs
+    report why); returns how many warmed. The caches hold only what the inputs determine,
+    so a warmed worker's rows are the rows of a cold one."""
+    from sim.runner import SimConfig, simulate
+
+    warmed = 0
+    for task, robot in pairs:
+        try:
+            validated = _validated_source(task)
+            simulate(
+                validated, (), seed=0, config=SimConfig(max_time_s=WARM_SIMULATED_S), robot=robot
+            )
+        except Exception:  # noqa: BLE001 - the study's own runs of the pair report it
+            continue
+        warmed += 1
+    return warmed
+
+
 @dataclass(frozen=True)
 class Study:
     """A loaded study: the ``spec``, the file it came from, where each task and robot named
@@ -423,6 +454,32 @@ class Study:
         study has it (a study built by hand may give only the paths)."""
         task = self.task_sources.get(run.task, self.task_files[run.task])
         return run, task, self.robots.get(run.robot, self.robot_files[run.robot])
+
+    def warm_args(self) -> tuple[tuple[TaskSource | str, RobotProfile | str], ...]:
+        """The ``(task, robot)`` pairs a worker of this study warms with (the argument of
+        :func:`warm_worker`, as the runs are sent them): every pair of the study when it
+        has at most :data:`MAX_WARM_PAIRS`, else the first task of each robot (imports and
+        the robot's model; each other task is prepared by its first run in the worker)."""
+        pairs = list(dict.fromkeys((r.task, r.robot) for r in self.spec.runs()))
+        if len(pairs) > MAX_WARM_PAIRS:
+            pairs = list({robot: (task, robot) for task, robot in reversed(pairs)}.values())[::-1]
+        return tuple(
+            (
+                self.task_sources.get(t, self.task_files[t]),
+                self.robots.get(r, self.robot_files[r]),
+            )
+            for t, r in pairs
+        )
+
+    def batch_size(self) -> int:
+        """At most how many runs a worker gets in one task: runs capped at ``max_time_s``
+        simulated seconds go in batches of up to :data:`BATCH_SIMULATED_S` simulated
+        seconds (at most :data:`MAX_BATCH` runs), so that short runs pay the scheduling per
+        batch; runs without a cap last their task and go one by one."""
+        cap = self.spec.max_time_s
+        if cap is None:
+            return 1
+        return max(1, min(MAX_BATCH, int(BATCH_SIMULATED_S // cap)))
 
 
 @lru_cache(maxsize=1)
