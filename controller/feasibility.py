@@ -208,7 +208,11 @@ class CollisionModel:
     """Collision geometry of the arm model (convex hulls of the collision meshes, as MuJoCo
     collides meshes) with its active pairs: ``pair_links`` / ``pair_hands`` per pair, and
     ``levers`` (pairs, n) [m per rad]: how far a point of either object of a pair can move
-    per radian of each arm joint (arm-joint order), the bound of conservative advancement."""
+    per radian of each arm joint (arm-joint order), the bound of conservative advancement.
+
+    The pairs come in ``groups`` too (:class:`PairGroups`): the parts an arm joint carries
+    rigidly (the welded gripper parts) as one hull, whose distance bounds every pair of
+    its parts from below."""
 
     model: pin.Model
     geometry: pin.GeometryModel
@@ -217,6 +221,25 @@ class CollisionModel:
     pair_links: tuple[tuple[str, str], ...]
     pair_hands: tuple[Hand | None, ...]
     levers: np.ndarray = field(repr=False)
+    groups: PairGroups | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True, eq=False)
+class PairGroups:
+    """The active pairs grouped by the rigid bodies they join: each arm joint's parts merged
+    into one convex hull (in the joint's frame), every other part on its own.
+
+    ``geometry`` / ``geometry_data`` hold one collision pair per group of two or more pairs
+    (``members[g]``: the pair indices of group ``g``, its distance a lower bound of theirs:
+    each part lies in the merged hull); ``levers`` (groups, n) the largest of its members'
+    levers (a point of a hull is a mean of its parts' points, no farther from a joint than
+    the farthest of them); ``single`` the pairs that are a group of their own."""
+
+    geometry: pin.GeometryModel
+    geometry_data: pin.GeometryData
+    members: tuple[np.ndarray, ...]
+    levers: np.ndarray = field(repr=False)
+    single: np.ndarray = field(repr=False)
 
 
 def srdf_disabled_pairs(profile: RobotProfile) -> set[frozenset[str]]:
@@ -352,47 +375,157 @@ def collision_model(robot: RobotProfile | str | None = None) -> CollisionModel:
             for i, j in kept
         ),
         levers=levers,
+        groups=_pair_groups(model, geom, kept, levers),
+    )
+
+
+def _merged_hull(geom: pin.GeometryModel, parts: list[int]) -> object:
+    """One convex hull of the hulls ``parts`` (which one joint carries), in that joint's
+    frame; a primitive (a cylinder, a box) enters by the corners of its bounding box, so
+    the hull contains every part."""
+    import coal
+
+    points = coal.StdVec_Vec3s()
+    for k in parts:
+        obj = geom.geometryObjects[k]
+        g = obj.geometry
+        if hasattr(g, "points"):
+            local = np.asarray(g.points())
+        else:
+            g.computeLocalAABB()
+            lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
+            local = np.array([[(lo, hi)[c >> a & 1][a] for a in range(3)] for c in range(8)])
+        rot, pos = obj.placement.rotation, obj.placement.translation
+        for p in local @ rot.T + pos:
+            points.append(p)
+    return coal.ConvexBase.convexHull(points, False, "Qt")
+
+
+def _pair_groups(
+    model: pin.Model, geom: pin.GeometryModel, kept: list[tuple[int, int]], levers: np.ndarray
+) -> PairGroups:
+    """The pairs ``kept`` grouped by rigid body (:class:`PairGroups`)."""
+    objs = geom.geometryObjects
+    on_joint: dict[int, list[int]] = {}
+    for k, obj in enumerate(objs):
+        on_joint.setdefault(obj.parentJoint, []).append(k)
+    merged = {j: parts for j, parts in on_joint.items() if j > 0 and len(parts) > 1}
+
+    def body(k: int) -> tuple[int, int]:  # (joint, -1) for a merged joint, else (-1, part)
+        j = objs[k].parentJoint
+        return (j, -1) if j in merged else (-1, k)
+
+    by_bodies: dict[tuple[tuple[int, int], tuple[int, int]], list[int]] = {}
+    for p, (i, j) in enumerate(kept):
+        by_bodies.setdefault((body(i), body(j)), []).append(p)
+    grouped = pin.GeometryModel()
+    index: dict[tuple[int, int], int] = {}
+
+    def add(b: tuple[int, int]) -> int:
+        if b not in index:
+            if b[0] >= 0:
+                shape = _merged_hull(geom, merged[b[0]])
+                obj = pin.GeometryObject(f"joint-{b[0]}", b[0], pin.SE3.Identity(), shape)
+            else:
+                obj = pin.GeometryObject(objs[b[1]])
+            index[b] = grouped.addGeometryObject(obj)
+        return index[b]
+
+    members, single = [], []
+    for (a, b), pairs in by_bodies.items():
+        if len(pairs) == 1:
+            single.extend(pairs)
+            continue
+        grouped.addCollisionPair(pin.CollisionPair(add(a), add(b)))
+        members.append(np.array(pairs, dtype=np.int64))
+    group_levers = np.array([levers[m].max(axis=0) for m in members]).reshape(
+        len(members), levers.shape[1]
+    )
+    return PairGroups(
+        geometry=grouped,
+        geometry_data=pin.GeometryData(grouped),
+        members=tuple(members),
+        levers=group_levers,
+        single=np.array(sorted(single), dtype=np.int64),
     )
 
 
 _REFRESH = 0.5  # a query also refreshes the pairs that have used this share of their budget
 
 
-class _Clearance:
-    """Per-pair conservative advancement: a pair is queried again only once the joint
-    motion since its last query could have closed its clearance."""
+_GROUP_MARGIN_M = 1e-4
+"""A merged hull nearer than this [m] to the other body of its group opens the group: its
+pairs are queried one by one (far above the distance queries' own tolerance)."""
 
-    def __init__(self, coll: CollisionModel) -> None:
+
+class _Clearance:
+    """Conservative advancement: a pair is queried again only once the joint motion since
+    its last query could have closed its clearance; the pairs of a group
+    (:class:`PairGroups`) only once the motion could have closed the clearance of its
+    merged hull and that one query finds the hull within :data:`_GROUP_MARGIN_M` (the
+    group is open). Every pair that collides is queried at every sample: the answer (the
+    first colliding pair by index, or None) is the one of querying every pair.
+    ``exhaustive`` queries every pair at every sample (the reference for the tests)."""
+
+    def __init__(self, coll: CollisionModel, exhaustive: bool = False) -> None:
         self.coll = coll
+        self.exhaustive = exhaustive
         n = len(coll.pair_links)
         self.clearance = np.zeros(n)  # all pairs queried at the first call
         self.used = np.zeros(n)
+        groups = coll.groups
+        self.groups = groups if groups is not None and len(groups.members) else None
+        m = 0 if self.groups is None else len(self.groups.members)
+        self.group_clearance = np.zeros(m)
+        self.group_used = np.zeros(m)
+        # per pair: its group (-1: a group of its own); the pairs of the open groups
+        self.group_of = np.full(n, -1, dtype=np.int64)
+        if self.groups is not None:
+            for g, members in enumerate(self.groups.members):
+                self.group_of[members] = g
+        self.open = np.zeros(m, dtype=bool)
         self.queries = 0
 
     def check(self, q_pin: np.ndarray, dq_abs: np.ndarray | None) -> int | None:
         """The index of a colliding pair at ``q_pin`` (None: none), given the joint motion
         ``|dq|`` (arm-joint order) since the previous call."""
         c = self.coll
-        if dq_abs is not None:
-            used = self.used
-            used += c.levers @ dq_abs
-            if not (used >= self.clearance).any():
-                return None
-            # the kinematics are paid for now: refresh every pair past half its budget too,
-            # so that the next queries come in fewer, larger batches
-            due = np.flatnonzero(used >= _REFRESH * self.clearance)
-        else:  # the first call: every pair, in one C++ loop
-            m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+        m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+        if dq_abs is None or self.exhaustive:  # every pair, in one C++ loop
             pin.computeDistances(m, d, g, gd, q_pin)
             dists = np.array([r.min_distance for r in gd.distanceResults])
             self.queries += len(dists)
             self.clearance[:] = np.maximum(dists, 0.0)
             self.used[:] = 0.0
+            self.open[:] = True  # every group's pairs have their own clearance now
+            self.group_clearance[:] = 0.0
+            self.group_used[:] = 0.0
             touching = np.flatnonzero(dists <= 0.0)
             return int(touching[0]) if len(touching) else None
-        m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+        used = self.used
+        used += c.levers @ dq_abs
+        pair_due = used >= self.clearance
+        groups = self.groups
+        if groups is not None:
+            self.group_used += groups.levers @ dq_abs
+            group_due = self.group_used >= self.group_clearance
+            # a pair of a closed group is safe while its group's clearance lasts
+            pair_due &= (self.group_of < 0) | self.open[self.group_of]
+            if not (pair_due.any() or group_due.any()):
+                return None
+        elif not pair_due.any():
+            return None
         pin.forwardKinematics(m, d, q_pin)  # joint placements: all the geometry needs
         pin.updateGeometryPlacements(m, d, g, gd)
+        if groups is not None:
+            self._groups(m, d, q_pin)
+            pair_due = (self.group_of < 0) | self.open[self.group_of]
+            pair_due &= used >= _REFRESH * self.clearance
+        else:
+            # the kinematics are paid for now: refresh every pair past half its budget
+            # too, so that the next queries come in fewer, larger batches
+            pair_due = used >= _REFRESH * self.clearance
+        due = np.flatnonzero(pair_due)
         distance = pin.computeDistance
         dists = np.array([distance(g, gd, k).min_distance for k in due.tolist()])
         self.queries += len(due)
@@ -400,6 +533,32 @@ class _Clearance:
         self.used[due] = 0.0
         touching = np.flatnonzero(dists <= 0.0)
         return int(due[touching[0]]) if len(touching) else None
+
+    def _groups(self, m: pin.Model, d: pin.Data, q_pin: np.ndarray) -> None:
+        """Query the merged hulls past half their budget (the joint placements are
+        current): a hull clear by more than :data:`_GROUP_MARGIN_M` closes its group (its
+        pairs need no query while that clearance lasts), a nearer one opens it."""
+        groups = self.groups
+        assert groups is not None
+        due = np.flatnonzero(self.group_used >= _REFRESH * self.group_clearance)
+        if not len(due):
+            return
+        gg, ggd = groups.geometry, groups.geometry_data
+        pin.updateGeometryPlacements(m, d, gg, ggd)
+        distance = pin.computeDistance
+        dists = np.array([distance(gg, ggd, k).min_distance for k in due.tolist()])
+        self.queries += len(due)
+        closed = dists > _GROUP_MARGIN_M
+        self.group_clearance[due] = np.where(closed, dists, 0.0)
+        self.group_used[due] = 0.0
+        self.open[due] = ~closed
+        # the pairs' own budgets keep counting the motion, so they stay valid; a closed
+        # hull's distance is a fresh lower bound of each of its pairs' distances too
+        for k, dist in zip(due[closed].tolist(), dists[closed].tolist(), strict=True):
+            members = groups.members[k]
+            left = self.clearance[members] - self.used[members]
+            self.clearance[members] = np.maximum(left, dist)
+            self.used[members] = 0.0
 
 
 # --------------------------------------------------------------------------- the check
@@ -459,24 +618,25 @@ class _Solver:
         :meth:`errors`."""
         m, d = self.model, self.data
         poses = self.poses
+        fid_l, fid_r = self.fids
+        # only the two TCP frames are placed (the same product as placing every frame)
         if jacobian:
             pin.computeJointJacobians(m, d, q)
-            pin.updateFramePlacements(m, d)
+            poses[0] = pin.updateFramePlacement(m, d, fid_l).homogeneous
+            poses[1] = pin.updateFramePlacement(m, d, fid_r).homogeneous
             jac = self.jac
-            for k, fid in enumerate(self.fids):
-                poses[k] = d.oMf[fid].homogeneous
-                jac[6 * k : 6 * k + 6] = pin.getFrameJacobian(
-                    m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-                )
+            jac[:6] = pin.getFrameJacobian(m, d, fid_l, _WORLD_ALIGNED)
+            jac[6:] = pin.getFrameJacobian(m, d, fid_r, _WORLD_ALIGNED)
             errs, self.other_errors = self.errors2(goal, other, fill=True)
             # Levenberg-Marquardt damping: negligible near the target, strong far from it
             # (a far target otherwise gives huge steps that oscillate between the limits)
-            lam = 1e-6 + 1e-2 * float(self.err @ self.err)
+            err = self.err
+            lam = 1e-6 + 1e-2 * float(err @ err)
             self.pinv = jac.T @ np.linalg.inv(jac @ jac.T + lam * self.eye12)
             return errs
-        pin.framesForwardKinematics(m, d, q)
-        for k, fid in enumerate(self.fids):
-            poses[k] = d.oMf[fid].homogeneous
+        pin.forwardKinematics(m, d, q)
+        poses[0] = pin.updateFramePlacement(m, d, fid_l).homogeneous
+        poses[1] = pin.updateFramePlacement(m, d, fid_r).homogeneous
         errs, self.other_errors = self.errors2(goal, other, fill=True)
         return errs
 
@@ -572,6 +732,7 @@ def _fmt(p: np.ndarray) -> str:
 
 
 _MAX_STEP_RAD = 0.2  # largest joint change of one IK step [rad]
+_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # flat indices into a 3x3 matrix E: vee(E - E^T) = E[(2,1),(0,2),(1,0)] - E[(1,2),(2,0),(0,1)]
 _VEE_PLUS = np.array([7, 2, 3])
 _VEE_MINUS = np.array([5, 6, 1])
@@ -620,21 +781,33 @@ def check_feasibility(
     *,
     period_s: float = SAMPLE_PERIOD_S,
     collisions: bool = True,
+    exhaustive: bool = False,
 ) -> FeasibilityReport:
-    """Check ``task`` along its nominal plan on ``robot`` (module docs)."""
+    """Check ``task`` along its nominal plan on ``robot`` (module docs). ``exhaustive``
+    queries every collision pair (and, with a scene, every geometry against every box) at
+    every sample instead of skipping the queries the motion bound proves clear: the same
+    problems, slower (the reference of the tests)."""
     t0 = _time.perf_counter()
     profile = resolve_profile(robot)
     arm = load_arm_model(profile)
     plan = nominal_plan(task, period_s)
     solver = _Solver(arm)
-    clearance = _Clearance(collision_model(profile)) if collisions else None
+    clearance = _Clearance(collision_model(profile), exhaustive) if collisions else None
     scene = None
     if task.objects or (task.scene is not None and task.scene.fixed_boxes()):
         from controller.feasibility_scene import SceneCheck
 
         coll = clearance.coll if clearance is not None else None
         scene = SceneCheck(
-            task, arm, coll, plan.t, plan.targets, plan.segment, plan.at_waypoint, timeline(task)
+            task,
+            arm,
+            coll,
+            plan.t,
+            plan.targets,
+            plan.segment,
+            plan.at_waypoint,
+            timeline(task),
+            exhaustive=exhaustive,
         )
     problems: list[Problem] = []
     index: dict[tuple[int | None, Hand | None, ErrorCode], int] = {}

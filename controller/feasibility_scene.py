@@ -287,10 +287,25 @@ class SceneCheck:
 
     ``report(code, k, hand, t, message)`` is the check's reporter (one problem per
     segment, hand and code); ``coll`` the :class:`~controller.feasibility.CollisionModel`
-    (None: no arm geometry checks), ``segment`` (S, 2) the plan's segments."""
+    (None: no arm geometry checks), ``segment`` (S, 2) the plan's segments; ``exhaustive``
+    bounds every geometry against the boxes at every sample (no conservative advancement:
+    the reference of the tests)."""
 
-    def __init__(self, task: Task, arm: ArmModel, coll, t, targets, segment, at_waypoint, spans):
+    def __init__(
+        self,
+        task: Task,
+        arm: ArmModel,
+        coll,
+        t,
+        targets,
+        segment,
+        at_waypoint,
+        spans,
+        *,
+        exhaustive: bool = False,
+    ):
         self.task = task
+        self.exhaustive = exhaustive
         self.arm = arm
         self.coll = coll
         self.t = t
@@ -386,7 +401,7 @@ class SceneCheck:
         g = self._geoms
         if g is None:
             return
-        if dq_abs is not None:
+        if dq_abs is not None and not self.exhaustive:
             self._used += g["levers"] @ dq_abs
             if not (self._used >= self._clear).any():
                 return
