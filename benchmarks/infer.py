@@ -22,10 +22,19 @@ sampled at 50 Hz and 2 mm (per axis) / 1 degree (per axis) Gaussian noise is add
 objects the hands hold are derived from the categories where the task names none: ``sym``
 holds one object in both hands, an asymmetric leader holds the reference object and its
 follower a tool half of the time, an acting hand of another category holds something a
-third of the time; a hand keeps its object into the next segment where it holds one there.
+third of the time; a hand keeps its object into the next segment where it holds one there,
+or (chance ``SWITCH_P``) takes another one straight away, without a release; a new grasp is
+recorded late half of the time (the object column starts 0.1-0.4 s into the segment, so a
+hold starts mid-segment and, in the first segment, mid-demonstration).
 
 Each demonstration is inferred with the object columns (``frame_accuracy_objects``) and
 without (``frame_accuracy``, default ``prefer free``; ``frame_accuracy_prefer_coupled``).
+The default is also scored by ``coverage_free``: the share of frames whose true category
+is the chosen one or a listed alternative of a segment marked ambiguous, with
+``ambiguous_share_free`` (frames in ambiguous segments) and
+``most_alternatives_ambiguous``. Every task inferred with objects is validated as
+``bimanual validate`` reads its file (no robot: spatial and temporal checks):
+``valid_objects`` counts those that pass, ``invalid_objects`` names the first problems.
 Reported: frame-wise category accuracy, boundary errors [s] (each true boundary between two
 *different* categories, to the nearest inferred boundary; boundaries between two segments of
 one category cannot be seen and are not scored), the accuracy of each hand's (trajectory,

@@ -4,20 +4,34 @@ A segment's **confidence** in a category is the mean of the per-sample posterior
 (:func:`~spatial_graph.infer.evidence.category_posteriors`) over the segment, each sample
 weighted by its duration and by the probability that some hand moves in it (a sample where
 both hands rest says nothing about the category).
-Categories within ``ambiguity_ratio`` of the best are **close**; where kinematics alone
-cannot decide, more are added:
+Which categories a segment may take:
 
-* hands moving as one (the coupled motion class dominates) while the recording names no
-  objects may be ``sym`` or just two free hands moving in parallel: ``uncoord_bi`` is added.
+* one object in both hands for the whole segment: only a category that keeps the hands
+  rigid (:data:`SHARED_HOLD_CATEGORIES`: ``sym`` and the asymmetric ones);
+* ``sym`` only where the smoothed relative pose stays within ``rigid_mm`` and
+  ``rigid_deg`` of its mean (or one object is held in both hands): two hands whose relative
+  pose changes by more than noise leaves are not one rigid body.
+
+Categories within ``ambiguity_ratio`` (objects named) or ``kinematic_ambiguity_ratio``
+(none named) of the best are **close**, at most :data:`MAX_READINGS` of them, best first;
+where kinematics alone cannot decide, a reading is added:
+
+* hands moving as one (the coupled motion class dominates) without object names may be
+  ``sym`` or two free hands moving in parallel: ``uncoord_bi`` is added;
+* both asymmetric categories close: no leader shown, ``uncoord_bi`` is added;
+* one hand moving alone (``uni_*`` the best): a follower whose leader rests moves the
+  same, so that asymmetric category is added.
 
 A segment with more than one close category is **ambiguous**. Where the recording names no
-objects, the kinematics alone cannot decide, and ``prefer`` picks: ``"free"`` (default)
-the least coupled close category (:data:`COUPLING_LEVEL`); ``"coupled"``, where the hands
-moved as one, the most coupled (elsewhere the best); ties go to the higher confidence.
-Where objects are named, what the hands hold is part of the evidence and the best category
-is taken (the segment is still flagged and the close categories listed). A segment that
-is not ambiguous takes the best one. Every category with a confidence of at least
-``report_min`` is listed among the alternatives.
+objects, ``prefer`` picks: ``"free"`` (default) the least coupled close category
+(:data:`COUPLING_LEVEL`); ``"coupled"``, where the hands moved as one, the most coupled
+(elsewhere the best); ties go to the higher confidence. Where objects are named, the best
+category is taken. An ambiguous segment lists exactly its close readings as alternatives
+(at most two), and its evidence holds ``readings`` (best first), ``chosen_by`` and one
+``ambiguity`` line, ``"sym 0.70 / uncoord_bi 0.05: parallel motion (...); chose
+uncoord_bi (--prefer free)"``, so a chosen category with a low confidence is never left
+unexplained. Any other segment lists every category with a confidence of at least
+``report_min``.
 
 Spatial types follow from the category (its Table II defaults); ``loosely``, which has
 none, gets ``(global, relative)`` for the hand whose motion is better explained in the
@@ -370,6 +384,11 @@ def decide_segment(
         "left_speed_mps": round(float(w @ speed[Hand.LEFT]), 4),
         "right_speed_mps": round(float(w @ speed[Hand.RIGHT]), 4),
         "coupling_speed_mps": round(float(w @ features.coupling_speed[a:b]), 4),
+        **(
+            {"relative_drift_mps": round(float(w @ features.drift[a:b]), 4)}
+            if features.drift is not None
+            else {}
+        ),
         "relative_pose_variation": variation,
         "left_in_right_frame_speed_mps": round(float(w @ in_other[Hand.LEFT]), 4),
         "right_in_left_frame_speed_mps": round(float(w @ in_other[Hand.RIGHT]), 4),

@@ -5,7 +5,10 @@ both hands still, only the left moving, only the right moving, both moving as on
 (coupled: the relative pose does not change) and both moving independently. Their
 probabilities come from soft thresholds on the features:
 ``P(moving_h) = sigmoid((speed_h - move_speed) / move_width)`` and ``P(coupled) =
-sigmoid((couple_speed + couple_ratio * mean_speed - coupling_speed) / couple_width)``.
+sigmoid((drift_speed + drift_ratio * mean_speed - drift) / couple_width)``, with the
+relative pose's drift over two windows (:func:`~spatial_graph.infer.features.relative_drift`;
+``coupling_test="speed"`` uses the coupling speed with ``couple_speed`` and
+``couple_ratio`` instead, ``"both"`` the product of the two).
 
 What the hands **hold** falls into five patterns (:data:`HOLD_PATTERNS`): nothing, the left
 only, the right only, one object in both hands (shared) and two different objects.

@@ -21,7 +21,9 @@ seconds, so a researcher can plot it next to the recording and check the decisio
   it, so its approach stays near 1 while it moves; a hand on a task of its own heads
   anywhere;
 * the **relative pose** ``xi_rel`` (right in left, smoothed) itself, for the variation of
-  the relative pose over a segment.
+  the relative pose over a segment, and its **drift** [m/s] (:func:`relative_drift`): how
+  fast it moves over two windows around each sample, the coupling test with a third of the
+  coupling speed's noise.
 
 Local linear regression over a window (a first-order Savitzky-Golay filter for uneven
 sampling) gives the smoothed value and the slope at once; it is unbiased for motions that
@@ -49,7 +51,14 @@ from spatial_graph.errors import ErrorCode, TaskError
 from spatial_graph.model import rpy_to_quat
 from spatial_graph.vocabulary import Hand
 
-__all__ = ["DEFAULT_WINDOW_S", "DEFAULT_LEVER_M", "Features", "local_linear", "compute_features"]
+__all__ = [
+    "DEFAULT_WINDOW_S",
+    "DEFAULT_LEVER_M",
+    "Features",
+    "local_linear",
+    "relative_drift",
+    "compute_features",
+]
 
 #: Width of the centred feature window [s].
 DEFAULT_WINDOW_S = 0.6
