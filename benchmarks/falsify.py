@@ -70,11 +70,11 @@ ROWS: tuple[Row, ...] = (
     # the right hand dragged by a push on the left wrist (the pair moves together): most
     # for a push of full force along about (-0.55, 0.83, 0) or its opposite
     Row("sym-leader-switch", "always(e_a_R < 0.065)", hands=("left",)),
-    # the held tube (1 kg, a 10 s lift): the internal torque a push on the left wrist puts
-    # on it (the force law regulates the internal force, not the torque), smooth in the
-    # force (a quadratic form explains it: R^2 0.98), most for a push along about
-    # (0.04, 0.92, 0.40)
-    Row("scenario-symmetric-objects", "always(tube_m_int < 2.0)", hands=("left",)),
+    # the held tube (1 kg, a 10 s lift), its first 4 s: the relative pose of the hands
+    # under a push on the right wrist (the force law lets the pair yield together, so it
+    # is the push along the tube that moves one grasp against the other), smooth in the
+    # force (a quadratic form explains it: R^2 0.95), most along about +-y
+    Row("scenario-symmetric-objects", "always[0:4](e_rel < 0.014)", hands=("right",)),
 )
 
 
