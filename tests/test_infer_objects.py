@@ -17,7 +17,7 @@ from bimanual import cli
 from bimanual.inference import infer as infer_task
 from bimanual.inference import inference_problems
 from spatial_graph.demonstration import Demonstration
-from spatial_graph.infer import infer
+from spatial_graph.infer import DecisionParams, infer
 from spatial_graph.infer.holds import RELEASE_S, insert_releases
 from spatial_graph.loader import load_task
 from spatial_graph.objects import entry_poses, relative_pose_change
@@ -189,3 +189,37 @@ def test_no_room_for_a_release_is_left_to_the_validation() -> None:
     ]
     out, spans, releases = insert_releases(single, [(0, 1), one], demo.t)
     assert releases == [] and len(out) == 2
+
+
+def test_the_drift_of_the_relative_pose_tells_a_rigid_pair_from_free_hands() -> None:
+    from spatial_graph.infer import compute_features
+
+    demo, _ = _lift()
+    f = compute_features(demo)
+    assert f.drift is not None
+    lift = (demo.t > 2.8) & (demo.t < 4.2)  # the middle of the lift, both hands on the tray
+    part = (demo.t > 5.6) & (demo.t < 6.4)  # parting, each hand on its own way
+    assert float(np.median(f.drift[lift])) < 0.005
+    assert float(np.median(f.drift[part])) > 0.02
+    # the drift is steadier than the coupling speed on the rigid pair (the tracker noise)
+    assert np.std(f.drift[lift]) < np.std(f.coupling_speed[lift])
+
+
+def test_sym_needs_a_relative_pose_that_stays_rigid() -> None:
+    # both hands rise 30 cm together, the right also slides 4 cm towards the left: parallel
+    # enough to read as coupled (without the rule, prefer coupled takes sym), but not one
+    # rigid body
+    demo, _ = demonstration(
+        [phase(3.0, left=(0.0, 0.0, 0.30), right=(0.0, 0.04, 0.30))],
+        noise_m=NOISE_M,
+        noise_rad=NOISE_RAD,
+    )
+    bare = Demonstration(demo.t, demo.left, demo.right)
+    lax = DecisionParams(rigid_mm=1e9, rigid_deg=1e9)
+    assert [s.category for s in infer(bare, prefer="coupled", decision=lax).segments] == [
+        Category.SYM
+    ]
+    for seg in infer(bare, prefer="coupled").segments:
+        variation = seg.evidence["relative_pose_variation"]["position_mm"]  # type: ignore[index]
+        assert variation > 15.0
+        assert seg.category is not Category.SYM

@@ -319,7 +319,12 @@ def decide_segment(
     conf = _split_by_gap(conf, gap_m, model)
     order = [int(i) for i in np.argsort(-conf)]
     patterns = hold_patterns(features)
-    shared = patterns is not None and all(p == "shared" for p in patterns[a:b])
+    hold: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
+    if features.objects is not None:
+        for h in (Hand.LEFT, Hand.RIGHT):
+            hold[h] = _majority(features.objects[h][a:b], w)
+    # what the segment is written holding decides, so the written task is consistent
+    shared = hold[Hand.LEFT] is not None and hold[Hand.LEFT] == hold[Hand.RIGHT]
     # one object in both hands: only a category that keeps them rigid can hold it; and
     # hands whose relative pose changes beyond what noise explains are not one rigid body
     variation = _relative_variation(features, a, b)
@@ -376,10 +381,6 @@ def decide_segment(
         }
     else:
         types = dict(DEFAULT_TYPES[category])
-    hold: dict[Hand, str | None] = {Hand.LEFT: None, Hand.RIGHT: None}
-    if features.objects is not None:
-        for h in (Hand.LEFT, Hand.RIGHT):
-            hold[h] = _majority(features.objects[h][a:b], w)
     evidence: dict[str, object] = {
         "left_speed_mps": round(float(w @ speed[Hand.LEFT]), 4),
         "right_speed_mps": round(float(w @ speed[Hand.RIGHT]), 4),
