@@ -13,10 +13,11 @@ seconds) runs four ways from this process:
   as ``experiment sweep`` makes it: spawned workers, each warmed with the study's tasks and
   robots as it starts, short runs sent in batches);
 * ``dask``: a ``distributed.LocalCluster`` of ``--workers`` single-threaded worker
-  processes on loopback whose workers do not run Dask's statistical profiler
-  (``distributed.worker.profile.enabled: false``, the setting for sweep workers), and
+  processes on loopback, configured for sweeps
+  (:data:`~bimanual.experiments.cluster.SWEEP_WORKER_CONFIG`: no statistical profiler,
+  health checks every second), and
 * ``dask-defaults``: the same cluster with Dask's default configuration (the profiler
-  samples each task's thread every 10 ms).
+  samples each task's thread every 10 ms, event-loop checks every 20 ms), for comparison.
 
 Start costs are excluded from the clock for every executor alike: this process is warmed
 (:func:`~bimanual.experiments.study.warm_worker`: imports, each robot compiled, each task's
@@ -67,6 +68,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bimanual.experiments.cluster import SWEEP_WORKER_CONFIG
 from bimanual.experiments.dask_executor import DaskExecutor
 from bimanual.experiments.parallel import Executor, InProcess, Job, ProcessPool, batch_sizes
 from bimanual.experiments.study import Study, load_study, warm_worker
@@ -75,8 +77,8 @@ from bimanual.experiments.sweep import run_study
 _TASKS = ("uni-r", "uni-l", "asym-r-dom", "sym-shared")
 _FORCES = (0, 50, 100, 150)
 GOAL = 1.7
-#: The Dask configuration of the ``dask`` row's workers (``dask-defaults``: none).
-QUIET_DASK = {"distributed.worker.profile.enabled": False}
+#: The Dask configuration of the ``dask`` row's cluster (``dask-defaults``: none).
+QUIET_DASK = SWEEP_WORKER_CONFIG
 _NAMES = ("one", "pool", "dask", "dask-defaults")
 
 

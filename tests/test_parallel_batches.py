@@ -111,6 +111,22 @@ def test_an_open_pool_is_warm_and_its_robot_cache_hits() -> None:
     assert all(misses == 1 and hits >= 1 for _, (_, hits, misses) in first + again)
 
 
+def test_batches_on_a_dask_cluster_give_the_same_results() -> None:
+    distributed = pytest.importorskip("distributed")
+    from bimanual.experiments.cluster import ClusterExecutor
+
+    jobs = [Job(i, pow, (2, i)) for i in range(30)]
+    with distributed.LocalCluster(
+        n_workers=2, processes=False, protocol="tcp://", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        on_dask = run_jobs(
+            jobs, executor=ClusterExecutor(cluster.scheduler_address, batch=5), desc=None
+        )
+    assert on_dask == run_jobs(jobs, workers=1, desc=None)
+    with pytest.raises(ConfigurationError, match="batch size"):
+        ClusterExecutor("tcp://127.0.0.1:1", batch=0)
+
+
 def test_local_executor_passes_warm_and_batch() -> None:
     warm = Job("warm", _warm_talos)
     pool = local_executor(2, 10, warm=warm, batch=3)

@@ -211,6 +211,21 @@ def test_sweep_cli_json_and_rerun(
     assert (data["executed"], data["skipped"]) == (0, 16)
 
 
+def test_sweep_cli_in_a_warm_pool_and_on_dask_in_batches_gives_one_process_table(
+    study_file: Path, one_process_rows: list[dict], cluster_address: str, tmp_path: Path
+) -> None:
+    """``--jobs 2`` (workers warmed as they start) and ``--scheduler`` send the study's
+    0.3 s runs in batches (of up to 8): the table and the journal are those of one
+    process, one row per run."""
+    assert load_study(study_file).batch_size() == 8
+    for name, where in (("pool", ["--jobs", "2"]), ("dask", ["--scheduler", cluster_address])):
+        out = tmp_path / name
+        assert main(["experiment", "sweep", str(study_file), *where, "--out", str(out)]) == 0
+        assert read_csv_table(out / "results.csv") == one_process_rows
+        assert sorted(read_journal(out / JOURNAL)) == sorted(r["run_id"] for r in one_process_rows)
+        assert len((out / JOURNAL).read_text().splitlines()) == len(one_process_rows)
+
+
 @pytest.mark.parametrize(
     ("argv", "fragment"),
     [

@@ -20,6 +20,12 @@ certificate and its key from :class:`TLSFiles` (``--tls-ca-file``, ``--tls-cert`
 ``--tls-key``) or, without them, from the user's Dask configuration
 (``distributed.comm.tls.ca-file``, ``distributed.comm.tls.client.cert`` and ``.key``).
 
+Dask's defaults suit short tasks; a sweep's tasks are seconds of Python-bound simulation,
+which the workers' statistical profiler (every 10 ms) and their frequent health checks slow
+by up to a quarter on a busy core. :data:`SWEEP_WORKER_CONFIG` is the configuration for
+sweep workers (set it in their Dask configuration, or as ``DASK_DISTRIBUTED__...``
+environment variables where they start); ``benchmarks/sweep.py`` measures both.
+
 ``distributed`` is imported only when a run starts (the ``studies`` extra).
 """
 
@@ -43,6 +49,7 @@ from spatial_graph.errors import ConfigurationError
 __all__ = [
     "CONNECT_TIMEOUT_S",
     "NO_WORKERS_S",
+    "SWEEP_WORKER_CONFIG",
     "ClusterExecutor",
     "TLSFiles",
     "WorkersGone",
@@ -50,6 +57,16 @@ __all__ = [
     "security_for",
 ]
 
+#: The Dask configuration for the processes of a sweep's cluster (module docs): no
+#: statistical profiler in the workers, event-loop health checks every second instead of
+#: every 20 ms, the nanny's memory check every second (100 ms), the system monitor's
+#: samples every 2 s (500 ms).
+SWEEP_WORKER_CONFIG: dict[str, object] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
 #: Seconds to wait for the scheduler to answer (connection, TLS and Dask handshake).
 CONNECT_TIMEOUT_S = 10.0
 #: Seconds the scheduler may have no worker while runs are pending before the sweep stops.
