@@ -341,3 +341,37 @@ def test_event_log_records_times_errors_and_replays_to_the_step_markings() -> No
     for step, idx in last_of_step.items():
         assert replayed[idx] == markings[step + 1]
     assert replayed[-1] == s.net.final
+
+
+@pytest.mark.parametrize("name", ["roll-dough", "sym-leader-switch", "loosely-end", "asym-l-dom"])
+def test_the_quiet_step_shortcut_fires_what_the_full_cascade_fires(name: str) -> None:
+    """:meth:`Scheduler.step` checks only the enabled transitions' guards before it runs
+    the cascade; on errors that pause, resume and switch leaders it gives the same results
+    and event log as running the cascade every step."""
+    import random
+
+    validated = validate_task(load_bundled(name))
+    fast, full = Scheduler(validated), Scheduler(validated)
+    rng = random.Random(7)
+    phi = [0.0, 0.0]
+    seg = [0, 0]
+    durations = fast.durations
+    for i in range(6000):
+        t = i * 0.001
+        # mostly small errors, bursts above the pause threshold
+        e = [rng.choice((0.0, 0.004, 0.02, 0.05)) if rng.random() < 0.02 else 0.001] * 2
+        e[rng.randrange(2)] *= rng.random()
+        env = [e[0], e[1], phi[0], phi[1]]
+        a = fast.step(t, *env)
+        b = full._cascade(t, list(env))
+        assert a == b, (i, a, b)
+        for h, st in enumerate((a.left, a.right)):
+            if st.segment != seg[h]:
+                seg[h], phi[h] = st.segment, 0.0
+            if st.advances:
+                phi[h] = min(1.0, phi[h] + 0.01 / durations[st.segment])
+        if a.done:
+            break
+    assert fast.event_log() == full.event_log()
+    assert fast.marked == full.marked
+    assert len(fast.event_log().events) > 2

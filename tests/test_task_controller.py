@@ -89,3 +89,34 @@ def test_controller_never_imports_mujoco() -> None:
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "False"
+
+
+def test_a_plant_filling_the_controllers_buffers_gives_the_same_run() -> None:
+    """A plant that writes into :attr:`TaskController.sensed` (its TCP positions are the
+    motion buffers' measured rows, ``q`` and ``qvel`` the impedance law's) and one that
+    keeps buffers of its own drive the controller to bitwise the same torques and poses."""
+    validated = validate_task(load_bundled("uni-r"))
+    arm = load_arm_model("talos")
+    ctrls, plants = [], []
+    for shared in (True, False):
+        ctrl = TaskController(
+            validated, initial_targets=np.tile(np.eye(4), (2, 1, 1)), **_arm_settings(arm)
+        )
+        plant = PinocchioPlant(arm, state=ctrl.sensed if shared else None)
+        ctrl.hold(plant.tcp_poses())
+        ctrls.append(ctrl)
+        plants.append(plant)
+    assert plants[0].state.tcp_position is ctrls[0].sensed.tcp_position
+    assert np.shares_memory(ctrls[0].sensed.tcp_position, ctrls[0].buffers.measured)
+    assert not np.shares_memory(plants[1].state.tcp_position, ctrls[1].buffers.measured)
+    for _ in range(1500):
+        taus = []
+        for ctrl, plant in zip(ctrls, plants, strict=True):
+            out = ctrl.update(plant.sense())
+            taus.append(out.tau.copy())
+            plant.apply(out.tau)
+            plant.step()
+        assert np.array_equal(taus[0], taus[1])
+        assert np.array_equal(ctrls[0].buffers.poses, ctrls[1].buffers.poses)
+        assert ctrls[0].errors == ctrls[1].errors
+    assert ctrls[0].phases[1] > 0.1
