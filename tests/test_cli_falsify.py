@@ -125,7 +125,7 @@ def test_a_bounded_spec_stops_the_runs_after_its_horizon_and_still_reproduces(ca
 
     spec = "always[0:1.5](e_a_R < 0.02)"
     r = bimanual.falsify(UNI_R, spec, budget=4, method="random", seed=1, progress=None)
-    assert r.space.duration == 1.5  # the pushes act inside the horizon
+    assert r.space.duration == r.to_json()["pushed_until_s"] == 1.5  # inside the horizon
     assert all(s.push.t1 <= 1.5 for s in r.runs)
     assert {s.outcome for s in r.runs} == {"horizon"}  # each run stopped just after it
     best = min(r.runs, key=lambda s: s.robustness)

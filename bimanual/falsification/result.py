@@ -197,6 +197,9 @@ class FalsificationResult:
             "hands": list(self.space.hands),
             "force_max": self.space.force_max,
             "window": list(self.space.durations),
+            # the pushes lay inside [0, this] [s]: the task's duration, or a bounded spec's
+            # horizon where it is shorter (the runs stopped just after it)
+            "pushed_until_s": self.space.duration,
             "outcome": best.outcome,
             "first_violation_s": best.first_violation_s,
             "seconds": round(self.seconds, 3),
