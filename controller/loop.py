@@ -93,6 +93,7 @@ FRAME_EVERY_STEPS = 40
 JOINT_LIMIT_MARGIN_RAD = 0.02
 """A joint this close to its range end [rad] counts as at its limit (:func:`arm_stall_cause`)."""
 _BLOCK = 8192  # trace rows per growth block
+_NOT_PAUSED = [None, None]  # ControlLoop._paused_since while neither hand is paused
 
 
 @dataclass(frozen=True)
@@ -436,6 +437,16 @@ class ControlLoop:
             if self.completion_time_s is None:
                 self.completion_time_s = t
                 self._stop_at = min(self._stop_at, t + self.settle_s)
+        elif (
+            mode_l != _PAUSED
+            and mode_r != _PAUSED
+            and (phi_l, phi_r) != self._last_phases
+            and self._paused_since == _NOT_PAUSED
+        ):
+            # the common period: a phase advanced and neither hand is paused (the first
+            # branch of _watch_stall, without the call)
+            self._progress_at = t
+            self._last_phases = (phi_l, phi_r)
         else:
             self._watch_stall(t, mode_l, mode_r, phi_l, phi_r, e_l, e_r)
         finishing = self.completion_time_s is not None and plant.time >= self._stop_at
