@@ -160,3 +160,30 @@ def test_a_study_in_warm_batches_has_the_table_of_one_process(tmp_path: Path) ->
         assert (tmp_path / "pool" / name).read_bytes() == (tmp_path / "one" / name).read_bytes()
     journal = (tmp_path / "pool" / "runs.jsonl").read_text().splitlines()
     assert len(journal) == len(one.rows)  # one journal row per run, batches or not
+
+
+def _scene_cache_after_run(_x: int) -> tuple[int, int, int]:
+    """This worker's process id and its scene cache's hits and misses after a short run
+    of the bundled jar-lid task (a task with objects: it runs on a compiled scene)."""
+    from bimanual.experiments.study import _validated
+    from sim.runner import SimConfig, simulate
+    from sim.scene import _load_scene_cached
+    from spatial_graph.bundled import bundled_task_path
+
+    validated = _validated(str(bundled_task_path("jar-lid")))
+    simulate(validated, (), seed=0, config=SimConfig(max_time_s=0.002))
+    info = _load_scene_cached.cache_info()
+    return os.getpid(), info.hits, info.misses
+
+
+@pytest.mark.slow
+def test_a_warm_worker_compiles_a_task_scene_once() -> None:
+    """The scene of a task with objects is compiled by the warm-up, and found by every run."""
+    from spatial_graph.bundled import bundled_task_path
+
+    pairs = ((str(bundled_task_path("jar-lid")), "talos"),)
+    warm = Job("warm", warm_worker, (pairs,))
+    with ProcessPool(1, warm=warm).open() as pool:
+        pool.wait_ready()
+        got = run_jobs([Job(i, _scene_cache_after_run, (i,)) for i in range(3)], executor=pool)
+    assert [(hits, misses) for _, (_, hits, misses) in got] == [(1, 1), (2, 1), (3, 1)]
