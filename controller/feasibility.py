@@ -132,21 +132,23 @@ def _hand_pose(
     plan: TaskPlan, spans, hand: int, seg_index: np.ndarray, t: np.ndarray, out: np.ndarray
 ) -> None:
     h = HANDS[hand]
+    flat = out.reshape(len(out), 2, 16)[:, hand]  # views: each row a (16,) pose
+    times = t.tolist()
     for k in range(len(spans)):
-        rows = np.flatnonzero(seg_index == k)
-        if not len(rows):
+        rows = np.flatnonzero(seg_index == k).tolist()
+        if not rows:
             continue
         start, end = spans[k][hand]
         traj = plan.trajectory(k, h)
         duration = end - start
         seg_duration = plan.task.segments[k].duration
         for r in rows:
-            tr = t[r]
+            tr = times[r]
             if tr <= start or duration <= 0:
                 phi = 0.0 if tr <= start else 1.0
             else:
                 phi = min(1.0, (tr - start) / seg_duration)
-            traj.at_into(phi, out[r, hand].reshape(16))
+            traj.at_into(phi, flat[r])
 
 
 def nominal_plan(task: Task, period_s: float = SAMPLE_PERIOD_S) -> NominalPlan:
@@ -465,84 +467,112 @@ class _Clearance:
     merged hull and that one query finds the hull within :data:`_GROUP_MARGIN_M` (the
     group is open). Every pair that collides is queried at every sample: the answer (the
     first colliding pair by index, or None) is the one of querying every pair.
-    ``exhaustive`` queries every pair at every sample (the reference for the tests)."""
+    ``exhaustive`` queries every pair at every sample (the reference for the tests).
+
+    The motion is kept as the running sum ``D`` of ``|dq|``: what a pair (or group) with
+    levers ``L`` has used since its query is ``L . D`` less ``L . D`` then (``base``), so a
+    sample that queries nothing costs one product of the watched levers with ``D``: the
+    single pairs, the open groups' pairs and the groups."""
 
     def __init__(self, coll: CollisionModel, exhaustive: bool = False) -> None:
         self.coll = coll
         self.exhaustive = exhaustive
         n = len(coll.pair_links)
+        self.levers = coll.levers
         self.clearance = np.zeros(n)  # all pairs queried at the first call
-        self.used = np.zeros(n)
+        self.base = np.zeros(n)
+        self.motion = np.zeros(coll.levers.shape[1])  # D: the running sum of |dq|
         groups = coll.groups
         self.groups = groups if groups is not None and len(groups.members) else None
         m = 0 if self.groups is None else len(self.groups.members)
         self.group_clearance = np.zeros(m)
-        self.group_used = np.zeros(m)
-        # per pair: its group (-1: a group of its own); the pairs of the open groups
-        self.group_of = np.full(n, -1, dtype=np.int64)
-        if self.groups is not None:
-            for g, members in enumerate(self.groups.members):
-                self.group_of[members] = g
-        self.open = np.zeros(m, dtype=bool)
+        self.group_base = np.zeros(m)
+        self.open = np.ones(m, dtype=bool)  # the first call queries every pair
+        self.group_sizes = np.array(
+            [len(k) for k in (self.groups.members if self.groups is not None else ())],
+            dtype=np.int64,
+        )
+        self.single = np.arange(n) if self.groups is None else self.groups.single
         self.queries = 0
+        self._watch()
+
+    def _watch(self) -> None:
+        """The units every sample looks at: the single pairs and the open groups' pairs,
+        then the groups (their levers stacked once, as the open set changes)."""
+        groups = self.groups
+        if groups is None:
+            self.watched = self.single
+            self.watch_levers = self.levers
+        else:
+            open_members = [groups.members[k] for k in np.flatnonzero(self.open).tolist()]
+            self.watched = np.concatenate([self.single, *open_members]).astype(np.int64)
+            self.watch_levers = np.vstack([self.levers[self.watched], groups.levers])
+        self._limits()
+
+    def _limits(self) -> None:
+        """Per watched unit the ``L . D`` at which its clearance is used up (a hair early,
+        so that rounding in the products never lets a used-up budget pass)."""
+        w = self.watched
+        limit = np.concatenate(
+            [self.clearance[w] + self.base[w], self.group_clearance + self.group_base]
+        )
+        self.watch_limit = limit * (1.0 - 1e-12) - 1e-9
 
     def check(self, q_pin: np.ndarray, dq_abs: np.ndarray | None) -> int | None:
         """The index of a colliding pair at ``q_pin`` (None: none), given the joint motion
         ``|dq|`` (arm-joint order) since the previous call."""
         c = self.coll
         m, d, g, gd = c.model, c.data, c.geometry, c.geometry_data
+        if dq_abs is not None:
+            self.motion += dq_abs
         if dq_abs is None or self.exhaustive:  # every pair, in one C++ loop
             pin.computeDistances(m, d, g, gd, q_pin)
             dists = np.array([r.min_distance for r in gd.distanceResults])
             self.queries += len(dists)
             self.clearance[:] = np.maximum(dists, 0.0)
-            self.used[:] = 0.0
-            self.open[:] = True  # every group's pairs have their own clearance now
-            self.group_clearance[:] = 0.0
-            self.group_used[:] = 0.0
+            self.base[:] = self.levers @ self.motion
+            if self.groups is not None:  # every pair has its own clearance now
+                self.open[:] = True
+                self.group_clearance[:] = 0.0
+                self._watch()
+            else:
+                self._limits()
             touching = np.flatnonzero(dists <= 0.0)
             return int(touching[0]) if len(touching) else None
-        used = self.used
-        used += c.levers @ dq_abs
-        pair_due = used >= self.clearance
-        groups = self.groups
-        if groups is not None:
-            self.group_used += groups.levers @ dq_abs
-            group_due = self.group_used >= self.group_clearance
-            # a pair of a closed group is safe while its group's clearance lasts
-            pair_due &= (self.group_of < 0) | self.open[self.group_of]
-            if not (pair_due.any() or group_due.any()):
-                return None
-        elif not pair_due.any():
+        motion = self.motion
+        if not (self.watch_levers @ motion >= self.watch_limit).any():
             return None
         pin.forwardKinematics(m, d, q_pin)  # joint placements: all the geometry needs
         pin.updateGeometryPlacements(m, d, g, gd)
-        if groups is not None:
-            self._groups(m, d, q_pin)
-            pair_due = (self.group_of < 0) | self.open[self.group_of]
-            pair_due &= used >= _REFRESH * self.clearance
-        else:
-            # the kinematics are paid for now: refresh every pair past half its budget
-            # too, so that the next queries come in fewer, larger batches
-            pair_due = used >= _REFRESH * self.clearance
-        due = np.flatnonzero(pair_due)
+        if self.groups is not None and self._groups(m, d):
+            self._watch()  # a group just opened: its pairs are watched from now on
+        # the kinematics are paid for now: refresh every watched pair past half its
+        # budget too, so that the next queries come in fewer, larger batches
+        w = self.watched
+        spent = self.levers[w] @ motion
+        due = w[spent - self.base[w] >= _REFRESH * self.clearance[w] - 1e-9]
+        due.sort()
         distance = pin.computeDistance
         dists = np.array([distance(g, gd, k).min_distance for k in due.tolist()])
         self.queries += len(due)
         self.clearance[due] = np.maximum(dists, 0.0)
-        self.used[due] = 0.0
+        self.base[due] = self.levers[due] @ motion
+        self._limits()
         touching = np.flatnonzero(dists <= 0.0)
         return int(due[touching[0]]) if len(touching) else None
 
-    def _groups(self, m: pin.Model, d: pin.Data, q_pin: np.ndarray) -> None:
+    def _groups(self, m: pin.Model, d: pin.Data) -> bool:
         """Query the merged hulls past half their budget (the joint placements are
         current): a hull clear by more than :data:`_GROUP_MARGIN_M` closes its group (its
-        pairs need no query while that clearance lasts), a nearer one opens it."""
+        pairs need no query while that clearance lasts), a nearer one opens it. Whether
+        the open set changed."""
         groups = self.groups
         assert groups is not None
-        due = np.flatnonzero(self.group_used >= _REFRESH * self.group_clearance)
+        motion = self.motion
+        spent = groups.levers @ motion
+        due = np.flatnonzero(spent - self.group_base >= _REFRESH * self.group_clearance - 1e-9)
         if not len(due):
-            return
+            return False
         gg, ggd = groups.geometry, groups.geometry_data
         pin.updateGeometryPlacements(m, d, gg, ggd)
         distance = pin.computeDistance
@@ -550,15 +580,20 @@ class _Clearance:
         self.queries += len(due)
         closed = dists > _GROUP_MARGIN_M
         self.group_clearance[due] = np.where(closed, dists, 0.0)
-        self.group_used[due] = 0.0
+        self.group_base[due] = spent[due]
+        before = self.open[due].copy()
         self.open[due] = ~closed
-        # the pairs' own budgets keep counting the motion, so they stay valid; a closed
-        # hull's distance is a fresh lower bound of each of its pairs' distances too
-        for k, dist in zip(due[closed].tolist(), dists[closed].tolist(), strict=True):
-            members = groups.members[k]
-            left = self.clearance[members] - self.used[members]
+        # the pairs' own budgets stay valid (their base keeps the motion since their
+        # query); a closed hull's distance is a fresh lower bound of each of its pairs'
+        shut = due[closed]
+        if len(shut):
+            members = np.concatenate([groups.members[k] for k in shut.tolist()])
+            dist = np.repeat(dists[closed], self.group_sizes[shut])
+            now = self.levers[members] @ motion
+            left = self.clearance[members] - (now - self.base[members])
             self.clearance[members] = np.maximum(left, dist)
-            self.used[members] = 0.0
+            self.base[members] = now
+        return bool((before != self.open[due]).any())
 
 
 # --------------------------------------------------------------------------- the check
@@ -652,39 +687,41 @@ class _Solver:
         are kept for a step. The rotation error is the rotation vector of ``R_goal R^T``,
         from the skew part and the trace of that product."""
         poses = self.poses
-        g = self._goals
-        g[0] = goal
-        n = 1
-        if other is not None:
+        if other is None:
+            ep = (goal[:, :3, 3] - poses[:, :3, 3]).tolist()
+            mats = np.matmul(goal[:, :3, :3], self._poses_rt).reshape(2, 9).tolist()
+            rows = 2
+        else:
+            g = self._goals
+            g[0] = goal
             g[1] = other
-            n = 2
-        gv = g[:n]
-        ep = (gv[:, :, :3, 3] - poses[:, :3, 3]).reshape(2 * n, 3).tolist()
-        mats = np.matmul(gv[:, :, :3, :3], self._poses_rt).reshape(2 * n, 9).tolist()
-        out: list[list[float]] = []
+            ep = (g[:, :, :3, 3] - poses[:, :3, 3]).reshape(4, 3).tolist()
+            mats = np.matmul(g[:, :, :3, :3], self._poses_rt).reshape(4, 9).tolist()
+            rows = 4
+        errs: list[float] = []
         fill_values: list[float] = []
-        for r in range(2 * n):
+        sqrt, atan2 = math.sqrt, math.atan2
+        for r in range(rows):
             e0, e1, e2, e3, e4, e5, e6, e7, e8 = mats[r]
             v0, v1, v2 = e7 - e5, e2 - e6, e3 - e1  # vee(E - E^T) = 2 sin(theta) axis
-            s2 = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-            theta = math.atan2(s2, e0 + e4 + e8 - 1.0)
+            s2 = sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+            theta = atan2(s2, e0 + e4 + e8 - 1.0)
             p0, p1, p2 = ep[r]
-            if r % 2 == 0:
-                out.append([])
-            out[-1] += [math.sqrt(p0 * p0 + p1 * p1 + p2 * p2), theta]
+            errs.append(sqrt(p0 * p0 + p1 * p1 + p2 * p2))
+            errs.append(theta)
             if fill and r < 2:
                 k = theta / s2 if s2 > 1e-12 else 0.5
-                fill_values += [p0, p1, p2, k * v0, k * v1, k * v2]
+                fill_values += (p0, p1, p2, k * v0, k * v1, k * v2)
         if fill:
             self.err[:] = fill_values
-        return out[0], (out[1] if other is not None else None)
+        return errs[:4], (errs[4:] if rows == 4 else None)
 
     def newton(self, q: np.ndarray) -> np.ndarray:
         """One damped step from ``q`` on the last errors, with the pseudo-inverse of the
         last Jacobian evaluation (exact Newton right after one; a quasi-Newton step when
         the Jacobian is a few samples old), clipped to the limits."""
         step = self.pinv @ self.err
-        big = max(float(step.max()), -float(step.min()))
+        big = float(np.abs(step).max())
         if big > _MAX_STEP_RAD:
             step *= _MAX_STEP_RAD / big
         step += q
@@ -876,6 +913,7 @@ def check_feasibility(
     if scene is not None:
         scene.sample(0, q, None, report)
     times = plan.t
+    time_list = times.tolist()
     targets = plan.targets
     n = len(times)
     # sample s: one evaluation at the previous solution gives its residual against the
@@ -899,7 +937,7 @@ def check_feasibility(
         q = solver.newton(q)
         qa = _from_pin(arm, q)
         dq = np.abs(qa - q_prev)
-        dt = float(times[s] - times[s - 1])
+        dt = time_list[s] - time_list[s - 1]
         fast = dq > velocity * (dt * (1 + 1e-6))
         for j in np.flatnonzero(fast).tolist() if fast.any() else ():
             i = joint_hand[j]
