@@ -7,7 +7,10 @@ task repeated ``N`` times (default 60: 240 segments) on TALOS, in one process:
 * ``validate_seconds``: the whole ``validate --robot`` check of the file (schema, spatial,
   temporal and kinematic feasibility along the nominal plan), median of ``--repeats`` runs;
 * ``simulate_seconds``: one unperturbed ``simulate`` of the same task on the same robot;
-* ``ratio`` = validate / simulate. The goal: at most 1/20 (0.05).
+* ``ratio`` = validate / simulate. The goal: at most 1/20 (0.05);
+* ``cpu_ratio``: the same ratio of the process's CPU time (``time.process_time``), which a
+  shared machine disturbs less than the wall clock (a process waiting for a core is not
+  charged); a check on the goal, not a replacement for ``ratio``.
 
 Models are loaded and both paths run once before timing (both keep their models cached
 per process); the one-time load is reported separately as ``load_seconds`` per robot.
@@ -48,11 +51,12 @@ def long_task_file(repeats: int, folder: Path) -> Path:
 
 def measure(path: Path, robot: str, repeats: int) -> dict[str, object]:
     """One row: validate (median of ``repeats``) and simulate times of the file."""
-    times = []
+    times, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = validate(path, robot)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     task = load_task(path)
     row: dict[str, object] = {
         "task": task.name,
@@ -61,11 +65,13 @@ def measure(path: Path, robot: str, repeats: int) -> dict[str, object]:
         "feasible": result.valid,
         "validate_seconds": statistics.median(times),
     }
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sim = simulate(validate_task(task), robot=robot)
     row["simulate_seconds"] = time.perf_counter() - t0
+    simulate_cpu = time.process_time() - c0
     row["outcome"] = sim.outcome
     row["ratio"] = row["validate_seconds"] / row["simulate_seconds"]  # type: ignore[operator]
+    row["cpu_ratio"] = statistics.median(cpu) / simulate_cpu
     return row
 
 
@@ -105,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
                         f"{r['robot']:6} {r['task']:28} {r['segments']:4} "
                         f"{'feasible' if r['feasible'] else 'NOT feasible':12} "
                         f"validate {r['validate_seconds']:8.3f} s  simulate "
-                        f"{r['simulate_seconds']:8.2f} s ({r['outcome']})  ratio {r['ratio']:.3f}",
+                        f"{r['simulate_seconds']:8.2f} s ({r['outcome']})  ratio {r['ratio']:.3f}"
+                        f"  cpu {r['cpu_ratio']:.3f}",
                         flush=True,
                     )
     if args.json:
@@ -114,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
         print("model load [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in load.items()))
         worst = max(rows, key=lambda r: r["ratio"])  # type: ignore[arg-type,return-value]
         print(f"worst ratio {worst['ratio']:.3f} ({worst['robot']}, {worst['task']}); goal 0.05")
+        within = sum(1 for r in rows if r["ratio"] <= 0.05)  # type: ignore[operator]
+        cpu_within = sum(1 for r in rows if r["cpu_ratio"] <= 0.05)  # type: ignore[operator]
+        print(f"rows within 0.05: {within} of {len(rows)} (cpu time: {cpu_within})")
     return 0
 
 
