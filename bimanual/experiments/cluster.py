@@ -21,10 +21,11 @@ certificate and its key from :class:`TLSFiles` (``--tls-ca-file``, ``--tls-cert`
 (``distributed.comm.tls.ca-file``, ``distributed.comm.tls.client.cert`` and ``.key``).
 
 Dask's defaults suit short tasks; a sweep's tasks are seconds of Python-bound simulation,
-which the workers' statistical profiler (every 10 ms) and their frequent health checks slow
-by up to a quarter on a busy core. :data:`SWEEP_WORKER_CONFIG` is the configuration for
-sweep workers (set it in their Dask configuration, or as ``DASK_DISTRIBUTED__...``
-environment variables where they start); ``benchmarks/sweep.py`` measures both.
+to which the workers' statistical profiler (every 10 ms) and their frequent health checks
+add about two fifths of CPU time (a quarter in the task's own thread; 7 % without them).
+:data:`SWEEP_WORKER_CONFIG` is the configuration for sweep workers (set it in their
+Dask configuration, or as ``DASK_DISTRIBUTED__...`` environment variables where they
+start); ``benchmarks/sweep.py`` measures both.
 
 ``distributed`` is imported only when a run starts (the ``studies`` extra).
 """
