@@ -86,6 +86,8 @@ for _a, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
 _ERROR_COLUMNS = np.array([3 * h + c if c < 3 else 3 + 3 * h + c for h in (0, 1) for c in range(6)])
 _NULL_EPS = 1e-12
 _clip = np._core.umath.clip if hasattr(np, "_core") else np.clip
+# ufuncs by local name, outputs positional (compute runs every control period)
+_add, _subtract, _multiply = np.add, np.subtract, np.multiply
 NULL_VECTOR_UPDATE_STEPS = 4
 """The arms' null vectors (the batched 6x6 determinants, about 15 us per update) are
 recomputed every this many :meth:`ImpedanceController.compute` calls (and at the first).
@@ -342,8 +344,8 @@ class ImpedanceController:
         if q is not self._y_q:
             _copyto(self._y_q, q)
         # task velocity, errors and target twist in z = (e_pos, e_rot, v, v_d)
-        _dot(jac, self._y_qvel, out=self._v)
-        np.subtract(target_position, position, out=self._e_pos)
+        _dot(jac, self._y_qvel, self._v)
+        _subtract(target_position, position, self._e_pos)
         prod = self._rot_products
         views = self._rotation_views
         if views is None or views[0] is not target_rotation or views[1] is not rotation:
@@ -355,8 +357,8 @@ class ImpedanceController:
                 rotation[:, None, None],
             )
             self._rotation_views = views
-        np.multiply(views[2], views[3], out=prod)
-        _dot(self._rot_products_flat, _VEE_BILINEAR, out=self._e_rot)
+        _multiply(views[2], views[3], prod)
+        _dot(self._rot_products_flat, _VEE_BILINEAR, self._e_rot)
         if target_velocity is not None:
             if target_velocity is not self._vd_rows:
                 _copyto(self._vd_rows, target_velocity)
@@ -365,7 +367,7 @@ class ImpedanceController:
             self._vd[:] = 0.0
             self._z_has_velocity = False
         # task wrench K e + D (v_d - v) (D_ff = 0 for a compliant hand), written into y
-        _dot(self._gain_matrix, self._z, out=self._wrench)
+        _dot(self._gain_matrix, self._z, self._wrench)
         # null-space posture torque P (K_n (q_n - q) - D_n qdot), P = sum_h n_h n_h^T / |n_h|^2,
         # kept between null-vector updates as the map [-K_n P, -D_n P] and K_n P q_n; one
         # product gives J^T wrench plus the posture torque
@@ -373,10 +375,10 @@ class ImpedanceController:
             self._update_null_map(jac)
         self._null_age = (self._null_age + 1) % NULL_VECTOR_UPDATE_STEPS
         tau = self._tau_raw
-        _dot(self._y, self._stack, out=tau)
-        np.add(tau, bias, out=tau)
+        _dot(self._y, self._stack, tau)
+        _add(tau, bias, tau)
         # one ufunc: max(min(tau, limit), -limit) element by element, as two calls would
-        _clip(tau, self._neg_limits, self._limits, out=self._tau)
+        _clip(tau, self._neg_limits, self._limits, self._tau)
         return self._output
 
 

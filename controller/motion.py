@@ -278,7 +278,7 @@ class MotionBuffers:
         """:func:`controller.se3.inverse` of desired left (0), row 10 (1) or ``xi_rel`` (2)
         into row 9 (whose last row stays ``(0, 0, 0, 1)``): ``[R^T, -R^T p]``."""
         rt, p, out_rot, out_pos = self._inverses[which]
-        out_rot[...] = rt
+        _copyto(out_rot, rt)
         neg = self._neg
         _dot(rt, p, neg)
         _negative(neg, out_pos)

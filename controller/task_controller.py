@@ -43,6 +43,7 @@ from controller.cooperative import InternalForceGains, InternalForceLaw
 from controller.gains import ImpedanceGains
 from controller.impedance import ControlOutput, ImpedanceController
 from controller.motion import MotionBuffers, MotionGenerator, MotionParams, Role
+from controller.numpy_fast import copyto as _copyto
 from controller.numpy_fast import dot as _dot
 from controller.payload import Payload
 from controller.plant import SensedState
@@ -306,7 +307,7 @@ class TaskController:
             e_l = e_r = 0.0
             self._first = False
         self.errors = (e_l, e_r)
-        self._xi_c_rot[...] = state.tcp_rotation
+        _copyto(self._xi_c_rot, state.tcp_rotation)
         if state.tcp_position is not self._xi_c_pos:  # a plant that kept its own buffer
             self._xi_c_pos[...] = state.tcp_position
         result = self.scheduler.step(state.time, e_l, e_r, self._phi_l, self._phi_r)

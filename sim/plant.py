@@ -195,13 +195,13 @@ class MujocoPlant:
             mujoco.mj_jacSite(m, d, self._jacp[1], self._jacr[1], self._sites[1])
         else:
             np.add(self._qvel, self._vel_rows[k], self._qvel_noisy)
-            np.take(self._qvel_noisy, self._qvel_index, out=s.qvel)
-            np.take(self._qpos, self._qpos_index, out=s.q)
-            np.take(self._bias, self._qvel_index, out=s.bias)
+            self._qvel_noisy.take(self._qvel_index, out=s.qvel)
+            self._qpos.take(self._qpos_index, out=s.q)
+            self._bias.take(self._qvel_index, out=s.bias)
             full = self._jac_full
             for h in (0, 1):
                 mujoco.mj_jacSite(m, d, full[h, :3], full[h, 3:], self._sites[h])
-            np.take(full, self._qvel_index, axis=2, out=s.jacobian)
+            full.take(self._qvel_index, axis=2, out=s.jacobian)
         s.time = d.time
         if self.objects is not None:
             self.objects.grasp_wrenches(s.grasp_wrench)
