@@ -73,8 +73,9 @@ ROWS: tuple[Row, ...] = (
     # the held tube (1 kg, a 10 s lift), its first 4 s: the relative pose of the hands
     # under a push on the right wrist (the force law lets the pair yield together, so it
     # is the push along the tube that moves one grasp against the other), smooth in the
-    # force (a quadratic form explains it: R^2 0.95), most along about +-y
-    Row("scenario-symmetric-objects", "always[0:4](e_rel < 0.014)", hands=("right",)),
+    # force (a quadratic form explains it: R^2 0.95), most along about +-y; the threshold
+    # breaks 2 of 131 uniform random pushes of a calibration map (its own random points)
+    Row("scenario-symmetric-objects", "always[0:4](e_rel < 0.0145)", hands=("right",)),
 )
 
 
