@@ -26,7 +26,12 @@ Cost: one sample is a few damped least-squares steps (Pinocchio kinematics of bo
 one 12 x n solve) and one collision query over the active pairs; samples whose joint motion
 since the last collision query cannot close the smallest clearance found then skip the query
 (conservative advancement: a link point moves at most ``sum |dq_i| * r_i``, ``r_i`` the
-distance of the joint's axis to the farthest collision geometry it carries).
+distance of the joint's axis to the farthest collision geometry it carries). The parts one
+arm joint carries rigidly (the welded gripper parts of TALOS and PR2) are also merged into
+one convex hull, whose distance bounds every pair of its parts from below: such a group
+costs one query until its hull comes within 0.1 mm of the other body. Neither shortcut
+changes the answer: every colliding pair is queried at the sample it collides
+(``exhaustive=True`` queries every pair at every sample, the reference of the tests).
 
 Examples
 --------
