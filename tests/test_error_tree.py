@@ -29,10 +29,12 @@ PACKAGES = (spatial_graph, petrinet_bim, controller, sim, bimanual)
 #: Optional extras a module may import at its top; without them the module is skipped.
 OPTIONAL = {"distributed", "dask", "rerun", "pyarrow", "snakes", "pm4py", "OpenGL"}
 
-#: Exceptions that may stay outside the tree: none. (The one internal control-flow
-#: exception, ``_Cap`` in ``petrinet_bim.reachability.explore``, is local to that function
-#: and caught there, so it is neither visible here nor ever raised to a caller.)
-NOT_BIMANUAL: frozenset[str] = frozenset()
+#: Exceptions that may stay outside the tree: internal control flow only, never raised to a
+#: caller. ``_Stop`` is how the numpy explorer's level functions in
+#: ``petrinet_bim.reachability`` end the search at the state cap or at an unsafe firing;
+#: one ``except`` in that module catches it. (``_Cap`` in ``explore`` is local to that
+#: function, so it is not visible here.)
+NOT_BIMANUAL: frozenset[str] = frozenset({"petrinet_bim.reachability._Stop"})
 
 
 def _module_names() -> list[str]:
