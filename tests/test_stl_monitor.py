@@ -161,6 +161,13 @@ class Naive:
 SIGNALS = ["x", "y"]
 
 
+def _signals(draw, n: int, values) -> dict[str, np.ndarray]:
+    """``n`` samples of every signal of :data:`SIGNALS`, drawn from ``values``."""
+    return {
+        k: np.array(draw(st.lists(values, min_size=n, max_size=n)), dtype=float) for k in SIGNALS
+    }
+
+
 @st.composite
 def traces(draw, max_n: int = 9):
     n = draw(st.integers(1, max_n))
@@ -171,10 +178,7 @@ def traces(draw, max_n: int = 9):
         steps = np.array(draw(st.lists(st.floats(0.05, 1.0), min_size=n, max_size=n)))
     t = start + np.concatenate(([0.0], np.cumsum(steps[:-1])))
     values = st.one_of(st.integers(-3, 3).map(float), st.floats(-5, 5, width=32))
-    sig = {
-        k: np.array(draw(st.lists(values, min_size=n, max_size=n)), dtype=float) for k in SIGNALS
-    }
-    return t, sig
+    return t, _signals(draw, n, values)
 
 
 BOUNDS = st.integers(0, 12).map(lambda k: k / 4)
@@ -250,10 +254,7 @@ def uniform_traces(draw, max_n: int = 20):
     n = draw(st.integers(2, max_n))  # rtamt 0.4.10 fails on a single sample
     t = np.arange(n) * 0.001
     values = st.integers(-3, 3).map(float)
-    sig = {
-        k: np.array(draw(st.lists(values, min_size=n, max_size=n)), dtype=float) for k in SIGNALS
-    }
-    return t, sig
+    return t, _signals(draw, n, values)
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -498,10 +499,7 @@ def sampled_runs(draw, max_n: int = 16):
     step = draw(st.sampled_from([0.25, 0.5]))
     t = draw(st.sampled_from([0.0, 7.195])) + np.arange(n) * step
     values = st.one_of(st.integers(-3, 3).map(float), st.floats(-5, 5, width=32))
-    sig = {
-        k: np.array(draw(st.lists(values, min_size=n, max_size=n)), dtype=float) for k in SIGNALS
-    }
-    return t, sig
+    return t, _signals(draw, n, values)
 
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
