@@ -639,7 +639,6 @@ class _Solver:
         self.poses = np.zeros((2, 4, 4))
         self._poses_rt = self.poses[:, :3, :3].transpose(0, 2, 1)
         self._goals = np.zeros((2, 2, 4, 4))
-        self._err2 = self.err.reshape(2, 6)
         self.eye12 = np.eye(12)
         self.pinv = np.zeros((arm.nq, 12))
         #: errors against the ``other`` goal of the last :meth:`evaluate`
@@ -775,10 +774,6 @@ def _fmt(p: np.ndarray) -> str:
 
 _MAX_STEP_RAD = 0.2  # largest joint change of one IK step [rad]
 _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-# flat indices into a 3x3 matrix E: vee(E - E^T) = E[(2,1),(0,2),(1,0)] - E[(1,2),(2,0),(0,1)]
-_VEE_PLUS = np.array([7, 2, 3])
-_VEE_MINUS = np.array([5, 6, 1])
-_TRACE = np.array([0, 4, 8])
 _JACOBIAN_EVERY = 4
 """Samples between two Jacobian evaluations of the plan's IK: in between, each sample's
 step reuses the last pseudo-inverse (the Jacobian turns little in 80 ms of a smooth plan;
