@@ -104,7 +104,7 @@ def evaluate(
     sample the spec reads is in the trace, and the steps are the same as in a whole run, so
     the robustness is the one of the whole run."""
     from controller.loop import default_time_budget
-    from sim.runner import SimConfig, simulate
+    from sim.runner import DT_S, SimConfig, simulate
 
     validated, profile = prepared(task_file, robot)
     config = None
@@ -126,10 +126,10 @@ def evaluate(
     verdict = result.specs[-1]
     rho = float(verdict.robustness)
     outcome = result.outcome
-    stall = result.stall
-    if stops_at_horizon and outcome == "stalled" and stall is not None:
-        if stall.cause.startswith("time budget spent"):
-            outcome = HORIZON
+    # a run cut at the horizon ends "stalled" at its time budget: it went past the horizon,
+    # and nothing after it counts
+    if stops_at_horizon and outcome == "stalled" and float(result.t[-1]) >= stop_s - DT_S:
+        outcome = HORIZON
     return Evaluation(
         rho if not math.isnan(rho) else -math.inf,
         outcome,
