@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 import time as _time
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -734,13 +735,22 @@ class _Solver:
         return step
 
     def refine(
-        self, q: np.ndarray, goal: np.ndarray, iterations: int = 60, position_only: bool = False
+        self,
+        q: np.ndarray,
+        goal: np.ndarray,
+        iterations: int = 60,
+        position_only: bool = False,
+        enough: Callable[[list[float]], bool] | None = None,
     ) -> tuple[np.ndarray, list[float]]:
         """Iterate from ``q``: the best configuration found and its errors (with
-        ``position_only`` the orientations are not pursued: how far is the point?)."""
+        ``position_only`` the orientations are not pursued: how far is the point?). With
+        ``enough``, the first iterate whose errors it accepts ends the search and is
+        returned: a yes-or-no question needs no more digits."""
         best_q, best_score, best_errs = q, math.inf, [math.inf] * 4
         for _ in range(iterations):
             errs = self.evaluate(q, goal)
+            if enough is not None and enough(errs):
+                return q, errs
             if position_only:
                 self.err[3:6] = 0.0
                 self.err[9:12] = 0.0

@@ -560,16 +560,28 @@ class SceneCheck:
                 seeds = [arm.nominal_q]
                 if e.sample in self.q_at:
                     seeds.append(from_pin(self.q_at[e.sample]))
-                best = None
+                h = e.hand
+
+                def within(errs: list[float], h: int = h, given: bool = given) -> bool:
+                    return errs[2 * h] <= GRASP_TOLERANCE_M and not (
+                        given and errs[2 * h + 1] > GRASP_TOLERANCE_RAD
+                    )
+
+                # a grasp within its tolerance from some start is all this asks: the first
+                # such iterate ends the search; else the closest start's answer is reported
+                misses = []
                 for seed in seeds:
                     _, errs = solver.refine(
-                        to_pin(seed), goal, iterations=200, position_only=not given
+                        to_pin(seed), goal, iterations=200, position_only=not given, enough=within
                     )
-                    score = errs[2 * e.hand] + (errs[2 * e.hand + 1] * 0.01 if given else 0)
-                    if best is None or score < best[0]:
-                        best = (score, errs)
-                assert best is not None
-                errs = best[1]
+                    if within(errs):
+                        break
+                    score = errs[2 * h] + (errs[2 * h + 1] * 0.01 if given else 0)
+                    misses.append((score, errs))
+                else:
+                    errs = min(misses, key=lambda m: m[0])[1]
+                if within(errs):
+                    continue
                 far, turn = errs[2 * e.hand], errs[2 * e.hand + 1]
                 side = hand.value
                 if far > GRASP_TOLERANCE_M:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from controller.feasibility import check_feasibility, nominal_plan, timeline
@@ -179,3 +180,44 @@ def test_an_object_without_at_is_brought_between_the_hands() -> None:
     assert [round(float(v), 6) for v in pose[:3, 3]] == [0.45, 0.0, 0.05]
     assert [round(float(v), 6) for v in pose[:3, 2]] == [0.0, -1.0, 0.0]  # z: left to right
     assert check_feasibility(free, "talos").problems == ()
+
+
+def test_a_grasp_reach_stops_at_its_tolerance_and_answers_as_the_full_solve(monkeypatch) -> None:
+    """The grasp-reach check ends each solve at the first posture within the grasp
+    tolerance; across the edge of the reach (the tray moved out step by step) it reports
+    the same problems, distances included, as solving every start to the end."""
+    import controller.feasibility as feasibility
+
+    xs = (0.70, 0.80, 0.82, 0.83, 0.84, 0.86)
+    early = [_problems(tray_task(x=x), ErrorCode.OBJECT) for x in xs]
+    full_refine = feasibility._Solver.refine
+
+    def refine(self, q, goal, iterations=60, position_only=False, enough=None):  # type: ignore[no-untyped-def]
+        return full_refine(self, q, goal, iterations, position_only)
+
+    monkeypatch.setattr(feasibility._Solver, "refine", refine)
+    full = [_problems(tray_task(x=x), ErrorCode.OBJECT) for x in xs]
+    assert early == full
+    assert early[0] == [] and early[-1] != []  # the grid crosses the edge
+
+
+def test_a_refine_that_accepts_its_start_returns_it_unchanged() -> None:
+    from controller.feasibility import _Solver, _to_pin
+    from controller.robot_model import load_arm_model
+
+    arm = load_arm_model("talos")
+    solver = _Solver(arm)
+    goal = np.array(arm.tcp_poses(arm.nominal_q))
+    goal[0, 0, 3] += 0.05
+    q0 = _to_pin(arm, arm.nominal_q)
+    seen: list[list[float]] = []
+
+    def enough(errs: list[float]) -> bool:
+        seen.append(errs)
+        return True
+
+    q, errs = solver.refine(q0.copy(), goal, enough=enough)
+    assert len(seen) == 1 and np.array_equal(q, q0)
+    assert errs[0] == pytest.approx(0.05, abs=1e-9) and errs[2] < 1e-9
+    _, converged = solver.refine(q0.copy(), goal)
+    assert converged[0] < 1e-6
