@@ -272,16 +272,35 @@ def test_random_points_do_not_depend_on_the_batch_size() -> None:
 
 
 def test_the_step_size_changes_the_cmaes_points() -> None:
-    narrow = search(lambda xs: [1.0] * len(xs), 5, budget=4, seed=0, sigma0=0.05)
-    wide = search(lambda xs: [1.0] * len(xs), 5, budget=4, seed=0, sigma0=0.5)
-    spread = [max(float(abs(x - 0.5).max()) for x, _ in found) for found in (narrow, wide)]
+    def flat(start: str, sigma0: float) -> list[tuple[np.ndarray, float]]:
+        return search(lambda xs: [1.0] * len(xs), 5, budget=4, seed=0, sigma0=sigma0, start=start)
+
+    spread = [max(float(abs(x - 0.5).max()) for x, _ in flat("centre", s)) for s in (0.05, 0.5)]
     assert spread[0] < 0.25 < spread[1]
+
+
+def test_cmaes_starts_from_the_best_of_a_uniform_first_batch() -> None:
+    """By default the first batch is random search's first batch for the seed, and the
+    second batch lies around its best point (not the no-push centre); with
+    ``start="centre"`` the first batch lies around the centre."""
+    best_at = 2
+
+    def objective(xs: list[np.ndarray]) -> list[float]:
+        return [1.0 + i if i != best_at else 0.5 for i in range(len(xs))]
+
+    cma = search(objective, 5, budget=2 * BATCH, seed=3, sigma0=0.01)
+    rnd = search(objective, 5, budget=BATCH, seed=3, method="random")
+    assert all((a == b).all() for (a, _), (b, _) in zip(cma[:BATCH], rnd, strict=True))
+    second = np.array([x for x, _ in cma[BATCH:]])
+    assert np.abs(second - cma[best_at][0]).max() < 0.05
+    centred = search(objective, 5, budget=BATCH, seed=3, sigma0=0.01, start="centre")
+    assert np.abs(np.array([x for x, _ in centred]) - 0.5).max() < 0.05
 
 
 @pytest.mark.parametrize(
     "options", [{"popsize": 1}, {"popsize": 2.5}, {"popsize": True}, {"sigma0": 0.0},
-                {"sigma0": 1.5}, {"sigma0": float("nan")}]
+                {"sigma0": 1.5}, {"sigma0": float("nan")}, {"start": "middle"}]
 )  # fmt: skip
 def test_bad_search_options_are_refused(options: dict[str, object]) -> None:
-    with pytest.raises(ConfigurationError, match="population size|step size"):
+    with pytest.raises(ConfigurationError, match="population size|step size|start of CMA-ES"):
         search(lambda xs: [1.0] * len(xs), 3, budget=8, **options)  # type: ignore[arg-type]

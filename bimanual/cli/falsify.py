@@ -1,7 +1,7 @@
 """``bimanual falsify FILE --spec FORMULA|NAME [--robot R] [--hands left,right]
 [--force-max N] [--window-min S] [--window-max S] [--budget N] [--method {cmaes,random}]
-[--popsize N] [--sigma0 S] [--seed N] [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR]
-[--json]``.
+[--popsize N] [--sigma0 S] [--start sample|centre] [--seed N]
+[--jobs N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]``.
 
 Validates FILE and checks that the robot can do it, as ``simulate`` does, then searches the
 pushes on the wrists (:func:`bimanual.falsify`: the hand, the start and duration of the
@@ -40,7 +40,7 @@ PROG = "bimanual falsify"
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add the ``falsify`` sub-command."""
-    from bimanual.falsification.search import BATCH, SIGMA0
+    from bimanual.falsification.search import BATCH, SIGMA0, STARTS
 
     parser = subparsers.add_parser(
         "falsify",
@@ -108,6 +108,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=SIGMA0,
         metavar="S",
         help=f"CMA-ES's initial step size in units of the push box (default {SIGMA0}, at most 1)",
+    )
+    parser.add_argument(
+        "--start",
+        choices=STARTS,
+        default="sample",
+        help="where CMA-ES starts: from the best of a first batch drawn uniformly from the "
+        "push box (default; the first batch of --method random) or from the box's centre, "
+        "no push at all",
     )
     parser.add_argument(
         "--seed",
@@ -231,7 +239,7 @@ def run(args: argparse.Namespace) -> int:
         print_infeasible(checked.problems, args.file, checked.profile.name, False)
         return 1
     try:
-        check_search_options(args.popsize, args.sigma0)
+        check_search_options(args.popsize, args.sigma0, args.start)
     except ConfigurationError as exc:
         return _usage(str(exc))
     out = output_dir(args.out) if args.out else None
@@ -251,6 +259,7 @@ def run(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             popsize=args.popsize,
             sigma0=args.sigma0,
+            start=args.start,
         )
     except SpecError as exc:
         return _usage(f"--spec: {exc}")

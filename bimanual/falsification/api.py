@@ -147,6 +147,7 @@ def falsify(
     progress: str | None = "falsify",
     popsize: int = BATCH,
     sigma0: float = SIGMA0,
+    start: str = "sample",
 ) -> FalsificationResult:
     """Search the pushes on the wrists for the least robust run of ``spec`` on the task
     file ``task`` (or its :class:`~bimanual.validation.Validation`; see
@@ -165,7 +166,8 @@ def falsify(
     (initial posture and sensor noise). The batches run in ``jobs`` processes or on the
     Dask cluster at ``scheduler``; the result does not depend on which. ``progress``
     labels a bar over the simulations on stderr (hidden when stderr is not a terminal;
-    ``None``: no bar).
+    ``None``: no bar). ``popsize``, ``sigma0`` and ``start`` (``sample`` or ``centre``)
+    tune CMA-ES (:func:`bimanual.falsification.search.search`).
 
     Raises :class:`~spatial_graph.errors.TaskUnreadable`,
     :class:`~spatial_graph.errors.TaskInvalid`,
@@ -188,7 +190,7 @@ def falsify(
     if isinstance(hands, str):
         hands = tuple(h.strip() for h in hands.split(","))
     _check(budget, method, seed, jobs, scheduler)
-    check_search_options(popsize, sigma0)
+    check_search_options(popsize, sigma0, start)
     wall0 = time.perf_counter()
     checked = prepare(task, robot)
     model, profile = checked.task, checked.profile
@@ -236,6 +238,7 @@ def falsify(
                 seed=seed,
                 popsize=popsize,
                 sigma0=sigma0,
+                start=start,
             )
         finally:
             bar.close()
@@ -254,4 +257,5 @@ def falsify(
         command=command(given, best.push, chosen.formula, seed, _command_robot(robot, checked)),
         popsize=popsize,
         sigma0=float(sigma0),
+        start=start,
     )

@@ -120,8 +120,9 @@ class FalsificationResult:
     """A search for the least robust run of ``spec`` on ``task`` (the task's name; its
     file ``task_file``) on ``robot``, by ``method`` with ``seed`` and a ``budget`` of
     simulations over the pushes of ``space`` (batches of ``popsize``; CMA-ES's initial step
-    ``sigma0``): every simulation (``runs``, in order), the wall time ``seconds`` and the
-    ``command`` that reproduces the least robust run."""
+    ``sigma0`` and its ``start``, the best of a uniform first batch or the box's centre): every
+    simulation (``runs``, in order), the wall time ``seconds`` and the ``command`` that
+    reproduces the least robust run."""
 
     task: str
     task_file: str
@@ -136,6 +137,7 @@ class FalsificationResult:
     command: str
     popsize: int = 4
     sigma0: float = 0.3
+    start: str = "sample"
 
     @property
     def best(self) -> Simulation:
@@ -181,6 +183,7 @@ class FalsificationResult:
             "method": self.method,
             "popsize": self.popsize,
             "sigma0": self.sigma0,
+            "start": self.start,
             "perturbation": push_json(best.push),
             "command": self.command,
             "history": [_finite(h) for h in self.history],

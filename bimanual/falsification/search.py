@@ -4,10 +4,17 @@ until one is falsified (a value below 0) or the budget of evaluations is spent.
 Two methods propose the points:
 
 * ``cmaes``: the covariance matrix adaptation evolution strategy of the ``cma`` package,
-  ask/tell with the bounds [0, 1], from the centre of the box with step size ``sigma0``
-  (default :data:`SIGMA0`), one generation of ``popsize`` points per batch (default
-  :data:`BATCH`); it minimises the value. When the strategy stops (it has converged), it
-  restarts from a random point of the box.
+  ask/tell with the bounds [0, 1], step size ``sigma0`` (default :data:`SIGMA0`), one
+  generation of ``popsize`` points per batch (default :data:`BATCH`); it minimises the
+  value. With ``start="sample"`` (the default) its first batch is drawn uniformly from the
+  box (the same points as ``random``'s first batch for the seed) and the strategy starts
+  from the best of them; with ``start="centre"`` it starts from the centre of the box.
+  When the strategy stops (it has converged), it restarts from a random point of the box.
+  Why not the centre by default: in a push box the centre is no force at all, and where a
+  push either way breaks the spec alike (two mirror directions of equal height), the best
+  points of a generation drawn around the centre fall on both sides and their mean stays
+  there, so the step size shrinks before the search has chosen a side. A start at the best
+  of a uniform sample has chosen a side, and is never behind random search's first batch.
 * ``random``: points drawn uniformly from the box with ``numpy.random.default_rng(seed)``,
   ``popsize`` at a time (the points do not depend on it, only how many run together).
 
@@ -36,7 +43,7 @@ import numpy as np
 
 from spatial_graph.errors import ConfigurationError
 
-__all__ = ["BATCH", "METHODS", "SIGMA0", "check_search_options", "search"]
+__all__ = ["BATCH", "METHODS", "SIGMA0", "STARTS", "check_search_options", "search"]
 
 #: The search methods.
 METHODS: tuple[str, ...] = ("cmaes", "random")
@@ -47,6 +54,9 @@ METHODS: tuple[str, ...] = ("cmaes", "random")
 BATCH = 4
 #: CMA-ES's initial step size by default, in units of the box.
 SIGMA0 = 0.3
+#: Where CMA-ES starts: from the best of a first batch drawn uniformly from the box (the
+#: default), or from the centre of the box.
+STARTS: tuple[str, ...] = ("sample", "centre")
 #: What CMA-ES is told for an infinite value (a vacuous spec): large, but finite.
 _CAP = 1e9
 
@@ -70,13 +80,17 @@ class _Random:
 class _CMAES:
     """CMA-ES with the bounds [0, 1], on a numpy random state of its own."""
 
-    def __init__(self, dim: int, seed: int, popsize: int, sigma0: float) -> None:
+    def __init__(
+        self, dim: int, seed: int, popsize: int, sigma0: float, start: str = "sample"
+    ) -> None:
         self._dim = dim
         self._popsize = popsize
         self._sigma0 = sigma0
-        self._rng = np.random.default_rng(seed)  # the restarts' starting points
+        self._rng = np.random.default_rng(seed)  # the first sample and the restarts
         legacy = np.random.RandomState(np.random.SeedSequence(seed).generate_state(1)[0])
         self._state = legacy.get_state()
+        #: whether the next batch is the uniform first sample (``start="sample"``)
+        self._sampling = start == "sample"
         self._es = self._start(np.full(dim, 0.5))
 
     @contextlib.contextmanager
@@ -104,6 +118,8 @@ class _CMAES:
             return cma.CMAEvolutionStrategy(list(x0), self._sigma0, options)
 
     def ask(self, n: int) -> list[np.ndarray]:
+        if self._sampling:
+            return list(self._rng.random((n, self._dim)))
         with self._own_state():
             points = self._es.ask()
         return [np.clip(np.asarray(p, dtype=float), 0.0, 1.0) for p in points[:n]]
@@ -112,6 +128,10 @@ class _CMAES:
         if len(points) < self._popsize:
             return  # the last, cut batch: nothing follows it
         told = [min(_CAP, max(-_CAP, v)) for v in values]
+        if self._sampling:
+            self._sampling = False
+            self._es = self._start(np.asarray(points[int(np.argmin(told))]))
+            return
         with self._own_state():
             self._es.tell(points, told)
             stopped = bool(self._es.stop())
@@ -129,20 +149,23 @@ def search(
     stop: bool = True,
     popsize: int = BATCH,
     sigma0: float = SIGMA0,
+    start: str = "sample",
 ) -> list[tuple[np.ndarray, float]]:
     """Every point evaluated, with its value, in order: batches of ``popsize`` points
     from ``method`` passed to ``evaluate`` (which returns their values in order), until a
     batch holds a value below 0 (unless ``stop=False``: then the whole budget goes to
     minimising) or ``budget`` points were evaluated. ``sigma0`` is CMA-ES's initial step
-    size in units of the box."""
+    size in units of the box, ``start`` where its first mean lies (:data:`STARTS`)."""
     if method not in METHODS:
         raise ConfigurationError(f"unknown search method {method!r}; choose one of {METHODS}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise ConfigurationError(f"the budget is a number of simulations >= 1, got {budget!r}")
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**63:
         raise ConfigurationError(f"the seed is an integer in [0, 2^63), got {seed!r}")
-    check_search_options(popsize, sigma0)
-    proposer = _CMAES(dim, seed, popsize, sigma0) if method == "cmaes" else _Random(dim, seed)
+    check_search_options(popsize, sigma0, start)
+    proposer = (
+        _CMAES(dim, seed, popsize, sigma0, start) if method == "cmaes" else _Random(dim, seed)
+    )
     found: list[tuple[np.ndarray, float]] = []
     while len(found) < budget:
         points = proposer.ask(min(popsize, budget - len(found)))
@@ -158,9 +181,10 @@ def search(
     return found
 
 
-def check_search_options(popsize: object, sigma0: object) -> None:
+def check_search_options(popsize: object, sigma0: object, start: object = "sample") -> None:
     """Raise :class:`~spatial_graph.errors.ConfigurationError` unless ``popsize`` is an
-    integer in [2, 256] and ``sigma0`` a step size in (0, 1]."""
+    integer in [2, 256], ``sigma0`` a step size in (0, 1] and ``start`` one of
+    :data:`STARTS`."""
     if isinstance(popsize, bool) or not isinstance(popsize, int) or not 2 <= popsize <= 256:
         raise ConfigurationError(f"the population size is an integer in [2, 256], got {popsize!r}")
     if (
@@ -171,4 +195,8 @@ def check_search_options(popsize: object, sigma0: object) -> None:
     ):
         raise ConfigurationError(
             f"the step size sigma0 is a number in (0, 1] (units of the box), got {sigma0!r}"
+        )
+    if start not in STARTS:
+        raise ConfigurationError(
+            f"the start of CMA-ES is one of {', '.join(STARTS)}, got {start!r}"
         )
