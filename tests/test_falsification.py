@@ -279,21 +279,21 @@ def test_the_step_size_changes_the_cmaes_points() -> None:
     assert spread[0] < 0.25 < spread[1]
 
 
-def test_cmaes_starts_from_the_best_of_a_uniform_first_batch() -> None:
-    """By default the first batch is random search's first batch for the seed, and the
-    second batch lies around its best point (not the no-push centre); with
-    ``start="centre"`` the first batch lies around the centre."""
+def test_cmaes_can_start_from_the_best_of_a_uniform_first_batch() -> None:
+    """With ``start="sample"`` the first batch is random search's first batch for the
+    seed, and the second batch lies around its best point (not the no-push centre); by
+    default the first batch lies around the centre."""
     best_at = 2
 
     def objective(xs: list[np.ndarray]) -> list[float]:
         return [1.0 + i if i != best_at else 0.5 for i in range(len(xs))]
 
-    cma = search(objective, 5, budget=2 * BATCH, seed=3, sigma0=0.01)
+    cma = search(objective, 5, budget=2 * BATCH, seed=3, sigma0=0.01, start="sample")
     rnd = search(objective, 5, budget=BATCH, seed=3, method="random")
     assert all((a == b).all() for (a, _), (b, _) in zip(cma[:BATCH], rnd, strict=True))
     second = np.array([x for x, _ in cma[BATCH:]])
     assert np.abs(second - cma[best_at][0]).max() < 0.05
-    centred = search(objective, 5, budget=BATCH, seed=3, sigma0=0.01, start="centre")
+    centred = search(objective, 5, budget=BATCH, seed=3, sigma0=0.01)
     assert np.abs(np.array([x for x, _ in centred]) - 0.5).max() < 0.05
 
 

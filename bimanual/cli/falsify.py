@@ -1,6 +1,6 @@
 """``bimanual falsify FILE --spec FORMULA|NAME [--robot R] [--hands left,right]
 [--force-max N] [--window-min S] [--window-max S] [--budget N] [--method {cmaes,random}]
-[--popsize N] [--sigma0 S] [--start sample|centre] [--seed N]
+[--popsize N] [--sigma0 S] [--start centre|sample] [--seed N]
 [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]``.
 
 Validates FILE and checks that the robot can do it, as ``simulate`` does, then searches the
@@ -112,10 +112,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument(
         "--start",
         choices=STARTS,
-        default="sample",
-        help="where CMA-ES starts: from the best of a first batch drawn uniformly from the "
-        "push box (default; the first batch of --method random) or from the box's centre, "
-        "no push at all",
+        default="centre",
+        help="where CMA-ES starts: from the push box's centre, no push at all (default), or "
+        "from the best of a first batch drawn uniformly from the box (the first batch of "
+        "--method random)",
     )
     parser.add_argument(
         "--seed",

@@ -243,10 +243,6 @@ def run_cell(
         seed=config.seed,
         stop=False,
         popsize=CLAIM_POPSIZE,
-        # this box is the push's start and direction at the full norm: its centre is a
-        # push like any other (not the no-push centre of falsify's box), and the
-        # experiment's tables were measured from it
-        start="centre",
     )
     best_x, best = min(found, key=lambda xv: xv[1])
     sims = len(found)

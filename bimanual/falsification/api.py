@@ -147,7 +147,7 @@ def falsify(
     progress: str | None = "falsify",
     popsize: int = BATCH,
     sigma0: float = SIGMA0,
-    start: str = "sample",
+    start: str = "centre",
 ) -> FalsificationResult:
     """Search the pushes on the wrists for the least robust run of ``spec`` on the task
     file ``task`` (or its :class:`~bimanual.validation.Validation`; see
@@ -166,7 +166,7 @@ def falsify(
     (initial posture and sensor noise). The batches run in ``jobs`` processes or on the
     Dask cluster at ``scheduler``; the result does not depend on which. ``progress``
     labels a bar over the simulations on stderr (hidden when stderr is not a terminal;
-    ``None``: no bar). ``popsize``, ``sigma0`` and ``start`` (``sample`` or ``centre``)
+    ``None``: no bar). ``popsize``, ``sigma0`` and ``start`` (``centre`` or ``sample``)
     tune CMA-ES (:func:`bimanual.falsification.search.search`).
 
     Raises :class:`~spatial_graph.errors.TaskUnreadable`,

@@ -120,7 +120,7 @@ class FalsificationResult:
     """A search for the least robust run of ``spec`` on ``task`` (the task's name; its
     file ``task_file``) on ``robot``, by ``method`` with ``seed`` and a ``budget`` of
     simulations over the pushes of ``space`` (batches of ``popsize``; CMA-ES's initial step
-    ``sigma0`` and its ``start``, the best of a uniform first batch or the box's centre): every
+    ``sigma0`` and its ``start``, the box's centre or the best of a uniform first batch): every
     simulation (``runs``, in order), the wall time ``seconds`` and the ``command`` that
     reproduces the least robust run."""
 
@@ -137,7 +137,7 @@ class FalsificationResult:
     command: str
     popsize: int = 4
     sigma0: float = 0.3
-    start: str = "sample"
+    start: str = "centre"
 
     @property
     def best(self) -> Simulation:

@@ -6,15 +6,17 @@ Two methods propose the points:
 * ``cmaes``: the covariance matrix adaptation evolution strategy of the ``cma`` package,
   ask/tell with the bounds [0, 1], step size ``sigma0`` (default :data:`SIGMA0`), one
   generation of ``popsize`` points per batch (default :data:`BATCH`); it minimises the
-  value. With ``start="sample"`` (the default) its first batch is drawn uniformly from the
-  box (the same points as ``random``'s first batch for the seed) and the strategy starts
-  from the best of them; with ``start="centre"`` it starts from the centre of the box.
+  value. With ``start="centre"`` (the default) it starts from the centre of the box; with
+  ``start="sample"`` its first batch is drawn uniformly from the box (the same points as
+  ``random``'s first batch for the seed) and the strategy starts from the best of them.
   When the strategy stops (it has converged), it restarts from a random point of the box.
-  Why not the centre by default: in a push box the centre is no force at all, and where a
-  push either way breaks the spec alike (two mirror directions of equal height), the best
-  points of a generation drawn around the centre fall on both sides and their mean stays
-  there, so the step size shrinks before the search has chosen a side. A start at the best
-  of a uniform sample has chosen a side, and is never behind random search's first batch.
+  In a push box the centre is no force at all, and where a push either way breaks the spec
+  alike (two mirror directions of equal height), the best points of a generation drawn
+  around the centre can fall on both sides and their mean stay there while the step size
+  shrinks; a start at the best of a uniform sample has chosen a side. On the held tube of
+  the falsification benchmark (30 seeds) that shortened the tail (the most simulations to
+  the first violation 110 against 150, the mean 22 against 31) but not the median (14.5
+  against 15), so the centre stays the default.
 * ``random``: points drawn uniformly from the box with ``numpy.random.default_rng(seed)``,
   ``popsize`` at a time (the points do not depend on it, only how many run together).
 
@@ -54,9 +56,9 @@ METHODS: tuple[str, ...] = ("cmaes", "random")
 BATCH = 4
 #: CMA-ES's initial step size by default, in units of the box.
 SIGMA0 = 0.3
-#: Where CMA-ES starts: from the best of a first batch drawn uniformly from the box (the
-#: default), or from the centre of the box.
-STARTS: tuple[str, ...] = ("sample", "centre")
+#: Where CMA-ES starts: from the centre of the box (the default), or from the best of a
+#: first batch drawn uniformly from the box.
+STARTS: tuple[str, ...] = ("centre", "sample")
 #: What CMA-ES is told for an infinite value (a vacuous spec): large, but finite.
 _CAP = 1e9
 
@@ -81,7 +83,7 @@ class _CMAES:
     """CMA-ES with the bounds [0, 1], on a numpy random state of its own."""
 
     def __init__(
-        self, dim: int, seed: int, popsize: int, sigma0: float, start: str = "sample"
+        self, dim: int, seed: int, popsize: int, sigma0: float, start: str = "centre"
     ) -> None:
         self._dim = dim
         self._popsize = popsize
@@ -149,7 +151,7 @@ def search(
     stop: bool = True,
     popsize: int = BATCH,
     sigma0: float = SIGMA0,
-    start: str = "sample",
+    start: str = "centre",
 ) -> list[tuple[np.ndarray, float]]:
     """Every point evaluated, with its value, in order: batches of ``popsize`` points
     from ``method`` passed to ``evaluate`` (which returns their values in order), until a
@@ -181,7 +183,7 @@ def search(
     return found
 
 
-def check_search_options(popsize: object, sigma0: object, start: object = "sample") -> None:
+def check_search_options(popsize: object, sigma0: object, start: object = "centre") -> None:
     """Raise :class:`~spatial_graph.errors.ConfigurationError` unless ``popsize`` is an
     integer in [2, 256], ``sigma0`` a step size in (0, 1] and ``start`` one of
     :data:`STARTS`."""
