@@ -48,3 +48,28 @@ def test_a_strength_ratio_that_is_not_positive_is_refused(ratio: float) -> None:
 
     with pytest.raises(ConfigurationError, match="max_force_per_push"):
         ObjectsConfig(max_force_per_push=ratio)
+
+
+def test_pushes_while_held_fall_in_the_pins_hold_with_the_baselines_directions() -> None:
+    from bimanual.experiments.baselines import seeded_pushes
+    from bimanual.experiments.objects import experiment_pushes, held_window
+    from spatial_graph.bundled import load_bundled
+
+    task = load_bundled("roll-dough-objects")
+    start, end = held_window(task, "rolling-pin")
+    assert (start, end) == (6.0, 12.0)  # the third segment, "roll dough"
+    for seed in range(5):
+        spread = experiment_pushes(ObjectsConfig(), task, seed, 100.0)
+        assert spread == seeded_pushes(seed, task.duration, 3, 100.0, 1.0)
+        held = experiment_pushes(ObjectsConfig(pushes_while_held=True), task, seed, 100.0)
+        assert all(start <= p.t0 and p.t1 <= end for p in held)
+        assert [(p.hand, p.force) for p in held] == [(p.hand, p.force) for p in spread]
+
+
+def test_a_task_where_no_segment_holds_the_object_in_both_hands_has_no_held_window() -> None:
+    from bimanual.experiments.objects import held_window
+    from spatial_graph.bundled import load_bundled
+    from spatial_graph.errors import ConfigurationError
+
+    with pytest.raises(ConfigurationError, match="both hands hold 'bowl'"):
+        held_window(load_bundled("roll-dough-objects"), "bowl")

@@ -59,6 +59,8 @@ __all__ = [
     "ObjectsRun",
     "ObjectsResult",
     "experiment_task",
+    "experiment_pushes",
+    "held_window",
     "validated_strategy_task",
     "strategy_task",
     "run_one",
@@ -85,6 +87,12 @@ class ObjectsConfig(BaselinesConfig):
     #: (with a fixed 40 N pin a 40 N push cannot make any strategy slip it). ``None``: the
     #: task file's ``max_force`` whatever the push.
     max_force_per_push: float | None = 0.4
+    #: where the seeded pushes fall: ``False`` (the default), over the whole task, as in
+    #: the baselines experiment; ``True``, inside the nominal span in which both hands
+    #: hold ``obj`` (:func:`held_window`), so that every push loads the held object (a
+    #: stress test: the same hands, directions and forces as the baselines' pushes for the
+    #: seed, three of them within the 6 s of the rolling pin's hold).
+    pushes_while_held: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -105,6 +113,38 @@ def experiment_task(config: ObjectsConfig, profile: RobotProfile) -> Task:
     strength = round(config.max_force_per_push * float(config.for_robot(profile).push_n), 6)
     objects = tuple(replace(o, max_force=strength) if o is obj else o for o in task.objects)
     return replace(task, objects=objects)
+
+
+def held_window(task: Task, obj: str) -> tuple[float, float]:
+    """The nominal span [s] (start, end) of the first run of consecutive segments in which
+    both hands hold ``obj``; :class:`ConfigurationError` when no segment does."""
+    start = end = None
+    t = 0.0
+    for segment in task.segments:
+        if segment.hold.both == obj:
+            if start is None:
+                start = t
+            end = t + segment.duration
+        elif start is not None:
+            break
+        t += segment.duration
+    if start is None or end is None:
+        raise ConfigurationError(f"task {task.name!r} has no segment where both hands hold {obj!r}")
+    return start, end
+
+
+def experiment_pushes(
+    config: ObjectsConfig, task: Task, seed: int, push_n: float
+) -> tuple[Perturbation, ...]:
+    """The seeded pushes of ``seed`` (:func:`~bimanual.experiments.baselines.seeded_pushes`,
+    ``push_n`` [N]): spread over the whole task, or, with
+    :attr:`ObjectsConfig.pushes_while_held`, over :func:`held_window` (the same hands,
+    directions and forces; their slots cut from the held span instead)."""
+    if not config.pushes_while_held:
+        return seeded_pushes(seed, task.duration, config.pushes, push_n, config.push_duration_s)
+    start, end = held_window(task, config.obj)
+    pushes = seeded_pushes(seed, end - start, config.pushes, push_n, config.push_duration_s)
+    return tuple(replace(p, t0=round(start + p.t0, 3), t1=round(start + p.t1, 3)) for p in pushes)
 
 
 def strategy_task(task: Task, strategy: str) -> Task:
@@ -176,7 +216,7 @@ def run_one(
     push_n = float(config.for_robot(profile).push_n)
     original = experiment_task(config, profile)
     validated, verdict = validated_strategy_task(original, strategy)
-    pushes = seeded_pushes(seed, original.duration, config.pushes, push_n, config.push_duration_s)
+    pushes = experiment_pushes(config, original, seed, push_n)
     # every strategy is held to the original task's category specs (segments line up)
     result = simulate(
         validated,
