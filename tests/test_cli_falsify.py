@@ -45,6 +45,7 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str,
         (["--popsize", "0"], "--popsize: expected a positive integer"),
         (["--sigma0", "0"], "--sigma0: expected a finite number > 0"),
         (["--sigma0", "2"], "the step size sigma0 is a number in (0, 1]"),
+        (["--start", "middle"], "invalid choice: 'middle'"),
     ],
 )
 def test_bad_options_are_usage_errors(extra, message, capsys) -> None:
@@ -90,7 +91,7 @@ def test_a_falsified_spec_its_files_and_the_command_that_reproduces_it(tmp_path,
     code, stdout, _ = _run([*argv, "--out", str(out), "--json"], capsys)
     data = json.loads(stdout)
     assert code == 1 and data["falsified"] is True and data["simulations"] == 8
-    assert data["popsize"] == 8 and data["sigma0"] == 0.3
+    assert data["popsize"] == 8 and data["sigma0"] == 0.3 and data["start"] == "centre"
     assert data["robustness"] < 0 and data["history"][-1] == data["robustness"]
     assert set(data) >= {"perturbation", "command", "method", "spec", "seed", "robot"}
     assert " --seed 0 " in data["command"] and " --robot talos " in data["command"]
@@ -131,3 +132,17 @@ def test_a_bounded_spec_stops_the_runs_after_its_horizon_and_still_reproduces(ca
     best = min(r.runs, key=lambda s: s.robustness)
     # the whole run of the printed command gives the same robustness, bit for bit
     assert _specs_of(r.command, capsys)[spec] == best.robustness
+
+
+@pytest.mark.slow
+def test_start_sample_runs_random_searchs_first_batch(capsys) -> None:
+    """``--start sample``: CMA-ES's first batch is the first batch of ``--method random``."""
+    argv = ["falsify", UNI_R, "--spec", "always(e_a_R < 0.5)", "--budget", "4", "--jobs", "1"]
+    pushes = []
+    for extra in (["--start", "sample"], ["--method", "random"]):
+        code, stdout, _ = _run([*argv, *extra, "--json"], capsys)
+        data = json.loads(stdout)
+        assert code == 0 and data["simulations"] == 4
+        pushes.append(data["perturbation"])
+    assert data["start"] == "centre"  # the random method reports the default
+    assert pushes[0] == pushes[1]
