@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from decimal import Decimal
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -62,15 +63,25 @@ def _too_large(size: int, waypoints: int, step: float, suffix: str | None) -> Pr
     typical = size
     if suffix is not None:
         typical = waypoints * _TYPICAL_WAYPOINT_BYTES[".json" if _is_json(suffix) else ".yaml"]
-    fits = math.ceil(step * typical / (0.9 * MAX_FILE_BYTES) * 100) / 100
-    amount = f"{size / 1024**2:.1f} MiB" if size >= 1024**2 else f"{size / 1024:.1f} KiB"
+    # in decimals: a step near the smallest float gives counts no float can hold
+    fits = math.ceil(Decimal(step) * typical / (Decimal("0.9") * MAX_FILE_BYTES) * 100) / 100
+    mib = Decimal(size) / 1024**2
+    amount = f"{_number(mib, 1)} MiB" if mib >= 1 else f"{size / 1024:.1f} KiB"
     return Problem(
         ErrorCode.SCHEMA,
-        f"the task file would be {'at least ' if suffix else ''}{amount} ({waypoints} "
+        f"the task file would be {'at least ' if suffix else ''}{amount} ({_number(waypoints)} "
         f"waypoints at a step of {step:g} s), over the {format_size(MAX_FILE_BYTES)} a task "
         f"file may have (bimanual validate refuses it); a waypoint step (--step) of "
         f"{fits:g} s or more {'should fit' if suffix else 'fits'}",
     )
+
+
+def _number(value: int | Decimal, digits: int = 0) -> str:
+    """``value`` with ``digits`` decimals, or in scientific notation beyond 10^15 (a count
+    of waypoints at a step of 1e-300 s has 300 digits)."""
+    if value >= 10**15:
+        return f"{Decimal(value):.3e}"
+    return f"{value:.{digits}f}"
 
 
 def _header(name: str, file: str | None) -> tuple[str, ...]:

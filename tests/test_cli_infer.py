@@ -201,3 +201,15 @@ def test_an_invalid_task_is_reported_and_not_written(
     captured = capsys.readouterr()
     assert "segment 2 'sym 1': [temporal] the composed net deadlocks" in captured.err
     assert "not written" in captured.out and not out.exists()
+
+
+@pytest.mark.parametrize("step", ["2.2250738585072014e-308", "5e-324", "1e-6"])
+def test_a_tiny_step_is_a_file_too_large_not_a_traceback(step: str, tmp_path: Path, capsys) -> None:
+    """A step near the smallest float asks for more waypoints than a float can count:
+    the answer is the same clear problem as for any step that makes the file too large."""
+    out = tmp_path / "task.yaml"
+    code = cli.main(["infer", str(LIFT_BOX), "--step", step, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code != 0 and not out.exists()
+    assert "over the 4 MiB a task file may have" in err and "waypoints at a step of" in err
+    assert "Traceback" not in err

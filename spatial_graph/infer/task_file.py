@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+from decimal import Decimal
 
 import numpy as np
 import yaml
@@ -62,7 +63,11 @@ def waypoint_count(inference: Inference, step: float = 0.5) -> int:
     idle = (SpatialType.UNSPECIFIED, SpatialType.UNSPECIFIED)
     count = 0
     for seg in inference.segments:
-        per_hand = max(1, int((seg.end_s - seg.start_s) / step))  # never more than it gets
+        span = seg.end_s - seg.start_s
+        steps = span / step
+        if not math.isfinite(steps):  # a step near the smallest float: count in decimals
+            steps = Decimal(span) / Decimal(step)
+        per_hand = max(1, int(steps))  # never more than it gets
         count += per_hand * sum(1 for types in (seg.left, seg.right) if tuple(types) != idle)
     return count
 
