@@ -323,7 +323,9 @@ def run_on(
     try:
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
+            # jobs that finished together are reported in the order they were given, so a
+            # failure is seen before the results of jobs submitted after it
+            for fut in [f for f in pending if f in done]:
                 job = pending.pop(fut)
                 exc = fut.exception()
                 yield job, exc, None if exc is not None else fut.result()
