@@ -449,11 +449,17 @@ class Study:
             replace(r, inputs_digest=self.inputs_digest(r.task, r.robot)) for r in self.spec.runs()
         )
 
+    def _inputs(self, task: str, robot: str) -> tuple[TaskSource | str, RobotProfile | str]:
+        """The task and robot named ``task`` and ``robot``: content, not paths, wherever
+        the study has it (a study built by hand may give only the paths)."""
+        return (
+            self.task_sources.get(task, self.task_files[task]),
+            self.robots.get(robot, self.robot_files[robot]),
+        )
+
     def job_args(self, run: StudyRun) -> tuple[StudyRun, TaskSource | str, RobotProfile | str]:
-        """The arguments of :func:`run_point` for ``run``: content, not paths, wherever the
-        study has it (a study built by hand may give only the paths)."""
-        task = self.task_sources.get(run.task, self.task_files[run.task])
-        return run, task, self.robots.get(run.robot, self.robot_files[run.robot])
+        """The arguments of :func:`run_point` for ``run`` (:meth:`_inputs`)."""
+        return (run, *self._inputs(run.task, run.robot))
 
     def warm_args(self) -> tuple[tuple[TaskSource | str, RobotProfile | str], ...]:
         """The ``(task, robot)`` pairs a worker of this study warms with (the argument of
@@ -463,13 +469,7 @@ class Study:
         pairs = list(dict.fromkeys((r.task, r.robot) for r in self.spec.runs()))
         if len(pairs) > MAX_WARM_PAIRS:
             pairs = list({robot: (task, robot) for task, robot in reversed(pairs)}.values())[::-1]
-        return tuple(
-            (
-                self.task_sources.get(t, self.task_files[t]),
-                self.robots.get(r, self.robot_files[r]),
-            )
-            for t, r in pairs
-        )
+        return tuple(self._inputs(t, r) for t, r in pairs)
 
     def batch_size(self) -> int:
         """At most how many runs a worker gets in one task: runs capped at ``max_time_s``
