@@ -95,8 +95,6 @@ GOALS = {
     "valid_share_objects": 1.0,
     "boundary_median_s": 0.15,
 }
-#: Most alternatives an ambiguous segment may list.
-MAX_ALTERNATIVES = 2
 #: Chance that a hand holding its own object takes another one straight away (no release
 #: in the recording), and that a grasp is recorded late: the object column starts
 #: ``GRASP_DELAY_S`` into the segment, as a gripper closes after the hand arrives.
